@@ -1,0 +1,391 @@
+//! Stage 3 — **adjacency**: the edge table of a welded mesh, consistent winding, and
+//! dihedral angles, computed once per mesh into a [`Topology`].
+//!
+//! The 3n half-edges are sorted by their (smaller, larger) vertex pair, so equal edges
+//! become neighbours: O(n log n), no quadratic search. An edge with one face is a
+//! *boundary*, with two faces *manifold*, with more *non-manifold* (kept, and drawn like a
+//! boundary). Winding is then made consistent per connected component by a breadth-first
+//! walk across manifold edges; closed components are turned outward (positive volume),
+//! open ones keep the orientation most of their triangles already had.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use crate::weld::WeldedMesh;
+
+/// Sentinel for "no face" in [`Edge::faces`].
+pub const NO_FACE: u32 = u32::MAX;
+
+/// What an edge is, topologically.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EdgeTopology {
+    /// One face.
+    Boundary,
+    /// Two faces with consistent winding.
+    Manifold,
+    /// Two faces whose winding could not be made consistent (non-orientable surface,
+    /// or two faces glued back to back).
+    Inconsistent,
+    /// More than two faces.
+    NonManifold,
+}
+
+/// One undirected edge of the welded mesh.
+#[derive(Clone, Copy, Debug)]
+pub struct Edge {
+    /// Its vertices, smaller index first.
+    pub v: [u32; 2],
+    /// Its first two faces; `faces[1]` is [`NO_FACE`] for a boundary edge. Non-manifold
+    /// edges list all their faces in [`Topology::edge_faces`].
+    pub faces: [u32; 2],
+    /// Topological kind.
+    pub topology: EdgeTopology,
+}
+
+/// The edge table and everything derived from it once per mesh.
+#[derive(Clone, Debug)]
+pub struct Topology {
+    /// Triangles with repaired winding.
+    pub triangles: Vec<[u32; 3]>,
+    /// Unit face normals (after repair).
+    pub normals: Vec<Vec3>,
+    /// All edges.
+    pub edges: Vec<Edge>,
+    /// For each triangle, its three edges: `face_edges[t][i]` joins corners `i` and `i+1`.
+    pub face_edges: Vec<[u32; 3]>,
+    /// Dihedral angle of each edge in degrees: the angle between the two face normals
+    /// (0 = flat). `NaN` for edges that are not [`EdgeTopology::Manifold`].
+    pub dihedral_deg: Vec<f32>,
+    /// Connected component (across manifold edges) of each triangle.
+    pub component: Vec<u32>,
+    /// Per component: whether it is closed (every edge manifold).
+    pub component_closed: Vec<bool>,
+    /// Triangles whose winding was flipped by the repair.
+    pub reoriented_triangles: usize,
+    /// Components whose winding could not be made consistent everywhere.
+    pub unorientable_components: usize,
+    nonmanifold_faces: Vec<(u32, u32)>,
+}
+
+impl Topology {
+    /// Builds the edge table of `mesh` and repairs its winding.
+    pub fn new(mesh: &WeldedMesh) -> Topology {
+        let tris = &mesh.triangles;
+        let nt = tris.len();
+
+        // Sort half-edges by vertex pair.
+        let mut half: Vec<(u64, u32)> = (0..nt as u32 * 3)
+            .into_par_iter()
+            .map(|h| {
+                let t = tris[(h / 3) as usize];
+                let (a, b) = (t[(h % 3) as usize], t[((h % 3 + 1) % 3) as usize]);
+                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                (((lo as u64) << 32) | hi as u64, h)
+            })
+            .collect();
+        half.par_sort_unstable();
+
+        let mut edges = Vec::with_capacity(nt * 3 / 2 + 16);
+        let mut face_edges = vec![[0u32; 3]; nt];
+        let mut nonmanifold_faces = Vec::new();
+        let mut i = 0;
+        while i < half.len() {
+            let key = half[i].0;
+            let mut j = i + 1;
+            while j < half.len() && half[j].0 == key {
+                j += 1;
+            }
+            let id = edges.len() as u32;
+            let group = &half[i..j];
+            for &(_, h) in group {
+                face_edges[(h / 3) as usize][(h % 3) as usize] = id;
+            }
+            let topology = match group.len() {
+                1 => EdgeTopology::Boundary,
+                2 => EdgeTopology::Manifold,
+                _ => EdgeTopology::NonManifold,
+            };
+            if topology == EdgeTopology::NonManifold {
+                nonmanifold_faces.extend(group.iter().map(|&(_, h)| (id, h / 3)));
+            }
+            edges.push(Edge {
+                v: [(key >> 32) as u32, key as u32],
+                faces: [group[0].1 / 3, group.get(1).map_or(NO_FACE, |g| g.1 / 3)],
+                topology,
+            });
+            i = j;
+        }
+
+        let mut topo = Topology {
+            triangles: tris.clone(),
+            normals: Vec::new(),
+            edges,
+            face_edges,
+            dihedral_deg: Vec::new(),
+            component: Vec::new(),
+            component_closed: Vec::new(),
+            reoriented_triangles: 0,
+            unorientable_components: 0,
+            nonmanifold_faces,
+        };
+        topo.orient(&mesh.positions);
+        topo.normals = topo
+            .triangles
+            .par_iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+                (b - a).cross(c - a).normalize_or_zero()
+            })
+            .collect();
+        topo.dihedral_deg = topo
+            .edges
+            .par_iter()
+            .map(|e| match e.topology {
+                EdgeTopology::Manifold => {
+                    let d =
+                        topo.normals[e.faces[0] as usize].dot(topo.normals[e.faces[1] as usize]);
+                    d.clamp(-1.0, 1.0).acos().to_degrees()
+                }
+                _ => f32::NAN,
+            })
+            .collect();
+        topo
+    }
+
+    /// All faces of edge `e` (one, two, or more for a non-manifold edge).
+    pub fn edge_faces(&self, e: u32) -> impl Iterator<Item = u32> + '_ {
+        let edge = &self.edges[e as usize];
+        let (two, many): (&[u32], &[(u32, u32)]) = if edge.topology == EdgeTopology::NonManifold {
+            let lo = self.nonmanifold_faces.partition_point(|&(id, _)| id < e);
+            let hi = self.nonmanifold_faces.partition_point(|&(id, _)| id <= e);
+            (&[], &self.nonmanifold_faces[lo..hi])
+        } else {
+            let n = if edge.faces[1] == NO_FACE { 1 } else { 2 };
+            (&edge.faces[..n], &[])
+        };
+        two.iter().copied().chain(many.iter().map(|&(_, f)| f))
+    }
+
+    /// Number of edges of each topological kind: (boundary, manifold, inconsistent, non-manifold).
+    pub fn edge_counts(&self) -> [usize; 4] {
+        let mut c = [0; 4];
+        for e in &self.edges {
+            c[e.topology as usize] += 1;
+        }
+        c
+    }
+
+    /// Number of connected components and how many of them are closed.
+    pub fn component_counts(&self) -> (usize, usize) {
+        let closed = self.component_closed.iter().filter(|&&c| c).count();
+        (self.component_closed.len(), closed)
+    }
+
+    /// Checks the table's invariants; returns a description of the first one broken.
+    /// Used by the tests.
+    pub fn validate(&self) -> Result<(), String> {
+        for (t, fe) in self.face_edges.iter().enumerate() {
+            let tri = self.triangles[t];
+            for i in 0..3 {
+                let e = &self.edges[fe[i] as usize];
+                let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                if e.v != [a.min(b), a.max(b)] {
+                    return Err(format!("triangle {t} side {i} maps to edge {:?}", e.v));
+                }
+                if !self.edge_faces(fe[i]).any(|f| f as usize == t) {
+                    return Err(format!("edge {} does not list its face {t}", fe[i]));
+                }
+            }
+        }
+        for (id, e) in self.edges.iter().enumerate() {
+            let faces: Vec<u32> = self.edge_faces(id as u32).collect();
+            let expected = match e.topology {
+                EdgeTopology::Boundary => faces.len() == 1,
+                EdgeTopology::Manifold | EdgeTopology::Inconsistent => faces.len() == 2,
+                EdgeTopology::NonManifold => faces.len() > 2,
+            };
+            if !expected {
+                return Err(format!(
+                    "edge {id} is {:?} with {} faces",
+                    e.topology,
+                    faces.len()
+                ));
+            }
+            for &f in &faces {
+                if !self.face_edges[f as usize].contains(&(id as u32)) {
+                    return Err(format!("face {f} does not list its edge {id}"));
+                }
+            }
+            if e.topology == EdgeTopology::Manifold {
+                // Consistent winding: the two faces traverse the edge in opposite directions.
+                let dir = |f: u32| self.direction(f, e.v[0], e.v[1]);
+                if dir(faces[0]) == dir(faces[1]) {
+                    return Err(format!("manifold edge {id} has inconsistent winding"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether triangle `f` traverses the edge a→b (true) or b→a (false).
+    fn direction(&self, f: u32, a: u32, b: u32) -> bool {
+        let t = self.triangles[f as usize];
+        (0..3).any(|i| t[i] == a && t[(i + 1) % 3] == b)
+    }
+
+    /// Makes the winding consistent per component (see the module docs).
+    fn orient(&mut self, positions: &[Vec3]) {
+        let nt = self.triangles.len();
+        let mut flip = vec![false; nt];
+        let mut component = vec![u32::MAX; nt];
+        let mut closed = Vec::new();
+        let mut queue = Vec::new();
+        let mut unorientable = 0;
+        let mut conflict_edges = Vec::new();
+        for seed in 0..nt {
+            if component[seed] != u32::MAX {
+                continue;
+            }
+            let c = closed.len() as u32;
+            component[seed] = c;
+            queue.clear();
+            queue.push(seed as u32);
+            let mut members = Vec::new();
+            let mut is_closed = true;
+            let mut conflict = false;
+            while let Some(f) = queue.pop() {
+                members.push(f);
+                for side in 0..3 {
+                    let e = self.face_edges[f as usize][side];
+                    let edge = self.edges[e as usize];
+                    if edge.topology != EdgeTopology::Manifold {
+                        is_closed = false;
+                        continue;
+                    }
+                    let g = if edge.faces[0] == f {
+                        edge.faces[1]
+                    } else {
+                        edge.faces[0]
+                    };
+                    // In the file's winding, do f and g traverse the edge the same way?
+                    let same = self.direction(f, edge.v[0], edge.v[1])
+                        == self.direction(g, edge.v[0], edge.v[1]);
+                    let want = flip[f as usize] ^ same;
+                    if component[g as usize] == u32::MAX {
+                        component[g as usize] = c;
+                        flip[g as usize] = want;
+                        queue.push(g);
+                    } else if flip[g as usize] != want {
+                        conflict = true;
+                        conflict_edges.push(e);
+                    }
+                }
+            }
+            if conflict {
+                unorientable += 1;
+                is_closed = false;
+            }
+            // Choose the component's overall orientation.
+            let turn = if is_closed {
+                let mut volume = 0.0f64;
+                for &f in &members {
+                    let [a, b, c] =
+                        self.triangles[f as usize].map(|i| positions[i as usize].as_dvec3());
+                    let v = a.dot(b.cross(c));
+                    volume += if flip[f as usize] { -v } else { v };
+                }
+                volume < 0.0
+            } else {
+                let flipped = members.iter().filter(|&&f| flip[f as usize]).count();
+                flipped * 2 > members.len()
+            };
+            if turn {
+                for &f in &members {
+                    flip[f as usize] = !flip[f as usize];
+                }
+            }
+            closed.push(is_closed);
+        }
+        for (t, tri) in self.triangles.iter_mut().enumerate() {
+            if flip[t] {
+                tri.swap(1, 2);
+                // Corner order changed: side 0 (0→1) is now (0→2) = old side 2, etc.
+                let fe = &mut self.face_edges[t];
+                *fe = [fe[2], fe[1], fe[0]];
+            }
+        }
+        for e in conflict_edges {
+            self.edges[e as usize].topology = EdgeTopology::Inconsistent;
+        }
+        self.reoriented_triangles = flip.iter().filter(|&&f| f).count();
+        self.unorientable_components = unorientable;
+        self.component = component;
+        self.component_closed = closed;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::Mesh;
+    use crate::weld::{weld, WeldOptions};
+    use glam::DVec3;
+
+    fn cube(flip: &[usize]) -> (WeldedMesh, Topology) {
+        let p: Vec<DVec3> = (0..8)
+            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let mut tris = Vec::new();
+        for q in quads {
+            tris.push([q[0], q[1], q[2]]);
+            tris.push([q[0], q[2], q[3]]);
+        }
+        for &f in flip {
+            tris[f].swap(1, 2);
+        }
+        let w = weld(&Mesh::from_triangles(p, tris), &WeldOptions::default()).unwrap();
+        let t = Topology::new(&w);
+        (w, t)
+    }
+
+    #[test]
+    fn cube_edges_and_angles() {
+        let (_, t) = cube(&[]);
+        t.validate().unwrap();
+        assert_eq!(t.edges.len(), 18);
+        let right = t
+            .dihedral_deg
+            .iter()
+            .filter(|&&a| (a - 90.0).abs() < 1e-3)
+            .count();
+        let flat = t.dihedral_deg.iter().filter(|&&a| a.abs() < 1e-3).count();
+        assert_eq!((right, flat), (12, 6));
+        assert_eq!(t.component_counts(), (1, 1));
+        assert_eq!(t.reoriented_triangles, 0);
+    }
+
+    #[test]
+    fn flipped_faces_are_repaired_and_turned_outward() {
+        for flip in [vec![1, 4, 7], (0..12).collect(), vec![0]] {
+            let (w, t) = cube(&flip);
+            t.validate().unwrap();
+            assert_eq!(t.reoriented_triangles, flip.len(), "{flip:?}");
+            // The cube is centred on the origin: outward normals point away from it.
+            for (f, n) in t.normals.iter().enumerate() {
+                let c: Vec3 = t.triangles[f]
+                    .iter()
+                    .map(|&i| w.positions[i as usize])
+                    .sum();
+                assert!(n.dot(c) > 0.0, "face {f} points inward ({flip:?})");
+            }
+        }
+    }
+}

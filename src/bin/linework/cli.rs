@@ -1,0 +1,237 @@
+//! Flag groups shared by the binary's subcommands (`draw`, and the later `render` and
+//! `inspect`), parsed with clap's derive API and turned into library options.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use glam::DVec3;
+
+use linework::camera::{CameraOptions, ViewPreset};
+use linework::classify::{KindSet, LineKind};
+use linework::model::LineOptions;
+use linework::output::{HiddenLines, SvgOptions};
+use linework::weld::WeldOptions;
+
+/// `--view`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+#[allow(missing_docs)]
+pub enum ViewArg {
+    Iso,
+    Front,
+    Back,
+    Left,
+    Right,
+    Top,
+    Bottom,
+}
+
+/// `--hidden`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum HiddenArg {
+    /// Leave hidden lines out.
+    Hide,
+    /// Draw them dashed.
+    Dashed,
+    /// Draw them solid grey.
+    Show,
+}
+
+/// Camera flags.
+#[derive(Clone, Debug, Args)]
+pub struct CameraArgs {
+    /// Viewing direction (orthographic unless --perspective).
+    #[arg(long, value_enum, default_value = "iso", help_heading = "Camera")]
+    pub view: ViewArg,
+    /// Eye position X,Y,Z (overrides --view).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Camera")]
+    pub eye: Option<DVec3>,
+    /// Point looked at X,Y,Z [default: bounding-box centre].
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Camera")]
+    pub target: Option<DVec3>,
+    /// Up vector X,Y,Z [default: +Y; top: -Z; bottom: +Z].
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Camera")]
+    pub up: Option<DVec3>,
+    /// Perspective projection.
+    #[arg(long, help_heading = "Camera")]
+    pub perspective: bool,
+    /// Vertical field of view in degrees (with --perspective).
+    #[arg(long, default_value_t = 35.0, help_heading = "Camera")]
+    pub fov: f64,
+    /// Image size WxH in pixels.
+    #[arg(long, default_value = "1024x1024", value_parser = parse_size, help_heading = "Camera")]
+    pub size: (u32, u32),
+    /// Empty border in pixels around fitted views.
+    #[arg(long, default_value_t = 16.0, help_heading = "Camera")]
+    pub margin: f64,
+}
+
+impl CameraArgs {
+    /// The library's camera options.
+    pub fn options(&self) -> CameraOptions {
+        CameraOptions {
+            view: match self.view {
+                ViewArg::Iso => ViewPreset::Iso,
+                ViewArg::Front => ViewPreset::Front,
+                ViewArg::Back => ViewPreset::Back,
+                ViewArg::Left => ViewPreset::Left,
+                ViewArg::Right => ViewPreset::Right,
+                ViewArg::Top => ViewPreset::Top,
+                ViewArg::Bottom => ViewPreset::Bottom,
+            },
+            eye: self.eye,
+            target: self.target,
+            up: self.up,
+            perspective_fov_deg: self.perspective.then_some(self.fov),
+            size: self.size,
+            margin: self.margin,
+        }
+    }
+}
+
+/// Welding flags.
+#[derive(Clone, Debug, Args)]
+pub struct WeldArgs {
+    /// Weld vertices closer than REL × bounding-box diagonal.
+    #[arg(
+        long,
+        value_name = "REL",
+        default_value_t = 1e-5,
+        help_heading = "Mesh"
+    )]
+    pub weld_tolerance: f64,
+    /// Do not weld (vertices are shared only where the file shares them).
+    #[arg(long, conflicts_with = "weld_tolerance", help_heading = "Mesh")]
+    pub no_weld: bool,
+}
+
+impl WeldArgs {
+    /// The library's weld options.
+    pub fn options(&self) -> WeldOptions {
+        WeldOptions {
+            relative_tolerance: (!self.no_weld).then_some(self.weld_tolerance),
+        }
+    }
+}
+
+/// Line flags.
+#[derive(Clone, Debug, Args)]
+pub struct LineArgs {
+    /// Minimum angle between face normals of a crease, in degrees.
+    #[arg(long, default_value_t = 40.0, value_parser = parse_angle, help_heading = "Lines")]
+    pub crease_angle: f32,
+    /// Hidden lines.
+    #[arg(long, value_enum, default_value = "hide", help_heading = "Lines")]
+    pub hidden: HiddenArg,
+    /// Kinds of lines to draw, comma separated.
+    #[arg(long, default_value = "silhouette,crease,boundary", value_parser = parse_kinds, help_heading = "Lines")]
+    pub kinds: KindSet,
+    /// Stroke width of a kind (silhouette, crease, boundary, hidden), e.g. crease=0.5;
+    /// repeatable.
+    #[arg(long, value_name = "KIND=PX", value_parser = parse_stroke, help_heading = "Lines")]
+    pub stroke_width: Vec<(String, f32)>,
+}
+
+impl LineArgs {
+    /// The library's line options.
+    pub fn options(&self) -> LineOptions {
+        LineOptions {
+            crease_angle_deg: self.crease_angle,
+            hidden: self.hidden_lines(),
+            kinds: self.kinds,
+        }
+    }
+
+    /// The hidden-line mode.
+    pub fn hidden_lines(&self) -> HiddenLines {
+        match self.hidden {
+            HiddenArg::Hide => HiddenLines::Hide,
+            HiddenArg::Dashed => HiddenLines::Dashed,
+            HiddenArg::Show => HiddenLines::Show,
+        }
+    }
+
+    /// SVG styling for these flags.
+    pub fn svg_options(&self, title: String) -> SvgOptions {
+        let mut o = SvgOptions {
+            hidden: self.hidden_lines(),
+            title,
+            ..SvgOptions::default()
+        };
+        for (kind, w) in &self.stroke_width {
+            match kind.as_str() {
+                "silhouette" => o.silhouette_width = *w,
+                "crease" => o.crease_width = *w,
+                "boundary" => o.boundary_width = *w,
+                _ => o.hidden_width = *w,
+            }
+        }
+        o
+    }
+}
+
+/// The input mesh argument.
+#[derive(Clone, Debug, Args)]
+pub struct MeshArg {
+    /// Wavefront OBJ file.
+    pub mesh: PathBuf,
+}
+
+fn parse_vec3(s: &str) -> Result<DVec3, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("`{s}` is not X,Y,Z"))
+        })
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(DVec3::new(x, y, z)),
+        _ => Err(format!("`{s}` is not X,Y,Z (three finite numbers)")),
+    }
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}` is not WxH, e.g. 1024x768");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if w == 0 || h == 0 || w > 32768 || h > 32768 {
+        return Err(format!("`{s}`: each side must be 1..=32768"));
+    }
+    Ok((w, h))
+}
+
+fn parse_angle(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(a) if (0.0..=180.0).contains(&a) => Ok(a),
+        _ => Err(format!("`{s}` is not an angle between 0 and 180 degrees")),
+    }
+}
+
+fn parse_kinds(s: &str) -> Result<KindSet, String> {
+    let mut set = KindSet::NONE;
+    for name in s.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let k = LineKind::from_name(name)
+            .ok_or_else(|| format!("unknown kind `{name}` (silhouette, crease, boundary)"))?;
+        set = set.with(k);
+    }
+    if set == KindSet::NONE {
+        return Err("no kinds given".into());
+    }
+    Ok(set)
+}
+
+fn parse_stroke(s: &str) -> Result<(String, f32), String> {
+    let (k, w) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}` is not KIND=PX"))?;
+    if !["silhouette", "crease", "boundary", "hidden"].contains(&k) {
+        return Err(format!(
+            "unknown kind `{k}` (silhouette, crease, boundary, hidden)"
+        ));
+    }
+    match w.parse::<f32>() {
+        Ok(w) if w > 0.0 && w.is_finite() => Ok((k.to_owned(), w)),
+        _ => Err(format!("`{w}` is not a positive width")),
+    }
+}

@@ -1,0 +1,176 @@
+//! The `linework` command line: parses flags, calls the library, maps errors to exit
+//! codes (1 for failures; clap exits with 2 for usage errors). No geometry here.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand, ValueEnum};
+mod cli;
+
+use cli::{CameraArgs, LineArgs, MeshArg, WeldArgs};
+use linework::output::{to_json, to_svg, write_output};
+use linework::{Drawing, Model};
+
+#[derive(Parser)]
+#[command(
+    name = "linework",
+    version,
+    about = "Exact vector line drawings of triangle meshes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Draw the visible silhouettes, creases and boundaries of a mesh as SVG or JSON.
+    Draw(DrawArgs),
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+enum Format {
+    Svg,
+    Json,
+}
+
+#[derive(clap::Args)]
+struct DrawArgs {
+    #[command(flatten)]
+    mesh: MeshArg,
+    /// Output file; `-` or absent: stdout.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Output format [default: from the output's extension, else svg].
+    #[arg(long, value_enum)]
+    format: Option<Format>,
+    #[command(flatten)]
+    camera: CameraArgs,
+    #[command(flatten)]
+    lines: LineArgs,
+    #[command(flatten)]
+    weld: WeldArgs,
+    /// Print per-stage times on stderr.
+    #[arg(long)]
+    timings: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Draw(args) => draw(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("linework: {}", one_line(&e));
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The error and its causes on one line (the library's messages already carry the file).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut s = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !s.contains(&c) {
+            s.push_str(": ");
+            s.push_str(&c);
+        }
+    }
+    s.replace('\n', " ")
+}
+
+fn draw(args: DrawArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let output = args.output.clone().unwrap_or_else(|| PathBuf::from("-"));
+    let format = args.format.unwrap_or_else(|| {
+        match output
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+        {
+            Some(e) if e == "json" => Format::Json,
+            _ => Format::Svg,
+        }
+    });
+    check_output_dir(&output)?;
+    let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
+    let mut drawing = model.draw(&args.camera.options(), &args.lines.options())?;
+
+    let t = Instant::now();
+    let title = args.mesh.mesh.display().to_string();
+    let bytes = match format {
+        Format::Svg => to_svg(&drawing, &args.lines.svg_options(title)).into_bytes(),
+        Format::Json => {
+            let first = to_json(&drawing);
+            drawing.stats.timings_ms.write = elapsed_ms(t);
+            drop(first);
+            to_json(&drawing).into_bytes()
+        }
+    };
+    write_output(&output, &bytes)?;
+    drawing.stats.timings_ms.write = elapsed_ms(t);
+    if args.timings {
+        print_timings(&drawing, started);
+    }
+    Ok(())
+}
+
+/// Fails early, before any work, when the output's folder does not exist.
+fn check_output_dir(output: &Path) -> anyhow::Result<()> {
+    if output.as_os_str() == "-" {
+        return Ok(());
+    }
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::metadata(dir).with_context(|| {
+            format!(
+                "{}: cannot write: folder {} does not exist",
+                output.display(),
+                dir.display()
+            )
+        })?;
+    }
+    if output.is_dir() {
+        anyhow::bail!("{}: cannot write: it is a folder", output.display());
+    }
+    Ok(())
+}
+
+fn elapsed_ms(t: Instant) -> f64 {
+    (t.elapsed().as_secs_f64() * 1e6).round() / 1e3
+}
+
+fn print_timings(d: &Drawing, started: Instant) {
+    let t = &d.stats.timings_ms;
+    let s = &d.stats;
+    eprintln!(
+        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} polylines",
+        s.triangles,
+        s.welded_vertices,
+        s.candidate_edges,
+        s.rays,
+        d.polylines.len()
+    );
+    for (name, ms) in [
+        ("load", t.load),
+        ("weld", t.weld),
+        ("adjacency", t.adjacency),
+        ("bvh", t.bvh),
+        ("classify", t.classify),
+        ("visibility", t.visibility),
+        ("chain", t.chain),
+        ("write", t.write),
+    ] {
+        eprintln!("  {name:<11}{ms:>9.1} ms");
+    }
+    eprintln!(
+        "  {:<11}{:>9.1} ms   (classify → chain)",
+        "per view",
+        t.classify + t.visibility + t.chain
+    );
+    eprintln!("  {:<11}{:>9.1} ms", "total", elapsed_ms(started));
+}

@@ -1,0 +1,343 @@
+//! The view: where the eye is, how 3D points map to image pixels.
+//!
+//! Image coordinates are SVG user units: x right, y down, origin at the top-left corner.
+//! Orthographic views are *fitted*: the projected bounding box of all vertices fills the
+//! image minus the margin, centred. Perspective views use the given eye, or place it along
+//! the view direction at the distance where the bounding sphere fits the field of view.
+
+use glam::{DVec3, Vec2, Vec3};
+
+use crate::error::{Error, Result};
+
+/// Named orthographic viewing directions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ViewPreset {
+    /// From target + (1, 1, 1). The default.
+    #[default]
+    Iso,
+    /// From +Z.
+    Front,
+    /// From −Z.
+    Back,
+    /// From −X.
+    Left,
+    /// From +X.
+    Right,
+    /// From +Y, up −Z.
+    Top,
+    /// From −Y, up +Z.
+    Bottom,
+}
+
+impl ViewPreset {
+    /// Direction from the target to the eye, and the up vector.
+    pub fn direction_and_up(self) -> (DVec3, DVec3) {
+        match self {
+            ViewPreset::Iso => (DVec3::ONE, DVec3::Y),
+            ViewPreset::Front => (DVec3::Z, DVec3::Y),
+            ViewPreset::Back => (-DVec3::Z, DVec3::Y),
+            ViewPreset::Left => (-DVec3::X, DVec3::Y),
+            ViewPreset::Right => (DVec3::X, DVec3::Y),
+            ViewPreset::Top => (DVec3::Y, -DVec3::Z),
+            ViewPreset::Bottom => (-DVec3::Y, DVec3::Z),
+        }
+    }
+}
+
+/// What the user asks for; [`Camera::new`] turns it into a concrete camera for a mesh.
+/// All points are in the file's coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraOptions {
+    /// Viewing direction when `eye` is not given. Default: [`ViewPreset::Iso`].
+    pub view: ViewPreset,
+    /// Eye position; overrides `view`.
+    pub eye: Option<DVec3>,
+    /// Point looked at. Default: the bounding-box centre.
+    pub target: Option<DVec3>,
+    /// Up vector. Default: the preset's (+Y for all but top/bottom).
+    pub up: Option<DVec3>,
+    /// `Some(vertical fov in degrees)` for a perspective view. Default: `None` (orthographic).
+    pub perspective_fov_deg: Option<f64>,
+    /// Image width and height in pixels. Default: 1024 × 1024.
+    pub size: (u32, u32),
+    /// Empty border in pixels kept by fitted views. Default: 16.
+    pub margin: f64,
+}
+
+impl Default for CameraOptions {
+    fn default() -> Self {
+        CameraOptions {
+            view: ViewPreset::Iso,
+            eye: None,
+            target: None,
+            up: None,
+            perspective_fov_deg: None,
+            size: (1024, 1024),
+            margin: 16.0,
+        }
+    }
+}
+
+/// Orthographic or perspective.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Parallel projection along the view direction.
+    Orthographic,
+    /// Pinhole camera with the given vertical field of view (degrees).
+    Perspective {
+        /// Vertical field of view in degrees.
+        fov_deg: f32,
+    },
+}
+
+/// A concrete camera in the mesh's centred frame (see [`crate::WeldedMesh`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Camera {
+    /// Projection kind.
+    pub projection: Projection,
+    /// Eye (for orthographic views: a point on the view axis outside the model).
+    pub eye: Vec3,
+    /// Point looked at.
+    pub target: Vec3,
+    /// The up vector as given.
+    pub up: Vec3,
+    /// Unit view direction (from the eye into the scene).
+    pub forward: Vec3,
+    /// Unit right axis of the image.
+    pub right: Vec3,
+    /// Unit up axis of the image (`right × forward`).
+    pub true_up: Vec3,
+    /// Image size in pixels.
+    pub width: u32,
+    /// Image size in pixels.
+    pub height: u32,
+    /// Pixels per unit (orthographic) or focal length in pixels (perspective).
+    pub scale: f32,
+    /// Image position of the view axis.
+    pub center_px: Vec2,
+}
+
+/// Smallest view depth (relative to the model diagonal) still drawn in perspective.
+pub(crate) const NEAR_REL: f32 = 1e-4;
+
+impl Camera {
+    /// Builds the camera for a mesh whose vertices are `positions` (centred frame, centre
+    /// `center` in file coordinates) with bounding-box diagonal `diagonal`.
+    pub fn new(
+        options: &CameraOptions,
+        positions: &[Vec3],
+        center: DVec3,
+        diagonal: f64,
+    ) -> Result<Camera> {
+        let (w, h) = options.size;
+        if w == 0 || h == 0 || w > 32768 || h > 32768 {
+            return Err(Error::Option(format!(
+                "image size {w}x{h} must be 1..=32768 on each side"
+            )));
+        }
+        if !(options.margin >= 0.0) || 2.0 * options.margin >= w.min(h) as f64 {
+            return Err(Error::Option(format!(
+                "margin {} leaves no room in a {w}x{h} image",
+                options.margin
+            )));
+        }
+        let local = |p: DVec3| (p - center).as_vec3();
+        let target = options.target.map(local).unwrap_or(Vec3::ZERO);
+        let (preset_dir, preset_up) = options.view.direction_and_up();
+        let dir_to_eye = match options.eye {
+            Some(eye) => local(eye) - target,
+            None => preset_dir.as_vec3(),
+        };
+        if !(dir_to_eye.length() > 0.0) {
+            return Err(Error::Option("the eye must differ from the target".into()));
+        }
+        let forward = (-dir_to_eye).normalize();
+        let up = options
+            .up
+            .map(|u| u.as_vec3())
+            .unwrap_or(preset_up.as_vec3());
+        let mut right = forward.cross(up);
+        if right.length() < 1e-6 * up.length().max(1e-30) {
+            // Up is parallel to the view direction: pick the nearest axis that is not.
+            let alt = if forward.y.abs() < 0.9 {
+                Vec3::Y
+            } else {
+                -Vec3::Z
+            };
+            right = forward.cross(alt);
+        }
+        let right = right.normalize();
+        let true_up = right.cross(forward);
+        let diag = diagonal.max(1e-30) as f32;
+
+        let mut cam = Camera {
+            projection: Projection::Orthographic,
+            eye: target + dir_to_eye.normalize() * diag * 2.0,
+            target,
+            up,
+            forward,
+            right,
+            true_up,
+            width: w,
+            height: h,
+            scale: 1.0,
+            center_px: Vec2::new(w as f32, h as f32) * 0.5,
+        };
+        let margin = options.margin as f32;
+        match options.perspective_fov_deg {
+            None => {
+                // Fit the projected bounds.
+                let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+                for &p in positions {
+                    let q = Vec2::new((p - target).dot(right), (p - target).dot(true_up));
+                    lo = lo.min(q);
+                    hi = hi.max(q);
+                }
+                let extent = (hi - lo).max(Vec2::splat(diag * 1e-6));
+                let avail = Vec2::new(w as f32, h as f32) - 2.0 * margin;
+                cam.scale = (avail.x / extent.x).min(avail.y / extent.y);
+                let mid = (lo + hi) * 0.5;
+                cam.center_px = Vec2::new(
+                    w as f32 * 0.5 - mid.x * cam.scale,
+                    h as f32 * 0.5 + mid.y * cam.scale,
+                );
+            }
+            Some(fov) => {
+                if !(fov > 0.5 && fov < 179.0) {
+                    return Err(Error::Option(format!(
+                        "fov {fov} must be between 0.5 and 179 degrees"
+                    )));
+                }
+                let fov = fov as f32;
+                cam.projection = Projection::Perspective { fov_deg: fov };
+                cam.scale = (h as f32 * 0.5) / (fov.to_radians() * 0.5).tan();
+                if options.eye.is_some() {
+                    cam.eye = target + dir_to_eye;
+                } else {
+                    // Bounding sphere (about the target) fits the smaller image half-extent.
+                    let r = positions
+                        .iter()
+                        .map(|p| p.distance(target))
+                        .fold(0.0f32, f32::max)
+                        .max(diag * 1e-6);
+                    let half_px = w.min(h) as f32 * 0.5 - margin;
+                    let alpha = (half_px / cam.scale).atan();
+                    cam.eye = target - forward * (r / alpha.sin());
+                }
+            }
+        }
+        Ok(cam)
+    }
+
+    /// View depth of a point: distance along `forward` from the eye.
+    #[inline]
+    pub fn depth(&self, p: Vec3) -> f32 {
+        (p - self.eye).dot(self.forward)
+    }
+
+    /// Projects a point to image pixels; returns the pixel and the homogeneous `w`
+    /// (view depth for perspective, 1 for orthographic). Points at or behind the eye give
+    /// non-finite pixels: clip first.
+    #[inline]
+    pub fn project(&self, p: Vec3) -> (Vec2, f32) {
+        match self.projection {
+            Projection::Orthographic => {
+                let d = p - self.target;
+                let q = Vec2::new(d.dot(self.right), -d.dot(self.true_up));
+                (self.center_px + q * self.scale, 1.0)
+            }
+            Projection::Perspective { .. } => {
+                let d = p - self.eye;
+                let z = d.dot(self.forward);
+                let q = Vec2::new(d.dot(self.right), -d.dot(self.true_up));
+                (self.center_px + q * (self.scale / z), z)
+            }
+        }
+    }
+
+    /// Whether a face with normal `n` through point `p` faces the eye.
+    #[inline]
+    pub fn is_front_facing(&self, n: Vec3, p: Vec3) -> bool {
+        match self.projection {
+            Projection::Orthographic => n.dot(self.forward) < 0.0,
+            Projection::Perspective { .. } => n.dot(self.eye - p) > 0.0,
+        }
+    }
+
+    /// Unit direction from a point toward the eye, and the distance to it (infinite for
+    /// orthographic views).
+    #[inline]
+    pub fn toward_eye(&self, p: Vec3) -> (Vec3, f32) {
+        match self.projection {
+            Projection::Orthographic => (-self.forward, f32::INFINITY),
+            Projection::Perspective { .. } => {
+                let d = self.eye - p;
+                let len = d.length();
+                (d / len, len)
+            }
+        }
+    }
+
+    /// Whether the projection is perspective.
+    pub fn is_perspective(&self) -> bool {
+        matches!(self.projection, Projection::Perspective { .. })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_cube() -> Vec<Vec3> {
+        (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32) - 0.5)
+            .collect()
+    }
+
+    #[test]
+    fn front_view_is_fitted_and_centred() {
+        let opts = CameraOptions {
+            view: ViewPreset::Front,
+            size: (200, 100),
+            margin: 10.0,
+            ..Default::default()
+        };
+        let cam = Camera::new(&opts, &unit_cube(), DVec3::ZERO, 3f64.sqrt()).unwrap();
+        let (a, _) = cam.project(Vec3::new(-0.5, 0.5, 0.0));
+        let (b, _) = cam.project(Vec3::new(0.5, -0.5, 0.0));
+        assert!((a - Vec2::new(60.0, 10.0)).length() < 1e-4, "{a}");
+        assert!((b - Vec2::new(140.0, 90.0)).length() < 1e-4, "{b}");
+    }
+
+    #[test]
+    fn top_view_has_minus_z_up_and_degenerate_up_is_repaired() {
+        let opts = CameraOptions {
+            view: ViewPreset::Top,
+            ..Default::default()
+        };
+        let cam = Camera::new(&opts, &unit_cube(), DVec3::ZERO, 1.0).unwrap();
+        assert!((cam.true_up - -Vec3::Z).length() < 1e-6);
+        let opts = CameraOptions {
+            eye: Some(DVec3::new(0.0, 5.0, 0.0)),
+            ..Default::default()
+        };
+        let cam = Camera::new(&opts, &unit_cube(), DVec3::ZERO, 1.0).unwrap();
+        assert!(cam.right.is_finite() && cam.true_up.is_finite());
+    }
+
+    #[test]
+    fn perspective_sphere_fits() {
+        let opts = CameraOptions {
+            perspective_fov_deg: Some(35.0),
+            margin: 0.0,
+            ..Default::default()
+        };
+        let cam = Camera::new(&opts, &unit_cube(), DVec3::ZERO, 3f64.sqrt()).unwrap();
+        // The silhouette of the bounding sphere touches the image edge: the tangent ray at
+        // angle alpha projects to 512 px from the centre.
+        let r = 0.75f32.sqrt();
+        let d = cam.eye.length();
+        let alpha = (r / d).asin();
+        assert!((alpha.tan() * cam.scale - 512.0).abs() < 0.05);
+    }
+}

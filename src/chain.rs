@@ -1,0 +1,191 @@
+//! Stage 6 — **chain**: join pieces of the same kind and visibility through shared mesh
+//! vertices into maximal polylines.
+//!
+//! Chains start at loose ends (degree one, or an interior split point) and junctions, and
+//! run on through vertices of degree two; at a junction of more than two pieces a chain
+//! continues along the smallest turn in the image. What is left afterwards are closed
+//! loops. Pieces of zero length are dropped.
+
+use glam::{Vec2, Vec3};
+
+use crate::camera::Camera;
+use crate::classify::LineKind;
+use crate::drawing::Polyline;
+use crate::model::Model;
+use crate::visibility::Piece;
+
+const NONE: u32 = u32::MAX;
+
+/// Chains `pieces` into polylines (in the image of `camera`).
+pub fn chain(model: &Model, camera: &Camera, pieces: &[Piece]) -> Vec<Polyline> {
+    let mut order: Vec<u32> = (0..pieces.len() as u32)
+        .filter(|&i| pieces[i as usize].t1 > pieces[i as usize].t0)
+        .collect();
+    order.sort_by_key(|&i| {
+        let p = &pieces[i as usize];
+        (p.kind, !p.visible)
+    });
+    let mut out = Vec::new();
+    for group in order.chunk_by(|&a, &b| {
+        let (a, b) = (&pieces[a as usize], &pieces[b as usize]);
+        a.kind == b.kind && a.visible == b.visible
+    }) {
+        let first = &pieces[group[0] as usize];
+        chain_group(
+            model,
+            camera,
+            pieces,
+            group,
+            first.kind,
+            first.visible,
+            &mut out,
+        );
+    }
+    out
+}
+
+/// The mesh vertex at an end of a piece, or `NONE` for a split point inside the edge.
+fn end_vertex(model: &Model, p: &Piece, end: usize) -> u32 {
+    let e = model.topology.edges[p.edge as usize];
+    match end {
+        0 if p.t0 == 0.0 => e.v[0],
+        1 if p.t1 == 1.0 => e.v[1],
+        _ => NONE,
+    }
+}
+
+fn end_point(model: &Model, p: &Piece, end: usize) -> Vec3 {
+    let e = model.topology.edges[p.edge as usize];
+    let (a, b) = (
+        model.mesh.positions[e.v[0] as usize],
+        model.mesh.positions[e.v[1] as usize],
+    );
+    a.lerp(b, if end == 0 { p.t0 } else { p.t1 })
+}
+
+fn chain_group(
+    model: &Model,
+    camera: &Camera,
+    pieces: &[Piece],
+    group: &[u32],
+    kind: LineKind,
+    visible: bool,
+    out: &mut Vec<Polyline>,
+) {
+    // Incidence: (vertex, local piece index, end), sorted by vertex.
+    let mut inc: Vec<(u32, u32, u8)> = Vec::with_capacity(group.len() * 2);
+    for (k, &i) in group.iter().enumerate() {
+        for end in 0..2 {
+            let v = end_vertex(model, &pieces[i as usize], end);
+            if v != NONE {
+                inc.push((v, k as u32, end as u8));
+            }
+        }
+    }
+    inc.sort_unstable();
+    let at = |v: u32| -> &[(u32, u32, u8)] {
+        if v == NONE {
+            return &[];
+        }
+        let lo = inc.partition_point(|x| x.0 < v);
+        let hi = inc.partition_point(|x| x.0 <= v);
+        &inc[lo..hi]
+    };
+    let degree = |v: u32| at(v).len();
+    let piece = |k: u32| &pieces[group[k as usize] as usize];
+
+    // Start chains at loose ends and junctions first, loops last.
+    let mut starts: Vec<(u8, u32, u8)> = Vec::with_capacity(group.len());
+    for k in 0..group.len() as u32 {
+        let d0 = degree(end_vertex(model, piece(k), 0));
+        let d1 = degree(end_vertex(model, piece(k), 1));
+        let rank = |d: usize| match d {
+            0 | 1 => 0u8,
+            2 => 2,
+            _ => 1,
+        };
+        let (r0, r1) = (rank(d0), rank(d1));
+        if r0 <= r1 {
+            starts.push((r0, k, 0));
+        } else {
+            starts.push((r1, k, 1));
+        }
+    }
+    starts.sort_unstable();
+
+    let mut used = vec![false; group.len()];
+    for &(_, k0, start_end) in &starts {
+        if used[k0 as usize] {
+            continue;
+        }
+        used[k0 as usize] = true;
+        let p0 = piece(k0);
+        let start_vertex = end_vertex(model, p0, start_end as usize);
+        let mut pts3 = vec![
+            end_point(model, p0, start_end as usize),
+            end_point(model, p0, 1 - start_end as usize),
+        ];
+        let mut node = end_vertex(model, p0, 1 - start_end as usize);
+        while node != NONE {
+            let here = at(node);
+            let prev2 = camera.project(pts3[pts3.len() - 2]).0;
+            let cur2 = camera.project(pts3[pts3.len() - 1]).0;
+            let incoming = (cur2 - prev2).normalize_or_zero();
+            let mut best: Option<(f32, u32, u8)> = None;
+            for &(_, k, end) in here {
+                if used[k as usize] {
+                    continue;
+                }
+                let far = end_point(model, piece(k), 1 - end as usize);
+                let outgoing = (camera.project(far).0 - cur2).normalize_or_zero();
+                // Smallest turn = largest cosine between incoming and outgoing.
+                let score = if here.len() == 2 {
+                    2.0
+                } else {
+                    incoming.dot(outgoing)
+                };
+                if best.is_none_or(|b| score > b.0) {
+                    best = Some((score, k, end));
+                }
+            }
+            let Some((_, k, end)) = best else { break };
+            used[k as usize] = true;
+            pts3.push(end_point(model, piece(k), 1 - end as usize));
+            node = end_vertex(model, piece(k), 1 - end as usize);
+            if node == start_vertex {
+                break;
+            }
+        }
+        let closed = node != NONE && node == start_vertex && pts3.len() >= 4;
+        if closed {
+            pts3.pop();
+        }
+        let points: Vec<[f32; 2]> = pts3
+            .iter()
+            .map(|&p| camera.project(p).0.to_array())
+            .collect();
+        let points3d = pts3
+            .iter()
+            .map(|&p| model.mesh.to_file_coords(p).to_array())
+            .collect();
+        out.push(Polyline {
+            kind,
+            visible,
+            closed,
+            points,
+            points3d,
+        });
+    }
+}
+
+/// Total length of a polyline in the image (including the closing segment).
+pub fn image_length(points: &[[f32; 2]], closed: bool) -> f32 {
+    let mut len: f32 = points
+        .windows(2)
+        .map(|w| Vec2::from(w[0]).distance(Vec2::from(w[1])))
+        .sum();
+    if closed && points.len() > 2 {
+        len += Vec2::from(points[0]).distance(Vec2::from(*points.last().unwrap()));
+    }
+    len
+}

@@ -1,0 +1,159 @@
+//! Stage 4 — **classify**, per view: which faces face the eye, and which edges are
+//! feature lines ([`LineKind`]) in this view.
+//!
+//! * `silhouette`: one face front-facing, the other not;
+//! * `boundary`: one face, more than two (non-manifold), or two with inconsistent winding;
+//! * `crease`: the angle between the two face normals is at least the crease angle.
+//!
+//! An edge that is several of these is reported once, silhouette > boundary > crease.
+//! Silhouette and boundary edges are also the *contours*: the only places where the
+//! visibility of other lines can change (see [`crate::visibility`]).
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::adjacency::{EdgeTopology, Topology};
+use crate::camera::Camera;
+use glam::Vec3;
+
+/// The kind of a feature line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LineKind {
+    /// Between a front-facing and a back-facing face: the outline.
+    Silhouette,
+    /// Open border of a surface, or a non-manifold edge.
+    Boundary,
+    /// A sharp edge: the dihedral angle is at least the crease angle.
+    Crease,
+}
+
+impl LineKind {
+    /// All kinds, in priority order.
+    pub const ALL: [LineKind; 3] = [LineKind::Silhouette, LineKind::Boundary, LineKind::Crease];
+
+    /// Lower-case name, as in the SVG ids and the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            LineKind::Silhouette => "silhouette",
+            LineKind::Boundary => "boundary",
+            LineKind::Crease => "crease",
+        }
+    }
+
+    /// Parses a lower-case name.
+    pub fn from_name(s: &str) -> Option<LineKind> {
+        LineKind::ALL.into_iter().find(|k| k.name() == s)
+    }
+}
+
+/// A set of line kinds. Default: all three.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KindSet(u8);
+
+impl KindSet {
+    /// Every kind.
+    pub const ALL: KindSet = KindSet(0b111);
+    /// No kind.
+    pub const NONE: KindSet = KindSet(0);
+
+    /// Whether `k` is in the set.
+    pub fn contains(self, k: LineKind) -> bool {
+        self.0 & (1 << k as u8) != 0
+    }
+
+    /// The set with `k` added.
+    pub fn with(self, k: LineKind) -> KindSet {
+        KindSet(self.0 | (1 << k as u8))
+    }
+}
+
+impl Default for KindSet {
+    fn default() -> Self {
+        KindSet::ALL
+    }
+}
+
+/// An edge to draw in this view.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate {
+    /// Edge id in the [`Topology`].
+    pub edge: u32,
+    /// Its kind in this view.
+    pub kind: LineKind,
+    /// Hidden without a ray test: both faces turn away from the eye and belong to a
+    /// closed component the eye is outside of, so the component itself covers the edge.
+    pub self_hidden: bool,
+}
+
+/// The per-view classification.
+#[derive(Clone, Debug)]
+pub struct Classification {
+    /// Per face: faces the eye.
+    pub front: Vec<bool>,
+    /// Edges to draw (filtered by the requested kinds).
+    pub candidates: Vec<Candidate>,
+    /// All silhouette and boundary edges of the view, whatever kinds are drawn.
+    pub contours: Vec<u32>,
+}
+
+/// Classifies every edge for `camera`. `crease_deg` is the crease threshold, `kinds` the
+/// kinds to draw. `eye_outside` tells, per component, whether the eye is certainly
+/// outside it (for the self-hidden shortcut).
+pub fn classify(
+    topo: &Topology,
+    positions: &[Vec3],
+    camera: &Camera,
+    crease_deg: f32,
+    kinds: KindSet,
+    eye_outside: &[bool],
+) -> Classification {
+    let front: Vec<bool> = topo
+        .triangles
+        .par_iter()
+        .zip(&topo.normals)
+        .map(|(t, &n)| camera.is_front_facing(n, positions[t[0] as usize]))
+        .collect();
+    let kinds_of: Vec<(Option<LineKind>, bool)> = topo
+        .edges
+        .par_iter()
+        .enumerate()
+        .map(|(id, e)| match e.topology {
+            EdgeTopology::Boundary | EdgeTopology::NonManifold | EdgeTopology::Inconsistent => {
+                (Some(LineKind::Boundary), false)
+            }
+            EdgeTopology::Manifold => {
+                let (f0, f1) = (e.faces[0] as usize, e.faces[1] as usize);
+                if front[f0] != front[f1] {
+                    (Some(LineKind::Silhouette), false)
+                } else if topo.dihedral_deg[id] >= crease_deg {
+                    let comp = topo.component[f0] as usize;
+                    let hidden = !front[f0] && topo.component_closed[comp] && eye_outside[comp];
+                    (Some(LineKind::Crease), hidden)
+                } else {
+                    (None, false)
+                }
+            }
+        })
+        .collect();
+    let mut candidates = Vec::new();
+    let mut contours = Vec::new();
+    for (id, &(kind, self_hidden)) in kinds_of.iter().enumerate() {
+        let Some(kind) = kind else { continue };
+        if kind != LineKind::Crease {
+            contours.push(id as u32);
+        }
+        if kinds.contains(kind) {
+            candidates.push(Candidate {
+                edge: id as u32,
+                kind,
+                self_hidden,
+            });
+        }
+    }
+    Classification {
+        front,
+        candidates,
+        contours,
+    }
+}

@@ -1,0 +1,53 @@
+//! The library's one error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong between reading a mesh and writing a drawing.
+///
+/// Every variant names the file it is about, and the line where that is known, so that
+/// the binary can print it as one line. Mesh defects that still give a drawing (duplicate
+/// vertices, flipped faces, non-manifold edges, zero-area triangles) are *not* errors: they
+/// are counted in [`crate::Stats`].
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The input file could not be opened or read.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// The OBJ text is malformed (a bad number, a face index out of range, ...).
+    #[error("{}{}: {message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The 1-based line, when it could be located.
+        line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file parsed but holds no triangle with a non-zero area.
+    #[error("{}: no triangles to draw ({message})", path.display())]
+    Empty {
+        /// The file.
+        path: PathBuf,
+        /// Why: no faces at all, or only degenerate ones.
+        message: String,
+    },
+    /// An option value is out of range (for example a negative weld tolerance).
+    #[error("invalid option: {0}")]
+    Option(String),
+    /// The output file could not be written; nothing was left at its path.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        /// The output file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,59 @@
+//! # linework
+//!
+//! Exact vector line drawings — silhouettes, creases and open boundaries, with hidden
+//! lines removed or dashed — of triangle meshes as people really have them: CAD exports,
+//! LEGO/LDraw models and scans, made of many submeshes whose vertices are duplicated at
+//! the seams, with flipped faces and non-manifold edges.
+//!
+//! Everything is decided analytically in mesh space, per view; nothing is detected in
+//! pixels. The pipeline, one module per stage:
+//!
+//! 1. [`load`]: the OBJ file → a [`Mesh`] triangle soup (`f64`, objects and materials
+//!    kept, zero-area triangles dropped).
+//! 2. [`weld`]: vertices within a tolerance (default 1e-5 of the bounding-box diagonal)
+//!    are merged across submeshes with a spatial hash → a centred [`WeldedMesh`].
+//! 3. [`adjacency`]: half-edges sorted by vertex pair → the edge table, winding repaired
+//!    per component, closed components turned outward, dihedral angles → [`Topology`].
+//!    A BVH (obvhs) over all triangles is built alongside; together they form a [`Model`],
+//!    built once and drawn from any number of views.
+//! 4. [`classify`]: per view, front/back faces and the feature edges: silhouette, boundary,
+//!    crease (dihedral angle ≥ 40° by default).
+//! 5. [`visibility`]: each feature edge is split where its image crosses a silhouette or
+//!    boundary edge and where it pierces a triangle; one BVH ray per piece decides it.
+//! 6. [`chain`]: pieces of the same kind and visibility join into long polylines → a
+//!    [`Drawing`].
+//! 7. [`output`]: the drawing as layered SVG or JSON.
+//!
+//! ```no_run
+//! use linework::{CameraOptions, LineOptions, Model, WeldOptions, ViewPreset};
+//! let model = Model::open("part.obj".as_ref(), &WeldOptions::default())?;
+//! let camera = CameraOptions { view: ViewPreset::Front, ..Default::default() };
+//! let drawing = model.draw(&camera, &LineOptions::default())?;
+//! let svg = linework::output::to_svg(&drawing, &Default::default());
+//! # Ok::<(), linework::Error>(())
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod adjacency;
+pub mod camera;
+pub mod chain;
+pub mod classify;
+pub mod drawing;
+pub mod error;
+pub mod load;
+pub mod model;
+pub mod output;
+pub mod visibility;
+pub mod weld;
+
+pub use adjacency::{Topology, NO_FACE};
+pub use camera::{Camera, CameraOptions, Projection, ViewPreset};
+pub use classify::{KindSet, LineKind};
+pub use drawing::{CameraInfo, Drawing, Polyline, Stats, Timings};
+pub use error::{Error, Result};
+pub use load::{load_obj, Mesh};
+pub use model::{LineOptions, Model};
+pub use output::{HiddenLines, SvgOptions};
+pub use weld::{WeldOptions, WeldedMesh};

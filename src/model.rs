@@ -1,0 +1,224 @@
+//! The reusable worker: a mesh preprocessed once (welded, edge table, BVH) and asked for
+//! any number of views.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use glam::{Vec3, Vec3A};
+use obvhs::cwbvh::builder::build_cwbvh_from_tris;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::Ray;
+use obvhs::triangle::Triangle;
+use obvhs::BvhBuildParams;
+use rayon::prelude::*;
+
+use crate::adjacency::{EdgeTopology, Topology};
+use crate::camera::{Camera, CameraOptions};
+use crate::classify::{classify, KindSet};
+use crate::drawing::{CameraInfo, Drawing, Stats, Timings};
+use crate::error::Result;
+use crate::load::{load_obj, Mesh};
+use crate::output::HiddenLines;
+use crate::visibility::{resolve, RAY_OFFSET_REL};
+use crate::weld::{weld, WeldOptions, WeldedMesh};
+
+/// Which lines a view draws. Defaults: crease angle 40°, hidden lines left out, all kinds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineOptions {
+    /// Minimum dihedral angle (between face normals, degrees) of a crease. Default: 40.
+    pub crease_angle_deg: f32,
+    /// Hidden lines: left out, or kept (dashed or shown) in the drawing. Default: hide.
+    pub hidden: HiddenLines,
+    /// Kinds to draw. Default: all.
+    pub kinds: KindSet,
+}
+
+impl Default for LineOptions {
+    fn default() -> Self {
+        LineOptions {
+            crease_angle_deg: 40.0,
+            hidden: HiddenLines::Hide,
+            kinds: KindSet::ALL,
+        }
+    }
+}
+
+/// A mesh ready to be drawn from any view.
+pub struct Model {
+    /// The welded, centred mesh.
+    pub mesh: WeldedMesh,
+    /// Its edge table, repaired winding and dihedral angles.
+    pub topology: Topology,
+    /// BVH over `topology.triangles`.
+    pub bvh: CwBvh,
+    /// The triangles as the BVH's primitives (same order as `topology.triangles`).
+    pub tris: Vec<Triangle>,
+    /// Per component: bounds, for "is the eye outside?".
+    component_bounds: Vec<(Vec3, Vec3)>,
+    /// Mesh counts (the per-view ones are filled in by [`Model::draw`]).
+    pub stats: Stats,
+}
+
+impl Model {
+    /// Loads and preprocesses an OBJ file.
+    pub fn open(path: &Path, weld: &WeldOptions) -> Result<Model> {
+        let t = Instant::now();
+        let mesh = load_obj(path)?;
+        let load = ms(t.elapsed());
+        let mut model = Model::new(&mesh, weld)?;
+        model.stats.timings_ms.load = load;
+        Ok(model)
+    }
+
+    /// Preprocesses a loaded mesh: weld, adjacency, BVH.
+    pub fn new(mesh: &Mesh, weld_options: &WeldOptions) -> Result<Model> {
+        let mut timings = Timings::default();
+        let t = Instant::now();
+        let welded = weld(mesh, weld_options)?;
+        timings.weld = ms(t.elapsed());
+
+        let t = Instant::now();
+        let topology = Topology::new(&welded);
+        timings.adjacency = ms(t.elapsed());
+
+        let t = Instant::now();
+        let tris: Vec<Triangle> = topology
+            .triangles
+            .par_iter()
+            .map(|t| {
+                let [v0, v1, v2] = t.map(|i| Vec3A::from(welded.positions[i as usize]));
+                Triangle { v0, v1, v2 }
+            })
+            .collect();
+        let bvh = build_cwbvh_from_tris(
+            &tris,
+            BvhBuildParams::very_fast_build(),
+            &mut Duration::default(),
+        );
+        timings.bvh = ms(t.elapsed());
+
+        let ncomp = topology.component_closed.len();
+        let mut component_bounds = vec![(Vec3::INFINITY, Vec3::NEG_INFINITY); ncomp];
+        for (f, tri) in topology.triangles.iter().enumerate() {
+            let b = &mut component_bounds[topology.component[f] as usize];
+            for &v in tri {
+                let p = welded.positions[v as usize];
+                b.0 = b.0.min(p);
+                b.1 = b.1.max(p);
+            }
+        }
+
+        let [boundary, _, inconsistent, nonmanifold] = topology.edge_counts();
+        let stats = Stats {
+            input_vertices: mesh.positions.len(),
+            welded_vertices: welded.positions.len(),
+            triangles: topology.triangles.len(),
+            degenerate_triangles: mesh.degenerate_triangles + welded.collapsed_triangles,
+            edges: topology.edges.len(),
+            boundary_edges: boundary,
+            nonmanifold_edges: nonmanifold + inconsistent,
+            reoriented_triangles: topology.reoriented_triangles,
+            timings_ms: timings,
+            ..Stats::default()
+        };
+        Ok(Model {
+            mesh: welded,
+            topology,
+            bvh,
+            tris,
+            component_bounds,
+            stats,
+        })
+    }
+
+    /// The concrete camera for `options`.
+    pub fn camera(&self, options: &CameraOptions) -> Result<Camera> {
+        Camera::new(
+            options,
+            &self.mesh.positions,
+            self.mesh.center,
+            self.mesh.diagonal,
+        )
+    }
+
+    /// Draws one view: classify → visibility → chain.
+    pub fn draw(&self, camera: &CameraOptions, lines: &LineOptions) -> Result<Drawing> {
+        let cam = self.camera(camera)?;
+        Ok(self.draw_with(&cam, lines))
+    }
+
+    /// Draws one view with a concrete camera.
+    pub fn draw_with(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
+        let mut stats = self.stats;
+        let t = Instant::now();
+        let eye_outside: Vec<bool> = self
+            .component_bounds
+            .iter()
+            .map(|&(lo, hi)| {
+                !cam.is_perspective() || {
+                    let pad = (hi - lo) * 1e-3;
+                    cam.eye.cmplt(lo - pad).any() || cam.eye.cmpgt(hi + pad).any()
+                }
+            })
+            .collect();
+        let cls = classify(
+            &self.topology,
+            &self.mesh.positions,
+            cam,
+            lines.crease_angle_deg,
+            lines.kinds,
+            &eye_outside,
+        );
+        stats.timings_ms.classify = ms(t.elapsed());
+        stats.candidate_edges = cls.candidates.len();
+
+        let t = Instant::now();
+        let keep_hidden = lines.hidden != HiddenLines::Hide;
+        let vis = resolve(self, cam, &cls, keep_hidden);
+        stats.timings_ms.visibility = ms(t.elapsed());
+        stats.rays = vis.rays;
+
+        let t = Instant::now();
+        let polylines = crate::chain::chain(self, cam, &vis.pieces);
+        stats.timings_ms.chain = ms(t.elapsed());
+        Drawing {
+            width: cam.width,
+            height: cam.height,
+            camera: CameraInfo::new(cam, &self.mesh),
+            polylines,
+            stats,
+        }
+    }
+
+    /// Whether point `p` (centred frame) is seen from the eye, ignoring the faces `own`
+    /// (the faces of the edge `p` lies on).
+    pub fn is_visible(&self, cam: &Camera, p: Vec3, own: &[u32]) -> bool {
+        let (dir, dist) = cam.toward_eye(p);
+        let offset = RAY_OFFSET_REL * self.mesh.diagonal as f32;
+        if dist <= offset {
+            return true;
+        }
+        let ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), offset, dist - offset);
+        self.bvh.ray_traverse_miss(ray, |ray, id| {
+            let f = self.bvh.primitive_indices[id];
+            if own.contains(&f) {
+                f32::INFINITY
+            } else {
+                self.tris[f as usize].intersect(ray)
+            }
+        })
+    }
+
+    /// Number of edges of the welded mesh that are boundary or non-manifold.
+    pub fn open_edge_count(&self) -> usize {
+        self.topology
+            .edges
+            .iter()
+            .filter(|e| e.topology != EdgeTopology::Manifold)
+            .count()
+    }
+}
+
+pub(crate) fn ms(d: Duration) -> f64 {
+    (d.as_secs_f64() * 1e6).round() / 1e3
+}

@@ -1,0 +1,229 @@
+//! Stage 7 — **output**: a [`Drawing`] as layered SVG or as JSON, and safe file writing.
+//!
+//! The SVG has one Inkscape layer (`<g>`) per kind — `silhouette`, `boundary`, `crease` —
+//! plus `hidden`, drawn first so visible lines lie on top; one `<path>` per polyline with
+//! coordinates rounded to 2 decimals; round caps and joins.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::Path;
+
+use crate::classify::LineKind;
+use crate::drawing::{Drawing, Polyline};
+use crate::error::{Error, Result};
+
+/// How hidden lines are handled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum HiddenLines {
+    /// Left out (the default).
+    #[default]
+    Hide,
+    /// Drawn dashed, black.
+    Dashed,
+    /// Drawn solid, grey.
+    Show,
+}
+
+/// SVG styling. Defaults: silhouette 2.0, boundary 1.5, crease 1.0, hidden 0.75 px.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SvgOptions {
+    /// Stroke width of silhouette lines. Default: 2.0.
+    pub silhouette_width: f32,
+    /// Stroke width of boundary lines. Default: 1.5.
+    pub boundary_width: f32,
+    /// Stroke width of crease lines. Default: 1.0.
+    pub crease_width: f32,
+    /// Stroke width of hidden lines. Default: 0.75.
+    pub hidden_width: f32,
+    /// Hidden-line style (only matters when the drawing holds hidden lines).
+    pub hidden: HiddenLines,
+    /// Source file named in the `<title>`.
+    pub title: String,
+}
+
+impl Default for SvgOptions {
+    fn default() -> Self {
+        SvgOptions {
+            silhouette_width: 2.0,
+            boundary_width: 1.5,
+            crease_width: 1.0,
+            hidden_width: 0.75,
+            hidden: HiddenLines::Dashed,
+            title: String::new(),
+        }
+    }
+}
+
+impl SvgOptions {
+    /// Stroke width for `kind`.
+    pub fn width(&self, kind: LineKind) -> f32 {
+        match kind {
+            LineKind::Silhouette => self.silhouette_width,
+            LineKind::Boundary => self.boundary_width,
+            LineKind::Crease => self.crease_width,
+        }
+    }
+}
+
+/// Formats a coordinate with at most two decimals and no trailing zeros.
+fn num(out: &mut String, x: f32) {
+    let r = (x as f64 * 100.0).round() / 100.0;
+    let r = if r == 0.0 { 0.0 } else { r };
+    let s = format!("{r:.2}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    out.push_str(s);
+}
+
+fn path_data(p: &Polyline) -> String {
+    let mut d = String::with_capacity(p.points.len() * 14);
+    for (i, pt) in p.points.iter().enumerate() {
+        d.push(if i == 0 { 'M' } else { 'L' });
+        num(&mut d, pt[0]);
+        d.push(' ');
+        num(&mut d, pt[1]);
+    }
+    if p.closed {
+        d.push('Z');
+    }
+    d
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The SVG document for `drawing`.
+pub fn to_svg(drawing: &Drawing, options: &SvgOptions) -> String {
+    to_svg_with_underlay(drawing, options, None)
+}
+
+/// The SVG document, with an optional raster underlay (a `data:` URL of a PNG of the
+/// drawing's size) placed beneath the lines.
+pub fn to_svg_with_underlay(
+    drawing: &Drawing,
+    options: &SvgOptions,
+    underlay: Option<&str>,
+) -> String {
+    let (w, h) = (drawing.width, drawing.height);
+    let mut s = String::new();
+    let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" width="{w}" height="{h}" viewBox="0 0 {w} {h}">"#
+    );
+    let _ = writeln!(s, "<title>{}</title>", escape(&options.title));
+    let c = &drawing.camera;
+    let v = |a: [f64; 3]| format!("{},{},{}", a[0], a[1], a[2]);
+    let _ = writeln!(
+        s,
+        "<desc>linework {} camera: eye {} target {} up {}{}</desc>",
+        c.projection,
+        v(c.eye),
+        v(c.target),
+        v(c.up),
+        c.fov_deg.map(|f| format!(" fov {f}°")).unwrap_or_default()
+    );
+    if let Some(url) = underlay {
+        let _ = writeln!(
+            s,
+            r#"<g id="tone" inkscape:groupmode="layer" inkscape:label="tone"><image x="0" y="0" width="{w}" height="{h}" preserveAspectRatio="none" href="{url}" xlink:href="{url}"/></g>"#
+        );
+    }
+    let mut layer = |id: &str,
+                     width: f32,
+                     stroke: &str,
+                     dash: Option<String>,
+                     filter: &dyn Fn(&Polyline) -> bool| {
+        let paths: Vec<&Polyline> = drawing.polylines.iter().filter(|p| filter(p)).collect();
+        let dash = dash
+            .map(|d| format!(r#" stroke-dasharray="{d}""#))
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            r#"<g id="{id}" inkscape:groupmode="layer" inkscape:label="{id}" fill="none" stroke="{stroke}" stroke-width="{width}" stroke-linecap="round" stroke-linejoin="round"{dash}>"#
+        );
+        for p in paths {
+            let _ = writeln!(s, r#"<path d="{}"/>"#, path_data(p));
+        }
+        let _ = writeln!(s, "</g>");
+    };
+    let hw = options.hidden_width;
+    match options.hidden {
+        HiddenLines::Show => layer("hidden", hw, "#808080", None, &|p| !p.visible),
+        _ => layer(
+            "hidden",
+            hw,
+            "#000000",
+            Some(format!("{} {}", hw * 4.0, hw * 3.0)),
+            &|p| !p.visible,
+        ),
+    }
+    for kind in [LineKind::Crease, LineKind::Boundary, LineKind::Silhouette] {
+        layer(kind.name(), options.width(kind), "#000000", None, &|p| {
+            p.visible && p.kind == kind
+        });
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The JSON document for `drawing` (see the README for its schema).
+pub fn to_json(drawing: &Drawing) -> String {
+    let mut s = serde_json::to_string(drawing).expect("a Drawing always serialises");
+    s.push('\n');
+    s
+}
+
+/// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed,
+/// so a failed write never leaves a partial or clobbered file. `-` writes to stdout.
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
+    let err = |source| Error::Write {
+        path: path.to_owned(),
+        source,
+    };
+    if path.as_os_str() == "-" {
+        let mut out = std::io::stdout().lock();
+        return out.write_all(bytes).and_then(|_| out.flush()).map_err(err);
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| err(std::io::Error::other("not a file name")))?;
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err(e));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_have_at_most_two_decimals() {
+        let mut s = String::new();
+        for x in [1.0f32, 1.5, 1.005, -0.001, 123.456, 7.1] {
+            num(&mut s, x);
+            s.push(' ');
+        }
+        assert_eq!(s, "1 1.5 1 0 123.46 7.1 ");
+    }
+}

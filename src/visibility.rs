@@ -1,0 +1,338 @@
+//! Stage 5 — **visibility**, exact and in vector form.
+//!
+//! Along a feature edge, whether a point is seen can only change where the edge's image
+//! crosses the image of a contour (silhouette or boundary edge), where the edge pierces a
+//! triangle, or at its ends (see `design/visibility.md`). So each candidate edge is split
+//!
+//! 1. at its image-space crossings with contour edges, found through a uniform grid over
+//!    the projected contours (cost ≈ edges + crossings, never all pairs); in perspective a
+//!    crossing at image fraction `s` lies at 3D fraction `t = s·w_a / ((1 − s)·w_b + s·w_a)`;
+//! 2. where it pierces another triangle (a BVH segment query);
+//!
+//! and then one ray per piece, from its 3D midpoint toward the eye, against the BVH of all
+//! triangles (ignoring the edge's own faces, starting a small offset relative to the model
+//! size away from the surface) decides the whole piece. No sampling, no depth buffer.
+
+use glam::{Vec2, Vec3, Vec3A};
+use obvhs::ray::Ray;
+use rayon::prelude::*;
+
+use crate::camera::{Camera, NEAR_REL};
+use crate::classify::{Classification, LineKind};
+use crate::model::Model;
+
+/// A part of an edge, between two parameters along it, with one visibility.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    /// Edge id.
+    pub edge: u32,
+    /// Its kind in this view.
+    pub kind: LineKind,
+    /// Start parameter along the edge, from `v[0]` (0) to `v[1]` (1).
+    pub t0: f32,
+    /// End parameter, `t0 < t1`.
+    pub t1: f32,
+    /// Seen from the eye.
+    pub visible: bool,
+}
+
+/// Ray origin offset, relative to the bounding-box diagonal.
+pub const RAY_OFFSET_REL: f32 = 1e-5;
+/// Split points closer than this (in edge parameter) are merged.
+const SPLIT_EPS: f32 = 1e-6;
+
+/// The result of the visibility stage.
+#[derive(Clone, Debug, Default)]
+pub struct Visibility {
+    /// Pieces, per edge in order of `t`, consecutive pieces of one edge differing in
+    /// visibility.
+    pub pieces: Vec<Piece>,
+    /// Occlusion rays cast.
+    pub rays: usize,
+}
+
+/// A projected contour edge.
+#[derive(Clone, Copy)]
+struct Segment {
+    a: Vec2,
+    b: Vec2,
+    v: [u32; 2],
+}
+
+/// Splits and ray-tests every candidate of `cls`. `keep_hidden`: also return the hidden
+/// pieces (otherwise only visible ones).
+pub fn resolve(
+    model: &Model,
+    camera: &Camera,
+    cls: &Classification,
+    keep_hidden: bool,
+) -> Visibility {
+    let mesh = &model.mesh;
+    let topo = &model.topology;
+    let diag = mesh.diagonal as f32;
+    let near = NEAR_REL * diag;
+
+    let segments: Vec<Segment> = cls
+        .contours
+        .iter()
+        .filter_map(|&e| {
+            let edge = topo.edges[e as usize];
+            let (p, q) = (
+                mesh.positions[edge.v[0] as usize],
+                mesh.positions[edge.v[1] as usize],
+            );
+            let (t0, t1) = clip_near(camera, p, q, near)?;
+            let a = camera.project(p.lerp(q, t0)).0;
+            let b = camera.project(p.lerp(q, t1)).0;
+            Some(Segment { a, b, v: edge.v })
+        })
+        .collect();
+    let grid = Grid::new(&segments);
+
+    let results: Vec<(Vec<Piece>, usize)> = cls
+        .candidates
+        .par_iter()
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(ids, splits): &mut (Vec<u32>, Vec<f32>), cand| {
+                let edge = topo.edges[cand.edge as usize];
+                let (p, q) = (
+                    mesh.positions[edge.v[0] as usize],
+                    mesh.positions[edge.v[1] as usize],
+                );
+                let Some((tl, th)) = clip_near(camera, p, q, near) else {
+                    return (Vec::new(), 0);
+                };
+                let piece = |t0, t1, visible| Piece {
+                    edge: cand.edge,
+                    kind: cand.kind,
+                    t0,
+                    t1,
+                    visible,
+                };
+                if cand.self_hidden {
+                    let pieces = if keep_hidden {
+                        vec![piece(tl, th, false)]
+                    } else {
+                        Vec::new()
+                    };
+                    return (pieces, 0);
+                }
+                splits.clear();
+                splits.push(tl);
+                splits.push(th);
+
+                // 1. Image-space crossings with contours.
+                let (a, wa) = camera.project(p.lerp(q, tl));
+                let (b, wb) = camera.project(p.lerp(q, th));
+                ids.clear();
+                grid.visit(a, b, |cell| ids.extend_from_slice(grid.cell(cell)));
+                ids.sort_unstable();
+                ids.dedup();
+                for &s_id in ids.iter() {
+                    let s = &segments[s_id as usize];
+                    if s.v.contains(&edge.v[0]) || s.v.contains(&edge.v[1]) {
+                        continue;
+                    }
+                    for s_frac in crossings(a, b, s.a, s.b) {
+                        // Perspective-correct: image fraction -> 3D fraction.
+                        let t = if camera.is_perspective() {
+                            s_frac * wa / ((1.0 - s_frac) * wb + s_frac * wa)
+                        } else {
+                            s_frac
+                        };
+                        splits.push(tl + t * (th - tl));
+                    }
+                }
+
+                // 2. Piercings: the edge as a segment against the BVH.
+                let dir = q - p;
+                let seg_ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), tl, th);
+                model.bvh.ray_traverse_anyhit(seg_ray, |ray, id| {
+                    let f = model.bvh.primitive_indices[id] as usize;
+                    let tri = topo.triangles[f];
+                    if tri.contains(&edge.v[0]) || tri.contains(&edge.v[1]) {
+                        return;
+                    }
+                    let t = model.tris[f].intersect(ray);
+                    if t.is_finite() {
+                        splits.push(t);
+                    }
+                });
+
+                splits.sort_unstable_by(f32::total_cmp);
+                let mut pieces: Vec<Piece> = Vec::new();
+                let mut rays = 0;
+                let mut start = splits[0];
+                let own: Vec<u32> = topo.edge_faces(cand.edge).collect();
+                for &t in &splits[1..] {
+                    if t - start <= SPLIT_EPS {
+                        continue;
+                    }
+                    let mid = p.lerp(q, 0.5 * (start + t));
+                    rays += 1;
+                    let visible = model.is_visible(camera, mid, &own);
+                    match pieces.last_mut() {
+                        Some(last) if last.visible == visible => last.t1 = t,
+                        _ => pieces.push(piece(start, t, visible)),
+                    }
+                    start = t;
+                }
+                if let Some(last) = pieces.last_mut() {
+                    // Absorb a sliver left at the end by the epsilon merge.
+                    last.t1 = th;
+                }
+                if !keep_hidden {
+                    pieces.retain(|p| p.visible);
+                }
+                (pieces, rays)
+            },
+        )
+        .collect();
+    let rays = results.iter().map(|r| r.1).sum();
+    let pieces = results.into_iter().flat_map(|r| r.0).collect();
+    Visibility { pieces, rays }
+}
+
+/// The part `[t0, t1]` of the edge p→q in front of the near plane (perspective), or the
+/// whole edge (orthographic); `None` when all of it is behind.
+pub(crate) fn clip_near(camera: &Camera, p: Vec3, q: Vec3, near: f32) -> Option<(f32, f32)> {
+    if !camera.is_perspective() {
+        return Some((0.0, 1.0));
+    }
+    let (wp, wq) = (camera.depth(p), camera.depth(q));
+    match (wp >= near, wq >= near) {
+        (true, true) => Some((0.0, 1.0)),
+        (false, false) => None,
+        (true, false) => Some((0.0, (wp - near) / (wp - wq))),
+        (false, true) => Some(((near - wp) / (wq - wp), 1.0)),
+    }
+}
+
+/// Fractions along a→b where it meets segment c→d: a proper crossing, an end of c→d
+/// touching a→b (T-junction), or the ends of an overlap when the two are collinear.
+fn crossings(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> impl Iterator<Item = f32> {
+    let r = b - a;
+    let s = d - c;
+    let denom = r.perp_dot(s);
+    let qp = c - a;
+    let rr = r.length_squared();
+    let scale = rr.sqrt() * s.length();
+    let mut out = [f32::NAN; 2];
+    if rr > 0.0 && denom.abs() > 1e-7 * scale {
+        let t = qp.perp_dot(s) / denom;
+        let u = qp.perp_dot(r) / denom;
+        if (0.0..=1.0).contains(&u) && t > 0.0 && t < 1.0 {
+            out[0] = t;
+        }
+    } else if rr > 0.0 && qp.perp_dot(r).abs() <= 1e-6 * rr {
+        // Collinear: split where the other segment's ends fall on this one.
+        for (k, e) in [c, d].into_iter().enumerate() {
+            let t = (e - a).dot(r) / rr;
+            if t > 0.0 && t < 1.0 {
+                out[k] = t;
+            }
+        }
+    }
+    out.into_iter().filter(|t| !t.is_nan())
+}
+
+/// A uniform grid over projected segments (compressed rows: `start[c]..start[c+1]`).
+struct Grid {
+    origin: Vec2,
+    inv_cell: f32,
+    nx: i32,
+    ny: i32,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Grid {
+    fn new(segments: &[Segment]) -> Grid {
+        let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+        for s in segments {
+            lo = lo.min(s.a.min(s.b));
+            hi = hi.max(s.a.max(s.b));
+        }
+        if segments.is_empty() {
+            lo = Vec2::ZERO;
+            hi = Vec2::ONE;
+        }
+        // Cell ≈ median segment length, with at most ~4 cells per segment overall.
+        let mut lengths: Vec<f32> = segments.iter().map(|s| (s.b - s.a).length()).collect();
+        let median = if lengths.is_empty() {
+            1.0
+        } else {
+            let m = lengths.len() / 2;
+            *lengths.select_nth_unstable_by(m, f32::total_cmp).1
+        };
+        let extent = (hi - lo).max(Vec2::splat(1e-3));
+        let max_cells = (segments.len() as f32 * 4.0).max(16.0);
+        let min_cell = (extent.x * extent.y / max_cells).sqrt();
+        let cell = median.max(min_cell).max(1e-3);
+        let nx = ((extent.x / cell).ceil() as i32).clamp(1, 1 << 14);
+        let ny = ((extent.y / cell).ceil() as i32).clamp(1, 1 << 14);
+        let mut grid = Grid {
+            origin: lo,
+            inv_cell: 1.0 / cell,
+            nx,
+            ny,
+            start: vec![0; (nx * ny) as usize + 1],
+            items: Vec::new(),
+        };
+        // Two passes: count, then fill.
+        let mut counts = vec![0u32; (nx * ny) as usize + 1];
+        for s in segments {
+            grid.visit(s.a, s.b, |c| counts[c + 1] += 1);
+        }
+        for i in 1..counts.len() {
+            counts[i] += counts[i - 1];
+        }
+        let mut fill = counts.clone();
+        let mut items = vec![0u32; *counts.last().unwrap() as usize];
+        for (id, s) in segments.iter().enumerate() {
+            grid.visit(s.a, s.b, |c| {
+                items[fill[c] as usize] = id as u32;
+                fill[c] += 1;
+            });
+        }
+        grid.start = counts;
+        grid.items = items;
+        grid
+    }
+
+    fn cell(&self, c: usize) -> &[u32] {
+        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+
+    /// Calls `f` for every cell the segment a→b passes through (a conservative
+    /// supercover: column by column, the rows the segment spans there, padded a little).
+    fn visit(&self, a: Vec2, b: Vec2, mut f: impl FnMut(usize)) {
+        let pa = (a - self.origin) * self.inv_cell;
+        let pb = (b - self.origin) * self.inv_cell;
+        if !(pa.is_finite() && pb.is_finite()) {
+            return;
+        }
+        let (p, q) = if pa.x <= pb.x { (pa, pb) } else { (pb, pa) };
+        const PAD: f32 = 1e-3;
+        let clampx = |x: f32| (x.floor() as i32).clamp(0, self.nx - 1);
+        let clampy = |y: f32| (y.floor() as i32).clamp(0, self.ny - 1);
+        let (cx0, cx1) = (clampx(p.x - PAD), clampx(q.x + PAD));
+        let dx = q.x - p.x;
+        for cx in cx0..=cx1 {
+            let (y0, y1) = if dx <= 1e-6 {
+                (p.y, q.y)
+            } else {
+                let xa = (cx as f32).max(p.x);
+                let xb = ((cx + 1) as f32).min(q.x);
+                let ya = p.y + (q.y - p.y) * ((xa - p.x) / dx);
+                let yb = p.y + (q.y - p.y) * ((xb - p.x) / dx);
+                (ya, yb)
+            };
+            let (ylo, yhi) = (y0.min(y1), y0.max(y1));
+            for cy in clampy(ylo - PAD)..=clampy(yhi + PAD) {
+                f((cy * self.nx + cx) as usize);
+            }
+        }
+    }
+}

@@ -1,0 +1,310 @@
+//! Stage 2 — **weld**: merge vertices that lie within a tolerance of each other, across
+//! all objects, into a [`WeldedMesh`].
+//!
+//! Real meshes duplicate vertices at the seams between submeshes (every LDraw brick, every
+//! CAD face, every Bézier patch has its own). Without welding every seam would be drawn as
+//! a boundary line. Points are bucketed in a spatial hash, each point is compared with the
+//! points of the cells within tolerance of it, and every pair closer than the tolerance is
+//! joined (union–find), so a chain of close points becomes one vertex. The result is
+//! centred on its bounding box (in `f64`) before it is converted to `f32`, so a model
+//! 1e5 units from the origin draws exactly like the same model at the origin.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::load::{is_degenerate, Mesh};
+
+/// How vertices are welded. Default: 1e-5 of the bounding-box diagonal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WeldOptions {
+    /// Weld distance as a fraction of the bounding-box diagonal; `None` disables welding
+    /// (vertices are then only shared where the file shares them). Default: `Some(1e-5)`.
+    pub relative_tolerance: Option<f64>,
+}
+
+impl Default for WeldOptions {
+    fn default() -> Self {
+        WeldOptions {
+            relative_tolerance: Some(1e-5),
+        }
+    }
+}
+
+/// An indexed triangle mesh whose coincident vertices are shared, centred on its bounds.
+#[derive(Clone, Debug)]
+pub struct WeldedMesh {
+    /// The bounding-box centre in the file's coordinates; add it to `positions` to get
+    /// back the file's coordinates.
+    pub center: DVec3,
+    /// Length of the bounding-box diagonal.
+    pub diagonal: f64,
+    /// Welded vertex positions relative to `center`.
+    pub positions: Vec<Vec3>,
+    /// Triangles over `positions`, in the file's winding.
+    pub triangles: Vec<[u32; 3]>,
+    /// Per triangle: the object it came from (index into the source [`Mesh::objects`]).
+    pub triangle_objects: Vec<u32>,
+    /// Per triangle: its material, or [`crate::load::NO_MATERIAL`].
+    pub triangle_materials: Vec<u32>,
+    /// For every source vertex, its welded vertex (`u32::MAX` when no triangle used it).
+    pub remap: Vec<u32>,
+    /// Absolute weld distance used (0 when welding was disabled).
+    pub tolerance: f64,
+    /// Triangles dropped because welding collapsed them.
+    pub collapsed_triangles: usize,
+    /// Welded vertices used by triangles of more than one object: the seams that welding
+    /// closed between submeshes.
+    pub cross_object_welds: usize,
+}
+
+impl WeldedMesh {
+    /// Converts a point in the mesh's centred frame back to the file's coordinates.
+    pub fn to_file_coords(&self, p: Vec3) -> DVec3 {
+        self.center + p.as_dvec3()
+    }
+}
+
+/// Welds `mesh` (see the module docs).
+pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
+    let (lo, hi) = mesh
+        .bounds()
+        .ok_or_else(|| Error::Option("cannot weld a mesh without triangles".into()))?;
+    let center = (lo + hi) * 0.5;
+    let diagonal = (hi - lo).length();
+    let tolerance = match options.relative_tolerance {
+        Some(rel) if !(rel >= 0.0 && rel.is_finite()) => {
+            return Err(Error::Option(format!(
+                "weld tolerance must be a finite number >= 0, not {rel}"
+            )))
+        }
+        Some(rel) => rel * diagonal,
+        None => 0.0,
+    };
+
+    let n = mesh.positions.len();
+    let mut used = vec![false; n];
+    for &i in mesh.triangles.iter().flatten() {
+        used[i as usize] = true;
+    }
+    let local: Vec<DVec3> = mesh.positions.iter().map(|&p| p - center).collect();
+
+    // Union–find over source vertices.
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    if tolerance > 0.0 {
+        for (a, b) in close_pairs(&local, &used, tolerance) {
+            union(&mut parent, a, b);
+        }
+    }
+
+    // Number the welded vertices in order of first use.
+    let mut remap = vec![u32::MAX; n];
+    let mut root_id = vec![u32::MAX; n];
+    let mut positions = Vec::new();
+    for &i in mesh.triangles.iter().flatten() {
+        let i = i as usize;
+        if remap[i] != u32::MAX {
+            continue;
+        }
+        let r = find(&mut parent, i as u32) as usize;
+        if root_id[r] == u32::MAX {
+            root_id[r] = positions.len() as u32;
+            positions.push(local[r]);
+        }
+        remap[i] = root_id[r];
+    }
+
+    let mut out = WeldedMesh {
+        center,
+        diagonal,
+        positions: positions.iter().map(|p| p.as_vec3()).collect(),
+        triangles: Vec::with_capacity(mesh.triangles.len()),
+        triangle_objects: Vec::with_capacity(mesh.triangles.len()),
+        triangle_materials: Vec::with_capacity(mesh.triangles.len()),
+        remap,
+        tolerance,
+        collapsed_triangles: 0,
+        cross_object_welds: 0,
+    };
+    let mut first_object = vec![u32::MAX; positions.len()];
+    let mut cross = vec![false; positions.len()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let w = tri.map(|i| out.remap[i as usize]);
+        let object = mesh.triangle_objects[t];
+        for &v in &w {
+            let f = &mut first_object[v as usize];
+            if *f == u32::MAX {
+                *f = object;
+            } else if *f != object {
+                cross[v as usize] = true;
+            }
+        }
+        let [a, b, c] = w.map(|i| positions[i as usize]);
+        if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || is_degenerate(a, b, c) {
+            out.collapsed_triangles += 1;
+            continue;
+        }
+        out.triangles.push(w);
+        out.triangle_objects.push(object);
+        out.triangle_materials.push(mesh.triangle_materials[t]);
+    }
+    out.cross_object_welds = cross.iter().filter(|&&c| c).count();
+    Ok(out)
+}
+
+/// All pairs of used points closer than `tol`, from a spatial hash with cells of
+/// `4 × tol`: a point only looks into the neighbour cells that lie within `tol` of it
+/// (on average 3.4 cells instead of 27).
+fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
+    let cell = 4.0 * tol;
+    let key = |p: DVec3| {
+        let c = (p / cell).floor();
+        (c.x as i64, c.y as i64, c.z as i64)
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<u32>, FxBuild> = HashMap::default();
+    for (i, &p) in points.iter().enumerate() {
+        if used[i] {
+            grid.entry(key(p)).or_default().push(i as u32);
+        }
+    }
+    let tol2 = tol * tol;
+    (0..points.len())
+        .into_par_iter()
+        .filter(|&i| used[i])
+        .flat_map_iter(|i| {
+            let p = points[i];
+            let (kx, ky, kz) = key(p);
+            let base = DVec3::new(kx as f64, ky as f64, kz as f64) * cell;
+            // Per axis: which neighbour offsets can hold a point within tol.
+            let range = |x: f64, b: f64| {
+                let lo = if x - b <= tol { -1 } else { 0 };
+                let hi = if b + cell - x <= tol { 1 } else { 0 };
+                lo..=hi
+            };
+            let mut out = Vec::new();
+            for dx in range(p.x, base.x) {
+                for dy in range(p.y, base.y) {
+                    for dz in range(p.z, base.z) {
+                        if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                            for &j in list {
+                                if (j as usize) > i
+                                    && points[j as usize].distance_squared(p) <= tol2
+                                {
+                                    out.push((i as u32, j));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect()
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let p = parent[x as usize];
+        parent[x as usize] = parent[p as usize];
+        x = p;
+    }
+    x
+}
+
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    // The smaller index becomes the root, so the result does not depend on pair order.
+    if ra < rb {
+        parent[rb as usize] = ra;
+    } else if rb < ra {
+        parent[ra as usize] = rb;
+    }
+}
+
+/// FxHash (as in rustc): much faster than SipHash for small integer keys.
+#[derive(Default, Clone, Copy)]
+pub(crate) struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_i64(&mut self, i: i64) {
+        self.write_u64(i as u64);
+    }
+}
+
+pub(crate) type FxBuild = BuildHasherDefault<FxHasher>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two triangles sharing an edge but with their own vertices, one of them nudged.
+    fn split_quad(nudge: f64) -> Mesh {
+        let p = vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(1.0 + nudge, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(0.0, 1.0 - nudge, 0.0),
+        ];
+        Mesh::from_triangles(p, vec![[0, 1, 2], [3, 4, 5]])
+    }
+
+    #[test]
+    fn welds_within_tolerance_only() {
+        let m = split_quad(1e-7);
+        let w = weld(&m, &WeldOptions::default()).unwrap();
+        assert_eq!(w.positions.len(), 4);
+        let w = weld(&split_quad(1e-3), &WeldOptions::default()).unwrap();
+        assert_eq!(w.positions.len(), 6);
+        let w = weld(
+            &m,
+            &WeldOptions {
+                relative_tolerance: None,
+            },
+        )
+        .unwrap();
+        assert_eq!(w.positions.len(), 6);
+    }
+
+    #[test]
+    fn far_from_origin_is_centred() {
+        let mut m = split_quad(0.0);
+        for p in &mut m.positions {
+            *p += DVec3::splat(1e5);
+        }
+        let w = weld(&m, &WeldOptions::default()).unwrap();
+        assert_eq!(w.positions.len(), 4);
+        assert!((w.center - DVec3::new(1e5 + 0.5, 1e5 + 0.5, 1e5)).length() < 1e-9);
+        assert!(w.positions.iter().all(|p| p.abs().max_element() <= 0.5));
+    }
+
+    #[test]
+    fn chains_of_close_points_join_and_collapsed_triangles_drop() {
+        // A sliver whose short edge is below tolerance collapses.
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(1.0, 1e-8, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        let m = Mesh::from_triangles(p, vec![[0, 1, 2], [0, 1, 3]]);
+        let w = weld(&m, &WeldOptions::default()).unwrap();
+        assert_eq!(w.collapsed_triangles, 1);
+        assert_eq!(w.triangles.len(), 1);
+    }
+}
