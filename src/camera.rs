@@ -117,6 +117,10 @@ pub struct Camera {
     pub center_px: Vec2,
 }
 
+/// Cosine between a face normal and the direction to the eye below which a face counts as
+/// seen edge-on (about 0.006°).
+pub const EDGE_ON_COS: f32 = 1e-4;
+
 /// Smallest view depth (relative to the model diagonal) still drawn in perspective.
 pub(crate) const NEAR_REL: f32 = 1e-4;
 
@@ -135,7 +139,10 @@ impl Camera {
                 "image size {w}x{h} must be 1..=32768 on each side"
             )));
         }
-        if !(options.margin >= 0.0) || 2.0 * options.margin >= w.min(h) as f64 {
+        if options.margin.is_nan()
+            || options.margin < 0.0
+            || 2.0 * options.margin >= w.min(h) as f64
+        {
             return Err(Error::Option(format!(
                 "margin {} leaves no room in a {w}x{h} image",
                 options.margin
@@ -148,7 +155,7 @@ impl Camera {
             Some(eye) => local(eye) - target,
             None => preset_dir.as_vec3(),
         };
-        if !(dir_to_eye.length() > 0.0) {
+        if dir_to_eye.length() <= 0.0 || !dir_to_eye.is_finite() {
             return Err(Error::Option("the eye must differ from the target".into()));
         }
         let forward = (-dir_to_eye).normalize();
@@ -255,12 +262,17 @@ impl Camera {
         }
     }
 
-    /// Whether a face with normal `n` through point `p` faces the eye.
+    /// Whether a face with unit normal `n` through point `p` faces the eye. Faces within
+    /// [`EDGE_ON_COS`] of edge-on count as not facing it: coplanar faces seen edge-on
+    /// (common in axis-aligned CAD and LEGO geometry) must not get silhouettes between
+    /// them from rounding noise in their normals.
     #[inline]
     pub fn is_front_facing(&self, n: Vec3, p: Vec3) -> bool {
         match self.projection {
-            Projection::Orthographic => n.dot(self.forward) < 0.0,
-            Projection::Perspective { .. } => n.dot(self.eye - p) > 0.0,
+            Projection::Orthographic => n.dot(self.forward) < -EDGE_ON_COS,
+            Projection::Perspective { .. } => {
+                n.dot((self.eye - p).normalize_or_zero()) > EDGE_ON_COS
+            }
         }
     }
 

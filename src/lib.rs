@@ -45,6 +45,7 @@ pub mod error;
 pub mod load;
 pub mod model;
 pub mod output;
+pub mod shapes;
 pub mod visibility;
 pub mod weld;
 

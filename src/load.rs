@@ -99,7 +99,6 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let dir = path.parent().map(Path::to_owned).unwrap_or_default();
     let parsed = tobj::load_obj_buf(&mut text.as_slice(), &options, |mtl| {

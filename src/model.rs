@@ -77,25 +77,35 @@ impl Model {
         let welded = weld(mesh, weld_options)?;
         timings.weld = ms(t.elapsed());
 
-        let t = Instant::now();
-        let topology = Topology::new(&welded);
-        timings.adjacency = ms(t.elapsed());
-
-        let t = Instant::now();
-        let tris: Vec<Triangle> = topology
-            .triangles
-            .par_iter()
-            .map(|t| {
-                let [v0, v1, v2] = t.map(|i| Vec3A::from(welded.positions[i as usize]));
-                Triangle { v0, v1, v2 }
-            })
-            .collect();
-        let bvh = build_cwbvh_from_tris(
-            &tris,
-            BvhBuildParams::very_fast_build(),
-            &mut Duration::default(),
+        // The BVH only needs the welded triangles (winding does not matter to it), so it
+        // is built while the edge table is sorted and the winding repaired.
+        let ((topology, adjacency_ms), (tris, bvh, bvh_ms)) = rayon::join(
+            || {
+                let t = Instant::now();
+                let topology = Topology::new(&welded);
+                (topology, ms(t.elapsed()))
+            },
+            || {
+                let t = Instant::now();
+                let tris: Vec<Triangle> = welded
+                    .triangles
+                    .par_iter()
+                    .map(|t| {
+                        let [v0, v1, v2] = t.map(|i| Vec3A::from(welded.positions[i as usize]));
+                        Triangle { v0, v1, v2 }
+                    })
+                    .collect();
+                let params = match std::env::var("LW_BVH").as_deref() {
+                    Ok("fastest") => BvhBuildParams::fastest_build(),
+                    Ok("fast") => BvhBuildParams::fast_build(),
+                    _ => BvhBuildParams::fastest_build(),
+                };
+                let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
+                (tris, bvh, ms(t.elapsed()))
+            },
         );
-        timings.bvh = ms(t.elapsed());
+        timings.adjacency = adjacency_ms;
+        timings.bvh = bvh_ms;
 
         let ncomp = topology.component_closed.len();
         let mut component_bounds = vec![(Vec3::INFINITY, Vec3::NEG_INFINITY); ncomp];
@@ -204,7 +214,7 @@ impl Model {
             if own.contains(&f) {
                 f32::INFINITY
             } else {
-                self.tris[f as usize].intersect(ray)
+                crate::visibility::intersect(&self.tris[f as usize], ray)
             }
         })
     }

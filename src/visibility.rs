@@ -15,6 +15,7 @@
 
 use glam::{Vec2, Vec3, Vec3A};
 use obvhs::ray::Ray;
+use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 
 use crate::camera::{Camera, NEAR_REL};
@@ -40,6 +41,39 @@ pub struct Piece {
 pub const RAY_OFFSET_REL: f32 = 1e-5;
 /// Split points closer than this (in edge parameter) are merged.
 const SPLIT_EPS: f32 = 1e-6;
+
+/// Barycentric slack of [`intersect`]: a ray through a shared edge or vertex hits at least
+/// one of the triangles there.
+pub const RAY_BARY_EPS: f32 = 1e-5;
+
+/// Ray–triangle distance (Möller–Trumbore), `f32::INFINITY` for a miss. Unlike obvhs'
+/// test it accepts hits within a tiny barycentric slack of the edges, so rays that pass
+/// exactly through a mesh edge — common in axis-aligned CAD and LEGO geometry — cannot
+/// slip between the two triangles there.
+#[inline]
+pub fn intersect(tri: &Triangle, ray: &Ray) -> f32 {
+    let e1 = tri.v1 - tri.v0;
+    let e2 = tri.v2 - tri.v0;
+    let p = ray.direction.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return f32::INFINITY;
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - tri.v0;
+    let u = s.dot(p) * inv;
+    let q = s.cross(e1);
+    let v = ray.direction.dot(q) * inv;
+    if u < -RAY_BARY_EPS || v < -RAY_BARY_EPS || u + v > 1.0 + RAY_BARY_EPS {
+        return f32::INFINITY;
+    }
+    let t = e2.dot(q) * inv;
+    if t >= ray.tmin && t <= ray.tmax {
+        t
+    } else {
+        f32::INFINITY
+    }
+}
 
 /// The result of the visibility stage.
 #[derive(Clone, Debug, Default)]
@@ -154,7 +188,7 @@ pub fn resolve(
                     if tri.contains(&edge.v[0]) || tri.contains(&edge.v[1]) {
                         return;
                     }
-                    let t = model.tris[f].intersect(ray);
+                    let t = intersect(&model.tris[f], ray);
                     if t.is_finite() {
                         splits.push(t);
                     }

@@ -55,13 +55,23 @@ pub struct CameraArgs {
     #[arg(long, help_heading = "Camera")]
     pub perspective: bool,
     /// Vertical field of view in degrees (with --perspective).
-    #[arg(long, default_value_t = 35.0, help_heading = "Camera")]
+    #[arg(
+        long,
+        default_value_t = 35.0,
+        allow_hyphen_values = true,
+        help_heading = "Camera"
+    )]
     pub fov: f64,
     /// Image size WxH in pixels.
     #[arg(long, default_value = "1024x1024", value_parser = parse_size, help_heading = "Camera")]
     pub size: (u32, u32),
     /// Empty border in pixels around fitted views.
-    #[arg(long, default_value_t = 16.0, help_heading = "Camera")]
+    #[arg(
+        long,
+        default_value_t = 16.0,
+        allow_hyphen_values = true,
+        help_heading = "Camera"
+    )]
     pub margin: f64,
 }
 
@@ -96,6 +106,7 @@ pub struct WeldArgs {
         long,
         value_name = "REL",
         default_value_t = 1e-5,
+        allow_hyphen_values = true,
         help_heading = "Mesh"
     )]
     pub weld_tolerance: f64,
@@ -117,7 +128,7 @@ impl WeldArgs {
 #[derive(Clone, Debug, Args)]
 pub struct LineArgs {
     /// Minimum angle between face normals of a crease, in degrees.
-    #[arg(long, default_value_t = 40.0, value_parser = parse_angle, help_heading = "Lines")]
+    #[arg(long, default_value_t = 40.0, value_parser = parse_angle, allow_hyphen_values = true, help_heading = "Lines")]
     pub crease_angle: f32,
     /// Hidden lines.
     #[arg(long, value_enum, default_value = "hide", help_heading = "Lines")]

@@ -1,0 +1,68 @@
+//! Per-stage benchmarks on the real meshes in `../shared/meshes` (criterion):
+//! `cargo bench --bench pipeline`. Throughput is in triangles.
+//!
+//! Groups: `load`, `weld`, `adjacency`, `prepare` (weld + adjacency + BVH), `view`
+//! (classify → visibility → chain for the default iso view), and `whole` (load → SVG
+//! string, what `linework draw` does minus the file write).
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use linework::output::{to_svg, SvgOptions};
+use linework::weld::weld;
+use linework::{load_obj, CameraOptions, LineOptions, Model, Topology, WeldOptions};
+
+const MESHES: [&str; 3] = ["stanford-bunny.obj", "stanford-dragon.obj", "ldraw-car.obj"];
+
+fn path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/meshes")
+        .join(name)
+}
+
+fn stages(c: &mut Criterion) {
+    for name in MESHES {
+        let p = path(name);
+        let mesh = load_obj(&p).unwrap();
+        let n = mesh.triangles.len() as u64;
+        let weld_opts = WeldOptions::default();
+        let welded = weld(&mesh, &weld_opts).unwrap();
+        let model = Model::new(&mesh, &weld_opts).unwrap();
+        let cam = model.camera(&CameraOptions::default()).unwrap();
+        let lines = LineOptions::default();
+        let big = n > 200_000;
+
+        let mut g = c.benchmark_group(name);
+        g.throughput(Throughput::Elements(n));
+        g.sample_size(if big { 10 } else { 20 });
+        g.measurement_time(Duration::from_secs(if big { 8 } else { 4 }));
+        g.warm_up_time(Duration::from_secs(1));
+        g.bench_function(BenchmarkId::new("load", n), |b| {
+            b.iter(|| load_obj(&p).unwrap())
+        });
+        g.bench_function(BenchmarkId::new("weld", n), |b| {
+            b.iter(|| weld(&mesh, &weld_opts).unwrap())
+        });
+        g.bench_function(BenchmarkId::new("adjacency", n), |b| {
+            b.iter(|| Topology::new(&welded))
+        });
+        g.bench_function(BenchmarkId::new("prepare", n), |b| {
+            b.iter(|| Model::new(&mesh, &weld_opts).unwrap())
+        });
+        g.bench_function(BenchmarkId::new("view", n), |b| {
+            b.iter(|| model.draw_with(&cam, &lines))
+        });
+        g.bench_function(BenchmarkId::new("whole", n), |b| {
+            b.iter(|| {
+                let m = Model::open(&p, &weld_opts).unwrap();
+                let d = m.draw(&CameraOptions::default(), &lines).unwrap();
+                to_svg(&d, &SvgOptions::default())
+            })
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, stages);
+criterion_main!(benches);

@@ -1,0 +1,329 @@
+//! The `linework` binary: outputs on real meshes, and every bad-input case.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use crate::util::shared_mesh;
+
+fn linework(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn asset(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(name)
+}
+
+/// Parses an SVG with usvg, renders it with resvg, and returns the count of dark pixels.
+fn render_dark_pixels(svg: &str) -> usize {
+    let tree = usvg::Tree::from_str(svg, &usvg::Options::default()).expect("usvg parses the SVG");
+    let size = tree.size().to_int_size();
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).unwrap();
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
+    pixmap.pixels().iter().filter(|p| p.alpha() > 128).count()
+}
+
+#[test]
+fn svg_of_real_meshes_parses_and_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in [
+        "stanford-bunny.obj",
+        "newell-teapot-patches.obj",
+        "ldraw-car.obj",
+    ] {
+        let out = dir.path().join("out.svg");
+        let o = linework(&[
+            "draw",
+            s(&shared_mesh(name)),
+            "-o",
+            s(&out),
+            "--hidden",
+            "dashed",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let svg = std::fs::read_to_string(&out).unwrap();
+        for id in ["silhouette", "crease", "boundary", "hidden"] {
+            assert!(
+                svg.contains(&format!(
+                    r#"<g id="{id}" inkscape:groupmode="layer" inkscape:label="{id}""#
+                )),
+                "{name}: layer {id}"
+            );
+        }
+        assert!(svg.contains(r#"viewBox="0 0 1024 1024""#));
+        assert!(svg.contains("<title>") && svg.contains("<desc>linework orthographic camera"));
+        // Coordinates have at most two decimals.
+        let max_decimals = svg
+            .split(" d=\"")
+            .skip(1)
+            .flat_map(|p| {
+                p.split('"')
+                    .next()
+                    .unwrap()
+                    .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+            })
+            .filter_map(|w| w.split_once('.').map(|(_, d)| d.len()))
+            .max()
+            .unwrap_or(0);
+        assert!(max_decimals <= 2, "{name}: {max_decimals} decimals");
+        let dark = render_dark_pixels(&svg);
+        assert!(dark > 2000, "{name}: only {dark} pixels drawn");
+    }
+}
+
+#[test]
+fn json_matches_the_schema() {
+    let o = linework(&[
+        "draw",
+        s(&shared_mesh("ldraw-part-3649-split.obj")),
+        "--format",
+        "json",
+        "--hidden",
+        "show",
+        "--perspective",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    assert_eq!(v["width"], 1024);
+    assert_eq!(v["height"], 1024);
+    let cam = &v["camera"];
+    assert_eq!(cam["projection"], "perspective");
+    assert_eq!(cam["fov_deg"], 35.0);
+    for k in ["eye", "target", "up"] {
+        assert_eq!(cam[k].as_array().unwrap().len(), 3, "{k}");
+    }
+    let polylines = v["polylines"].as_array().unwrap();
+    assert!(!polylines.is_empty());
+    let mut seen_hidden = false;
+    for p in polylines {
+        assert!(["silhouette", "crease", "boundary"].contains(&p["kind"].as_str().unwrap()));
+        seen_hidden |= !p["visible"].as_bool().unwrap();
+        p["closed"].as_bool().unwrap();
+        let (pts, pts3) = (
+            p["points"].as_array().unwrap(),
+            p["points3d"].as_array().unwrap(),
+        );
+        assert_eq!(pts.len(), pts3.len());
+        assert!(pts.len() >= 2);
+        assert!(pts.iter().all(|q| q.as_array().unwrap().len() == 2));
+        assert!(pts3.iter().all(|q| q.as_array().unwrap().len() == 3));
+    }
+    assert!(seen_hidden, "--hidden show keeps hidden lines");
+    let stats = &v["stats"];
+    for k in [
+        "input_vertices",
+        "welded_vertices",
+        "triangles",
+        "degenerate_triangles",
+        "edges",
+        "boundary_edges",
+        "nonmanifold_edges",
+        "reoriented_triangles",
+        "candidate_edges",
+        "rays",
+    ] {
+        assert!(stats[k].is_u64(), "stats.{k}");
+    }
+    for k in [
+        "load",
+        "weld",
+        "adjacency",
+        "bvh",
+        "classify",
+        "visibility",
+        "chain",
+        "write",
+    ] {
+        assert!(stats["timings_ms"][k].is_f64(), "timings_ms.{k}");
+    }
+    // The split part welds: 703 duplicates across its 72 objects.
+    assert!(stats["welded_vertices"].as_u64().unwrap() < stats["input_vertices"].as_u64().unwrap());
+    // Orthographic views report no fov; -o x.json picks JSON.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d.json");
+    let o = linework(&["draw", s(&asset("bricks.obj")), "-o", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(v["camera"]["fov_deg"].is_null());
+    assert!(
+        v["polylines"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["visible"] == true),
+        "hidden lines only on request"
+    );
+}
+
+#[test]
+fn options_change_the_drawing() {
+    let bracket = asset("bracket.obj");
+    let run = |extra: &[&str]| -> String {
+        let mut args = vec!["draw", s(&bracket)];
+        args.extend_from_slice(extra);
+        let o = linework(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let count = |svg: &str, id: &str| {
+        let g = svg.split(&format!(r#"<g id="{id}""#)).nth(1).unwrap();
+        g.split("</g>").next().unwrap().matches("<path").count()
+    };
+    let default = run(&[]);
+    assert!(count(&default, "crease") > 0 && count(&default, "silhouette") > 0);
+    assert_eq!(count(&default, "hidden"), 0);
+    let only_sil = run(&["--kinds", "silhouette"]);
+    assert_eq!(count(&only_sil, "crease"), 0);
+    assert!(count(&run(&["--hidden", "dashed"]), "hidden") > 0);
+    assert!(run(&["--hidden", "dashed"]).contains("stroke-dasharray"));
+    assert!(run(&["--stroke-width", "crease=0.25"]).contains(r##"<g id="crease" inkscape:groupmode="layer" inkscape:label="crease" fill="none" stroke="#000000" stroke-width="0.25""##));
+    // A low crease angle turns the tessellated fillets and holes into creases.
+    assert!(count(&run(&["--crease-angle", "3"]), "crease") > count(&default, "crease"));
+    assert!(run(&["--size", "300x200"]).contains(r#"viewBox="0 0 300 200""#));
+    for v in ["front", "back", "left", "right", "top", "bottom"] {
+        assert!(count(&run(&["--view", v]), "silhouette") > 0, "{v}");
+    }
+    let timings = linework(&["draw", s(&bracket), "-o", "-", "--timings"]);
+    assert!(stderr(&timings).contains("visibility") && stderr(&timings).contains("total"));
+    // --no-weld leaves the CAD groups apart: their seams become boundary lines.
+    assert!(count(&run(&["--no-weld"]), "boundary") > count(&default, "boundary"));
+}
+
+/// Runs `linework` expecting failure; returns stderr, checking the one-line contract.
+fn fails(args: &[&str], code: i32) -> String {
+    let o = linework(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    if code == 1 {
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{args:?}: not one line: {err}"
+        );
+        assert!(o.stdout.is_empty());
+    }
+    err
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let write = |name: &str, text: &[u8]| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let missing = d.join("missing.obj");
+    let e = fails(&["draw", s(&missing)], 1);
+    assert!(
+        e.contains("missing.obj") && e.contains("cannot read"),
+        "{e}"
+    );
+
+    let e = fails(&["draw", s(d)], 1); // a folder is not readable as a file
+    assert!(e.contains("cannot read"), "{e}");
+
+    let bad_face = write("face.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
+    let e = fails(&["draw", s(&bad_face)], 1);
+    assert!(
+        e.contains("face.obj:4:") && e.contains("missing vertex"),
+        "{e}"
+    );
+
+    let bad_num = write("num.obj", b"v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n");
+    let e = fails(&["draw", s(&bad_num)], 1);
+    assert!(e.contains("num.obj:2:"), "{e}");
+
+    let nan = write("nan.obj", b"v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
+    let e = fails(&["draw", s(&nan)], 1);
+    assert!(e.contains("nan.obj:3:") && e.contains("non-finite"), "{e}");
+
+    let empty = write("empty.obj", b"# nothing here\nv 0 0 0\n");
+    let e = fails(&["draw", s(&empty)], 1);
+    assert!(e.contains("empty.obj") && e.contains("no triangles"), "{e}");
+
+    let flat = write("flat.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+    let e = fails(&["draw", s(&flat)], 1);
+    assert!(e.contains("flat.obj") && e.contains("zero area"), "{e}");
+
+    let binary = write("binary.obj", &[0xff, 0xfe, 0x00, 0x81, b'\n', 0x90]);
+    let e = fails(&["draw", s(&binary)], 1);
+    assert!(e.contains("binary.obj"), "{e}");
+
+    // Usage errors: clap's exit code 2.
+    let cube = asset("cube-unwelded.obj");
+    fails(&["draw", s(&cube), "--view", "sideways"], 2);
+    fails(&["draw", s(&cube), "--kinds", "outline"], 2);
+    fails(&["draw", s(&cube), "--size", "100"], 2);
+    fails(&["draw", s(&cube), "--eye", "1,2"], 2);
+    fails(&["draw", s(&cube), "--crease-angle", "400"], 2);
+    fails(&["draw", s(&cube), "--stroke-width", "crease"], 2);
+    fails(
+        &["draw", s(&cube), "--no-weld", "--weld-tolerance", "0.1"],
+        2,
+    );
+    fails(&["draw", s(&cube), "--format", "pdf"], 2);
+    fails(&["draw"], 2);
+    let e = fails(&["draw", s(&cube), "--weld-tolerance", "-1"], 1);
+    assert!(e.contains("tolerance"), "{e}");
+    let e = fails(&["draw", s(&cube), "--margin", "600"], 1);
+    assert!(e.contains("margin"), "{e}");
+
+    // Unwritable output: a missing folder, or a folder; nothing is created.
+    let e = fails(
+        &["draw", s(&cube), "-o", s(&d.join("no/such/dir/out.svg"))],
+        1,
+    );
+    assert!(e.contains("out.svg") && e.contains("cannot write"), "{e}");
+    let e = fails(&["draw", s(&cube), "-o", s(d)], 1);
+    assert!(e.contains("cannot write"), "{e}");
+
+    // A failing run never clobbers an existing output, and leaves no temporary files.
+    let out = write("keep.svg", b"precious");
+    fails(&["draw", s(&bad_face), "-o", s(&out)], 1);
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    let leftovers: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn output_under_a_file_is_unwritable_and_leaves_nothing() {
+    // A path whose "folder" is a file cannot be written, even by root.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("plain");
+    std::fs::write(&file, b"x").unwrap();
+    let e = fails(
+        &[
+            "draw",
+            s(&asset("cube-unwelded.obj")),
+            "-o",
+            s(&file.join("out.svg")),
+        ],
+        1,
+    );
+    assert!(e.contains("out.svg") && e.contains("cannot write"), "{e}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}

@@ -1,0 +1,238 @@
+//! Real meshes from `../shared/meshes`: welding, topology invariants, and visibility
+//! checked against an independent brute-force ray caster.
+
+use glam::DVec3;
+use linework::{load_obj, CameraOptions, Model, ViewPreset, WeldOptions};
+
+use crate::util::*;
+
+#[test]
+fn teapot_patches_weld_to_their_real_openings() {
+    let path = shared_mesh("newell-teapot-patches.obj");
+    let mesh = load_obj(&path).unwrap();
+    assert_eq!(mesh.objects.len(), 32);
+    let unwelded = Model::new(
+        &mesh,
+        &WeldOptions {
+            relative_tolerance: None,
+        },
+    )
+    .unwrap();
+    let welded = Model::new(&mesh, &WeldOptions::default()).unwrap();
+    welded.topology.validate().unwrap();
+    // Every patch border is open before welding; only the real openings (rim, spout
+    // tip, and the degenerate poles' fans) remain after.
+    assert!(
+        unwelded.stats.boundary_edges > 1500,
+        "{}",
+        unwelded.stats.boundary_edges
+    );
+    assert_eq!(
+        welded.stats.boundary_edges, 256,
+        "the README's count at 1e-6"
+    );
+    assert!(welded.mesh.cross_object_welds > 400);
+}
+
+#[test]
+fn topology_invariants_hold_on_real_meshes() {
+    for (name, closed) in [
+        ("fandisk.obj", true),
+        ("stanford-bunny.obj", false),
+        ("ldraw-part-3649-split.obj", false),
+        ("ldraw-6965-tie-interceptor.obj", false),
+        ("suzanne.obj", false),
+        ("os-wingnut.obj", true),
+    ] {
+        let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
+        m.topology
+            .validate()
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (components, closed_components) = m.topology.component_counts();
+        assert!(components >= 1);
+        if closed {
+            assert_eq!(m.stats.boundary_edges, 0, "{name}");
+            assert_eq!(closed_components, components, "{name}");
+        }
+    }
+    // The split LDraw part welds to the same topology as the unsplit one.
+    let split = Model::open(
+        &shared_mesh("ldraw-part-3649-split.obj"),
+        &WeldOptions::default(),
+    )
+    .unwrap();
+    let whole = Model::open(&shared_mesh("ldraw-part-3649.obj"), &WeldOptions::default()).unwrap();
+    assert_eq!(split.stats.boundary_edges, whole.stats.boundary_edges);
+    assert_eq!(split.stats.edges, whole.stats.edges);
+}
+
+/// Möller–Trumbore in f64, written here independently of the library's BVH path.
+/// `slack` widens (> 0) or narrows (< 0) the triangle by a barycentric margin.
+fn ray_hits(o: DVec3, d: DVec3, a: DVec3, b: DVec3, c: DVec3, tmin: f64, slack: f64) -> bool {
+    let (e1, e2) = (b - a, c - a);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-18 {
+        return false;
+    }
+    let inv = 1.0 / det;
+    let s = o - a;
+    let u = s.dot(p) * inv;
+    if u < -slack || u > 1.0 + slack {
+        return false;
+    }
+    let q = s.cross(e1);
+    let v = d.dot(q) * inv;
+    if v < -slack || u + v > 1.0 + slack {
+        return false;
+    }
+    e2.dot(q) * inv > tmin
+}
+
+/// Samples the drawn lines and asks a brute-force ray caster over every triangle of the
+/// file whether each sample is seen. Samples whose ray passes within a hair of a triangle
+/// edge (the answer changes when triangles grow or shrink by the library's barycentric
+/// slack) are ambiguous and skipped. Returns (agreeing, total, ambiguous).
+fn agreement(name: &str, camera: &CameraOptions) -> (usize, usize, usize) {
+    let path = shared_mesh(name);
+    let mesh = load_obj(&path).unwrap();
+    let model = Model::new(&mesh, &WeldOptions::default()).unwrap();
+    let d = model.draw(camera, &with_hidden()).unwrap();
+    let tris: Vec<[DVec3; 3]> = mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|i| mesh.positions[i as usize]))
+        .collect();
+    let to_eye = (DVec3::from(d.camera.eye) - DVec3::from(d.camera.target)).normalize();
+    // The same "on the surface" distance as the library, see RAY_OFFSET_REL.
+    let tmin = linework::visibility::RAY_OFFSET_REL as f64 * model.mesh.diagonal;
+    let mut samples = Vec::new();
+    for visible in [true, false] {
+        for (a, b) in segments(&d, visible) {
+            // Away from the piece ends, where visibility is decided by the neighbours.
+            samples.push((a.lerp(b, 0.5), visible));
+        }
+    }
+    let stride = (samples.len() / 1500).max(1);
+    let (mut agree, mut total, mut ambiguous) = (0, 0, 0);
+    for &(p, visible) in samples.iter().step_by(stride) {
+        let seen_with = |slack| {
+            !tris
+                .iter()
+                .any(|t| ray_hits(p, to_eye, t[0], t[1], t[2], tmin, slack))
+        };
+        let slack = linework::visibility::RAY_BARY_EPS as f64;
+        let seen = seen_with(-slack);
+        if seen != seen_with(slack) {
+            ambiguous += 1;
+            continue;
+        }
+        total += 1;
+        agree += (seen == visible) as usize;
+        if seen != visible && std::env::var("LW_DEBUG").is_ok() {
+            eprintln!("  disagree at {p} drawn visible={visible}");
+        }
+    }
+    (agree, total, ambiguous)
+}
+
+#[test]
+fn visibility_agrees_with_a_brute_force_ray_caster() {
+    // Axis-aligned views of LEGO geometry are almost all exact grazing (ambiguous), so the
+    // LDraw models are also seen from a generic direction.
+    let generic = CameraOptions {
+        eye: Some(DVec3::new(310.0, 450.0, 1000.0)),
+        target: Some(DVec3::ZERO),
+        ..Default::default()
+    };
+    for (name, view) in [
+        ("ldraw-part-3649.obj", CameraOptions::default()),
+        ("ldraw-6965-tie-interceptor.obj", CameraOptions::default()),
+        ("ldraw-car.obj", generic.clone()),
+        ("ldraw-30051-x-wing-mini.obj", generic),
+        ("stanford-bunny.obj", CameraOptions::default()),
+        (
+            "rocker-arm.obj",
+            CameraOptions {
+                view: ViewPreset::Top,
+                ..Default::default()
+            },
+        ),
+    ] {
+        let cam = view;
+        let (agree, total, ambiguous) = agreement(name, &cam);
+        let rate = agree as f64 / total as f64;
+        eprintln!(
+            "{name} {:?}:",
+            cam.eye.map(|e| e.to_array()).unwrap_or([0.0; 3])
+        );
+        eprintln!("   {agree}/{total} = {rate:.4} ({ambiguous} ambiguous skipped)");
+        assert!(
+            total > 200 && ambiguous * 10 < total,
+            "{name}: {total} samples, {ambiguous} ambiguous"
+        );
+        // Measured: 99.8–100 %; the misses are faces of touching bricks within about one
+        // ray offset of the line.
+        assert!(
+            rate >= 0.998,
+            "{name}: only {agree} of {total} samples agree"
+        );
+    }
+}
+
+#[test]
+fn lines_are_long_and_maximal() {
+    // (LDraw models have T-junctions, where chains meet without sharing a vertex.)
+    for name in [
+        "stanford-bunny.obj",
+        "newell-teapot-patches.obj",
+        "fandisk.obj",
+    ] {
+        let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
+        let d = m.draw(&CameraOptions::default(), &with_hidden()).unwrap();
+        // Maximal: no two open polylines of one kind and visibility end at the same point
+        // unless more than two meet there (then the chain took the smallest turn).
+        use std::collections::HashMap;
+        let mut ends: HashMap<(linework::LineKind, bool, [i64; 3]), usize> = HashMap::new();
+        let key = |p: [f64; 3]| p.map(|x| x.to_bits() as i64);
+        for p in d.polylines.iter().filter(|p| !p.closed) {
+            for e in [p.points3d[0], *p.points3d.last().unwrap()] {
+                *ends.entry((p.kind, p.visible, key(e))).or_default() += 1;
+            }
+        }
+        let mut inner: HashMap<(linework::LineKind, bool, [i64; 3]), usize> = HashMap::new();
+        for p in &d.polylines {
+            let n = p.points3d.len();
+            let range = if p.closed {
+                0..n
+            } else {
+                1..n.saturating_sub(1)
+            };
+            for &q in &p.points3d[range] {
+                *inner.entry((p.kind, p.visible, key(q))).or_default() += 1;
+            }
+        }
+        for (k, &n) in &ends {
+            // Two ends meeting with nothing else through that point should have been joined.
+            assert!(
+                n != 2 || inner.contains_key(k),
+                "{name}: two chains end at {k:?}"
+            );
+        }
+        // Long: on average many segments per polyline, and the longest runs far.
+        let segments: usize = d
+            .polylines
+            .iter()
+            .map(|p| p.points.len() - 1 + p.closed as usize)
+            .sum();
+        let longest = d.polylines.iter().map(|p| p.points.len()).max().unwrap();
+        eprintln!(
+            "{name}: {} polylines, {segments} segments, longest {longest}",
+            d.polylines.len()
+        );
+        assert!(
+            longest > 50,
+            "{name}: longest polyline has {longest} points"
+        );
+    }
+}

@@ -1,0 +1,8 @@
+//! Integration tests, one binary grouped by theme (run with `cargo test --release`).
+//! Real meshes are read from `../shared/meshes` beside the repository.
+
+mod util;
+
+mod analytic;
+mod cli;
+mod real;

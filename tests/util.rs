@@ -1,0 +1,77 @@
+//! Helpers shared by the integration tests.
+
+use std::path::PathBuf;
+
+use glam::DVec3;
+use linework::shapes::{to_mesh, Part};
+use linework::{CameraOptions, Drawing, LineKind, LineOptions, Model, Polyline, WeldOptions};
+
+/// `../shared/meshes/NAME`.
+pub fn shared_mesh(name: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/meshes")
+        .join(name);
+    assert!(
+        p.exists(),
+        "{} is missing: the tests need ../shared/meshes",
+        p.display()
+    );
+    p
+}
+
+pub fn model(parts: &[Part]) -> Model {
+    Model::new(&to_mesh(parts), &WeldOptions::default()).unwrap()
+}
+
+pub fn ortho_from(dir: DVec3) -> CameraOptions {
+    CameraOptions {
+        eye: Some(dir * 10.0),
+        target: Some(DVec3::ZERO),
+        ..CameraOptions::default()
+    }
+}
+
+pub fn with_hidden() -> LineOptions {
+    LineOptions {
+        hidden: linework::HiddenLines::Dashed,
+        ..LineOptions::default()
+    }
+}
+
+/// 3D length of a polyline (in file coordinates), closing segment included.
+pub fn length3d(p: &Polyline) -> f64 {
+    let pts: Vec<DVec3> = p.points3d.iter().map(|&a| DVec3::from(a)).collect();
+    let mut l: f64 = pts.windows(2).map(|w| w[0].distance(w[1])).sum();
+    if p.closed {
+        l += pts[0].distance(*pts.last().unwrap());
+    }
+    l
+}
+
+/// Total 3D length of the polylines of a kind (or all kinds) and visibility.
+pub fn total3d(d: &Drawing, kind: Option<LineKind>, visible: bool) -> f64 {
+    d.polylines
+        .iter()
+        .filter(|p| p.visible == visible && kind.is_none_or(|k| p.kind == k))
+        .map(length3d)
+        .sum()
+}
+
+/// 3D segments of all polylines with the given visibility, as (a, b) pairs.
+pub fn segments(d: &Drawing, visible: bool) -> Vec<(DVec3, DVec3)> {
+    let mut out = Vec::new();
+    for p in d.polylines.iter().filter(|p| p.visible == visible) {
+        let pts: Vec<DVec3> = p.points3d.iter().map(|&a| DVec3::from(a)).collect();
+        for w in pts.windows(2) {
+            out.push((w[0], w[1]));
+        }
+        if p.closed {
+            out.push((*pts.last().unwrap(), pts[0]));
+        }
+    }
+    out
+}
+
+pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
+    assert!((a - b).abs() <= tol, "{what}: {a} != {b} (tolerance {tol})");
+}
