@@ -95,11 +95,9 @@ impl Model {
                         Triangle { v0, v1, v2 }
                     })
                     .collect();
-                let params = match std::env::var("LW_BVH").as_deref() {
-                    Ok("fastest") => BvhBuildParams::fastest_build(),
-                    Ok("fast") => BvhBuildParams::fast_build(),
-                    _ => BvhBuildParams::fastest_build(),
-                };
+                // The fastest preset: on the dragon it builds in 2/3 of the time of
+                // `very_fast_build` and the occlusion rays cost the same.
+                let params = BvhBuildParams::fastest_build();
                 let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
                 (tris, bvh, ms(t.elapsed()))
             },

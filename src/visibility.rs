@@ -39,6 +39,9 @@ pub struct Piece {
 
 /// Ray origin offset, relative to the bounding-box diagonal.
 pub const RAY_OFFSET_REL: f32 = 1e-5;
+/// Pieces shorter than this in the image (pixels) take their neighbour's visibility
+/// instead of a ray: 1/50 px is far below anything a renderer or plotter can show.
+pub const MIN_PIECE_PX: f32 = 0.02;
 /// Split points closer than this (in edge parameter) are merged.
 const SPLIT_EPS: f32 = 1e-6;
 
@@ -85,12 +88,28 @@ pub struct Visibility {
     pub rays: usize,
 }
 
-/// A projected contour edge.
+/// A projected contour edge: its image a→b is the part `[tl, th]` of the 3D edge, with
+/// homogeneous `w` at the two ends.
 #[derive(Clone, Copy)]
 struct Segment {
     a: Vec2,
     b: Vec2,
     v: [u32; 2],
+    tl: f32,
+    th: f32,
+    wa: f32,
+    wb: f32,
+}
+
+/// 3D fraction along a projected segment for image fraction `s`, with homogeneous `w`
+/// at its ends: `t = s·w_a / ((1 − s)·w_b + s·w_a)` (the identity for orthographic views).
+#[inline]
+fn perspective_t(camera: &Camera, s: f32, wa: f32, wb: f32) -> f32 {
+    if camera.is_perspective() {
+        s * wa / ((1.0 - s) * wb + s * wa)
+    } else {
+        s
+    }
 }
 
 /// Splits and ray-tests every candidate of `cls`. `keep_hidden`: also return the hidden
@@ -105,6 +124,7 @@ pub fn resolve(
     let topo = &model.topology;
     let diag = mesh.diagonal as f32;
     let near = NEAR_REL * diag;
+    let depth_eps = 1e-6 * diag;
 
     let segments: Vec<Segment> = cls
         .contours
@@ -115,10 +135,18 @@ pub fn resolve(
                 mesh.positions[edge.v[0] as usize],
                 mesh.positions[edge.v[1] as usize],
             );
-            let (t0, t1) = clip_near(camera, p, q, near)?;
-            let a = camera.project(p.lerp(q, t0)).0;
-            let b = camera.project(p.lerp(q, t1)).0;
-            Some(Segment { a, b, v: edge.v })
+            let (tl, th) = clip_near(camera, p, q, near)?;
+            let (a, wa) = camera.project(p.lerp(q, tl));
+            let (b, wb) = camera.project(p.lerp(q, th));
+            Some(Segment {
+                a,
+                b,
+                v: edge.v,
+                tl,
+                th,
+                wa,
+                wb,
+            })
         })
         .collect();
     let grid = Grid::new(&segments);
@@ -168,14 +196,18 @@ pub fn resolve(
                     if s.v.contains(&edge.v[0]) || s.v.contains(&edge.v[1]) {
                         continue;
                     }
-                    for s_frac in crossings(a, b, s.a, s.b) {
+                    for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
                         // Perspective-correct: image fraction -> 3D fraction.
-                        let t = if camera.is_perspective() {
-                            s_frac * wa / ((1.0 - s_frac) * wb + s_frac * wa)
-                        } else {
-                            s_frac
-                        };
-                        splits.push(tl + t * (th - tl));
+                        let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
+                        // Visibility only changes where the contour passes *in front of*
+                        // the edge: a contour behind it bounds nothing that covers it.
+                        let u = s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
+                        let c = mesh.positions[s.v[0] as usize]
+                            .lerp(mesh.positions[s.v[1] as usize], u);
+                        if camera.depth(c) > camera.depth(p.lerp(q, t)) + depth_eps {
+                            continue;
+                        }
+                        splits.push(t);
                     }
                 }
 
@@ -199,9 +231,21 @@ pub fn resolve(
                 let mut rays = 0;
                 let mut start = splits[0];
                 let own: Vec<u32> = topo.edge_faces(cand.edge).collect();
-                for &t in &splits[1..] {
+                // A piece this much shorter than a pixel in the image cannot be seen: it
+                // takes its predecessor's answer instead of a ray of its own.
+                let image_len = (b - a).length();
+                let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
+                for (k, &t) in splits[1..].iter().enumerate() {
                     if t - start <= SPLIT_EPS {
                         continue;
+                    }
+                    let last_split = k + 2 == splits.len();
+                    if t - start < min_dt && !last_split {
+                        if let Some(last) = pieces.last_mut() {
+                            last.t1 = t;
+                            start = t;
+                            continue;
+                        }
                     }
                     let mid = p.lerp(q, 0.5 * (start + t));
                     rays += 1;
@@ -243,32 +287,33 @@ pub(crate) fn clip_near(camera: &Camera, p: Vec3, q: Vec3, near: f32) -> Option<
     }
 }
 
-/// Fractions along a→b where it meets segment c→d: a proper crossing, an end of c→d
-/// touching a→b (T-junction), or the ends of an overlap when the two are collinear.
-fn crossings(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> impl Iterator<Item = f32> {
+/// Where a→b meets segment c→d: a proper crossing, an end of c→d touching a→b
+/// (T-junction), or the ends of an overlap when the two are collinear. Yields the fraction
+/// along a→b and the fraction along c→d.
+fn crossings(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> impl Iterator<Item = (f32, f32)> {
     let r = b - a;
     let s = d - c;
     let denom = r.perp_dot(s);
     let qp = c - a;
     let rr = r.length_squared();
     let scale = rr.sqrt() * s.length();
-    let mut out = [f32::NAN; 2];
+    let mut out = [(f32::NAN, f32::NAN); 2];
     if rr > 0.0 && denom.abs() > 1e-7 * scale {
         let t = qp.perp_dot(s) / denom;
         let u = qp.perp_dot(r) / denom;
         if (0.0..=1.0).contains(&u) && t > 0.0 && t < 1.0 {
-            out[0] = t;
+            out[0] = (t, u);
         }
     } else if rr > 0.0 && qp.perp_dot(r).abs() <= 1e-6 * rr {
         // Collinear: split where the other segment's ends fall on this one.
         for (k, e) in [c, d].into_iter().enumerate() {
             let t = (e - a).dot(r) / rr;
             if t > 0.0 && t < 1.0 {
-                out[k] = t;
+                out[k] = (t, k as f32);
             }
         }
     }
-    out.into_iter().filter(|t| !t.is_nan())
+    out.into_iter().filter(|t| !t.0.is_nan())
 }
 
 /// A uniform grid over projected segments (compressed rows: `start[c]..start[c+1]`).
