@@ -2,8 +2,9 @@
 //! `cargo bench --bench pipeline`. Throughput is in triangles.
 //!
 //! Groups: `load`, `weld`, `adjacency`, `prepare` (weld + adjacency + BVH), `view`
-//! (classify → visibility → chain for the default iso view), and `whole` (load → SVG
-//! string, what `linework draw` does minus the file write).
+//! (classify → visibility → chain for the default iso view), `inspect` (the inspection
+//! report from a loaded mesh: weld, edge table, histogram; no BVH), and `whole` (load →
+//! SVG string, what `linework draw` does minus the file write).
 
 use std::path::PathBuf;
 use std::time::Duration;

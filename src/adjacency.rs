@@ -324,6 +324,25 @@ impl Topology {
     }
 }
 
+/// Number of edges with exactly one face, counted over `triangles` as given (vertices
+/// shared only where the indices are shared). Cheaper than a full [`Topology`]: used for
+/// the "boundary edges before welding" of an inspection report.
+pub fn count_boundary_edges(triangles: &[[u32; 3]]) -> usize {
+    let mut keys: Vec<u64> = triangles
+        .par_iter()
+        .flat_map_iter(|t| {
+            (0..3).map(move |i| {
+                let (a, b) = (t[i], t[(i + 1) % 3]);
+                ((a.min(b) as u64) << 32) | a.max(b) as u64
+            })
+        })
+        .collect();
+    keys.par_sort_unstable();
+    keys.chunk_by(|a, b| a == b)
+        .filter(|g| g.len() == 1)
+        .count()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

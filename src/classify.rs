@@ -108,6 +108,47 @@ pub fn classify(
     kinds: KindSet,
     eye_outside: &[bool],
 ) -> Classification {
+    classify_impl(
+        topo,
+        positions,
+        camera,
+        crease_deg,
+        kinds,
+        eye_outside,
+        false,
+    )
+}
+
+/// Like [`classify`], but *every* edge is a candidate (for pictures of the whole mesh,
+/// such as the inspection view). Edges that are no feature line get the kind
+/// [`LineKind::Crease`]; callers that need to tell them apart look at the dihedral angle.
+pub fn classify_every_edge(
+    topo: &Topology,
+    positions: &[Vec3],
+    camera: &Camera,
+    crease_deg: f32,
+    eye_outside: &[bool],
+) -> Classification {
+    classify_impl(
+        topo,
+        positions,
+        camera,
+        crease_deg,
+        KindSet::ALL,
+        eye_outside,
+        true,
+    )
+}
+
+fn classify_impl(
+    topo: &Topology,
+    positions: &[Vec3],
+    camera: &Camera,
+    crease_deg: f32,
+    kinds: KindSet,
+    eye_outside: &[bool],
+    every_edge: bool,
+) -> Classification {
     let front: Vec<bool> = topo
         .triangles
         .par_iter()
@@ -126,7 +167,7 @@ pub fn classify(
                 let (f0, f1) = (e.faces[0] as usize, e.faces[1] as usize);
                 if front[f0] != front[f1] {
                     (Some(LineKind::Silhouette), false)
-                } else if topo.dihedral_deg[id] >= crease_deg {
+                } else if every_edge || topo.dihedral_deg[id] >= crease_deg {
                     let comp = topo.component[f0] as usize;
                     let hidden = !front[f0] && topo.component_closed[comp] && eye_outside[comp];
                     (Some(LineKind::Crease), hidden)
@@ -140,7 +181,8 @@ pub fn classify(
     let mut contours = Vec::new();
     for (id, &(kind, self_hidden)) in kinds_of.iter().enumerate() {
         let Some(kind) = kind else { continue };
-        if kind != LineKind::Crease {
+        let contour = kind != LineKind::Crease;
+        if contour {
             contours.push(id as u32);
         }
         if kinds.contains(kind) {

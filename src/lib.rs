@@ -42,6 +42,7 @@ pub mod chain;
 pub mod classify;
 pub mod drawing;
 pub mod error;
+pub mod inspect;
 pub mod load;
 pub mod model;
 pub mod output;

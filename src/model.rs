@@ -159,16 +159,7 @@ impl Model {
     pub fn draw_with(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
         let mut stats = self.stats;
         let t = Instant::now();
-        let eye_outside: Vec<bool> = self
-            .component_bounds
-            .iter()
-            .map(|&(lo, hi)| {
-                !cam.is_perspective() || {
-                    let pad = (hi - lo) * 1e-3;
-                    cam.eye.cmplt(lo - pad).any() || cam.eye.cmpgt(hi + pad).any()
-                }
-            })
-            .collect();
+        let eye_outside = self.eye_outside(cam);
         let cls = classify(
             &self.topology,
             &self.mesh.positions,
@@ -196,6 +187,20 @@ impl Model {
             polylines,
             stats,
         }
+    }
+
+    /// Per component: whether the eye of `cam` is certainly outside it (always, for
+    /// orthographic views; outside its padded bounds, for perspective).
+    pub fn eye_outside(&self, cam: &Camera) -> Vec<bool> {
+        self.component_bounds
+            .iter()
+            .map(|&(lo, hi)| {
+                !cam.is_perspective() || {
+                    let pad = (hi - lo) * 1e-3;
+                    cam.eye.cmplt(lo - pad).any() || cam.eye.cmpgt(hi + pad).any()
+                }
+            })
+            .collect()
     }
 
     /// Whether point `p` (centred frame) is seen from the eye, ignoring the faces `own`

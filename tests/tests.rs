@@ -5,4 +5,5 @@ mod util;
 
 mod analytic;
 mod cli;
+mod inspect;
 mod real;

@@ -124,12 +124,19 @@ impl WeldArgs {
     }
 }
 
-/// Line flags.
+/// The crease threshold.
 #[derive(Clone, Debug, Args)]
-pub struct LineArgs {
+pub struct CreaseArg {
     /// Minimum angle between face normals of a crease, in degrees.
     #[arg(long, default_value_t = 40.0, value_parser = parse_angle, allow_hyphen_values = true, help_heading = "Lines")]
     pub crease_angle: f32,
+}
+
+/// Line flags.
+#[derive(Clone, Debug, Args)]
+pub struct LineArgs {
+    #[command(flatten)]
+    pub crease: CreaseArg,
     /// Hidden lines.
     #[arg(long, value_enum, default_value = "hide", help_heading = "Lines")]
     pub hidden: HiddenArg,
@@ -146,7 +153,7 @@ impl LineArgs {
     /// The library's line options.
     pub fn options(&self) -> LineOptions {
         LineOptions {
-            crease_angle_deg: self.crease_angle,
+            crease_angle_deg: self.crease.crease_angle,
             hidden: self.hidden_lines(),
             kinds: self.kinds,
         }

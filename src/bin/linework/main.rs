@@ -9,7 +9,8 @@ use anyhow::Context;
 use clap::{Parser, Subcommand, ValueEnum};
 mod cli;
 
-use cli::{CameraArgs, LineArgs, MeshArg, WeldArgs};
+use cli::{CameraArgs, CreaseArg, LineArgs, MeshArg, WeldArgs};
+use linework::inspect::Report;
 use linework::output::{to_json, to_svg, write_output};
 use linework::{Drawing, Model};
 
@@ -28,6 +29,33 @@ struct Cli {
 enum Command {
     /// Draw the visible silhouettes, creases and boundaries of a mesh as SVG or JSON.
     Draw(DrawArgs),
+    /// Report a mesh's welding, topology and crease angles, and suggest a crease angle.
+    Inspect(InspectArgs),
+}
+
+#[derive(clap::Args)]
+struct InspectArgs {
+    #[command(flatten)]
+    mesh: MeshArg,
+    #[command(flatten)]
+    crease: CreaseArg,
+    #[command(flatten)]
+    weld: WeldArgs,
+    /// Print the report as JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Write a picture of every visible edge coloured by its dihedral angle, with the
+    /// histogram and legend, as SVG.
+    #[arg(long, value_name = "OUT")]
+    svg: Option<PathBuf>,
+    /// The same picture as PNG.
+    #[arg(long, value_name = "OUT")]
+    png: Option<PathBuf>,
+    #[command(flatten)]
+    camera: CameraArgs,
+    /// Print per-stage times on stderr.
+    #[arg(long)]
+    timings: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -61,6 +89,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Draw(args) => draw(args),
+        Command::Inspect(args) => inspect(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -118,6 +147,75 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
         print_timings(&drawing, started);
     }
     Ok(())
+}
+
+fn inspect(args: InspectArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    for out in [&args.svg, &args.png].into_iter().flatten() {
+        check_output_dir(out)?;
+    }
+    let path = &args.mesh.mesh;
+    let weld = args.weld.options();
+    let crease = args.crease.crease_angle;
+    let t = Instant::now();
+    let mesh = linework::load_obj(path)?;
+    let load_ms = elapsed_ms(t);
+    let t = Instant::now();
+    let pictures = args.svg.is_some() || args.png.is_some();
+    let (report, picture) = if pictures {
+        let model = Model::new(&mesh, &weld)?;
+        let before = linework::adjacency::count_boundary_edges(&mesh.triangles);
+        let report = Report::new(
+            path,
+            &mesh,
+            &model.mesh,
+            &model.topology,
+            before,
+            weld.relative_tolerance,
+            crease,
+        );
+        let camera = model.camera(&args.camera.options())?;
+        let svg = linework::inspect::picture_svg(&model, &camera, &report);
+        (report, Some(svg))
+    } else {
+        let (_, _, report) = Report::analyze(path, &mesh, &weld, crease)?;
+        (report, None)
+    };
+    let analyze_ms = elapsed_ms(t);
+    let t = Instant::now();
+    let text = if args.json {
+        report.to_json()
+    } else {
+        report.to_text()
+    };
+    if let Some(svg) = &picture {
+        if let Some(out) = &args.svg {
+            write_output(out, svg.as_bytes())?;
+        }
+        if let Some(out) = &args.png {
+            write_output(out, &png_bytes(out, svg)?)?;
+        }
+    }
+    write_output(Path::new("-"), text.as_bytes())?;
+    if args.timings {
+        eprintln!("linework: load {load_ms:.1} ms, weld + adjacency{} {analyze_ms:.1} ms, write {:.1} ms, total {:.1} ms",
+            if pictures { " + bvh + picture" } else { "" }, elapsed_ms(t), elapsed_ms(started));
+    }
+    Ok(())
+}
+
+#[cfg(feature = "png")]
+fn png_bytes(out: &Path, svg: &str) -> anyhow::Result<Vec<u8>> {
+    linework::output::svg_to_png(svg)
+        .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", out.display()))
+}
+
+#[cfg(not(feature = "png"))]
+fn png_bytes(out: &Path, _svg: &str) -> anyhow::Result<Vec<u8>> {
+    anyhow::bail!(
+        "{}: cannot write: linework was built without the `png` feature",
+        out.display()
+    )
 }
 
 /// Fails early, before any work, when the output's folder does not exist.
