@@ -39,6 +39,9 @@ pub enum Error {
     /// An option value is out of range (for example a negative weld tolerance).
     #[error("invalid option: {0}")]
     Option(String),
+    /// No GPU adapter could be opened, or the GPU failed (feature `gpu`).
+    #[error("{0}")]
+    Gpu(String),
     /// The output file could not be written; nothing was left at its path.
     #[error("{}: cannot write: {source}", path.display())]
     Write {

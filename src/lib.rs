@@ -22,7 +22,10 @@
 //!    boundary edge and where it pierces a triangle; one BVH ray per piece decides it.
 //! 6. [`chain`]: pieces of the same kind and visibility join into long polylines → a
 //!    [`Drawing`].
-//! 7. [`output`]: the drawing as layered SVG or JSON.
+//! 7. [`output`]: the drawing as layered SVG or JSON; `render` (feature `gpu`) draws it
+//!    over a GPU Gooch tone fill as PNG.
+//!
+//! [`inspect`] reports a mesh's welding, topology and crease angles, reusing stages 1–5.
 //!
 //! ```no_run
 //! use linework::{CameraOptions, LineOptions, Model, WeldOptions, ViewPreset};
@@ -46,6 +49,8 @@ pub mod inspect;
 pub mod load;
 pub mod model;
 pub mod output;
+#[cfg(feature = "gpu")]
+pub mod render;
 pub mod shapes;
 pub mod visibility;
 pub mod weld;

@@ -213,6 +213,29 @@ pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// A `data:image/png;base64,…` URL for embedding PNG bytes in an SVG.
+pub fn png_data_url(png: &[u8]) -> String {
+    const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::with_capacity(22 + png.len().div_ceil(3) * 4);
+    s.push_str("data:image/png;base64,");
+    for chunk in png.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for k in 0..4 {
+            if k <= chunk.len() {
+                s.push(ABC[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
 /// Rasterises an SVG document (with system fonts for its text) to PNG bytes.
 #[cfg(feature = "png")]
 pub fn svg_to_png(svg: &str) -> std::result::Result<Vec<u8>, String> {
@@ -229,6 +252,22 @@ pub fn svg_to_png(svg: &str) -> std::result::Result<Vec<u8>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn base64_matches_the_rfc_examples() {
+        for (input, out) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(
+                png_data_url(input.as_bytes()),
+                format!("data:image/png;base64,{out}")
+            );
+        }
+    }
 
     #[test]
     fn numbers_have_at_most_two_decimals() {

@@ -253,3 +253,134 @@ fn parse_stroke(s: &str) -> Result<(String, f32), String> {
         _ => Err(format!("`{w}` is not a positive width")),
     }
 }
+
+/// `--fill`.
+#[cfg(feature = "gpu")]
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum FillArg {
+    Gooch,
+    Diffuse,
+    Normals,
+    Depth,
+    None,
+}
+
+/// `--shading`.
+#[cfg(feature = "gpu")]
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum ShadingArg {
+    Flat,
+    Smooth,
+}
+
+/// Tone-fill flags (Gooch et al. 1998), shared by `render` and `draw --underlay tone`.
+#[cfg(feature = "gpu")]
+#[derive(Clone, Debug, Args)]
+pub struct ToneArgs {
+    /// Fill: Gooch tone, k_d·max(0, l·n), normal map, linearised depth, or none.
+    #[arg(long, value_enum, default_value = "gooch", help_heading = "Tone")]
+    pub fill: FillArg,
+    /// k_blue, the cool colour.
+    #[arg(long, default_value = "#000066", value_parser = parse_color, help_heading = "Tone")]
+    pub cool: [f32; 3],
+    /// k_yellow, the warm colour.
+    #[arg(long, default_value = "#666600", value_parser = parse_color, help_heading = "Tone")]
+    pub warm: [f32; 3],
+    /// α: how much of k_d the cool tone takes.
+    #[arg(
+        long,
+        default_value_t = 0.2,
+        allow_hyphen_values = true,
+        help_heading = "Tone"
+    )]
+    pub alpha: f32,
+    /// β: how much of k_d the warm tone takes.
+    #[arg(
+        long,
+        default_value_t = 0.6,
+        allow_hyphen_values = true,
+        help_heading = "Tone"
+    )]
+    pub beta: f32,
+    /// k_d, the object colour.
+    #[arg(long, default_value = "#ffffff", value_parser = parse_color, help_heading = "Tone")]
+    pub base: [f32; 3],
+    /// Direction toward the light: `right` (the camera's right axis) or X,Y,Z.
+    #[arg(long, default_value = "right", value_parser = parse_light, allow_hyphen_values = true, help_heading = "Tone")]
+    pub light: linework::render::Light,
+    /// Face normals, or vertex normals averaged up to the crease angle.
+    #[arg(long, value_enum, default_value = "flat", help_heading = "Tone")]
+    pub shading: ShadingArg,
+}
+
+#[cfg(feature = "gpu")]
+impl ToneArgs {
+    /// The library's tone options; `crease` bounds smooth shading.
+    pub fn options(&self, crease: f32) -> linework::render::ToneOptions {
+        use linework::render::{Fill, Shading, ToneOptions};
+        ToneOptions {
+            fill: match self.fill {
+                FillArg::Gooch => Fill::Gooch,
+                FillArg::Diffuse => Fill::Diffuse,
+                FillArg::Normals => Fill::Normals,
+                FillArg::Depth => Fill::Depth,
+                FillArg::None => Fill::None,
+            },
+            cool: self.cool,
+            warm: self.warm,
+            alpha: self.alpha,
+            beta: self.beta,
+            base: self.base,
+            light: self.light,
+            shading: match self.shading {
+                ShadingArg::Flat => Shading::Flat,
+                ShadingArg::Smooth => Shading::Smooth,
+            },
+            crease_angle_deg: crease,
+        }
+    }
+}
+
+/// `#RRGGBB` → 0–1 per channel.
+pub fn parse_color(s: &str) -> Result<[f32; 3], String> {
+    let hex = s.strip_prefix('#').unwrap_or(s);
+    let bad = || format!("`{s}` is not a colour #RRGGBB");
+    if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
+        return Err(bad());
+    }
+    let c = |i: usize| {
+        u8::from_str_radix(&hex[i..i + 2], 16)
+            .map(|v| v as f32 / 255.0)
+            .map_err(|_| bad())
+    };
+    Ok([c(0)?, c(2)?, c(4)?])
+}
+
+/// A background colour, or `None` for transparent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Background(pub Option<[f32; 3]>);
+
+/// `#RRGGBB` or `transparent`.
+pub fn parse_background(s: &str) -> Result<Background, String> {
+    if s == "transparent" {
+        Ok(Background(None))
+    } else {
+        parse_color(s)
+            .map(|c| Background(Some(c)))
+            .map_err(|e| format!("{e} or `transparent`"))
+    }
+}
+
+#[cfg(feature = "gpu")]
+fn parse_light(s: &str) -> Result<linework::render::Light, String> {
+    if s == "right" {
+        return Ok(linework::render::Light::CameraRight);
+    }
+    let v = parse_vec3(s).map_err(|_| format!("`{s}` is not `right` or X,Y,Z"))?;
+    if v.length() == 0.0 {
+        return Err("the light direction must not be 0,0,0".into());
+    }
+    Ok(linework::render::Light::Direction(v.as_vec3()))
+}

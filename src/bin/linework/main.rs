@@ -11,7 +11,7 @@ mod cli;
 
 use cli::{CameraArgs, CreaseArg, LineArgs, MeshArg, WeldArgs};
 use linework::inspect::Report;
-use linework::output::{to_json, to_svg, write_output};
+use linework::output::{to_json, to_svg_with_underlay, write_output};
 use linework::{Drawing, Model};
 
 #[derive(Parser)]
@@ -31,6 +31,62 @@ enum Command {
     Draw(DrawArgs),
     /// Report a mesh's welding, topology and crease angles, and suggest a crease angle.
     Inspect(InspectArgs),
+    /// Render the lines of `draw` over a GPU Gooch tone fill, as PNG.
+    #[cfg(feature = "gpu")]
+    Render(RenderArgs),
+}
+
+#[cfg(feature = "gpu")]
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+enum OnOff {
+    On,
+    Off,
+}
+
+#[cfg(feature = "gpu")]
+#[derive(clap::Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    mesh: MeshArg,
+    /// Output PNG file.
+    #[arg(short, long)]
+    output: PathBuf,
+    #[command(flatten)]
+    camera: CameraArgs,
+    #[command(flatten)]
+    lines: LineArgs,
+    #[command(flatten)]
+    weld: WeldArgs,
+    #[command(flatten)]
+    tone: cli::ToneArgs,
+    /// Draw the vector lines over the fill.
+    #[arg(
+        long = "lines",
+        value_enum,
+        default_value = "on",
+        help_heading = "Raster"
+    )]
+    draw_lines: OnOff,
+    /// Colour of the lines.
+    #[arg(long, default_value = "#000000", value_parser = cli::parse_color, help_heading = "Raster")]
+    line_color: [f32; 3],
+    /// Samples per pixel (lavapipe supports 1 and 4).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4), help_heading = "Raster")]
+    msaa: u32,
+    /// Background: #RRGGBB or `transparent`.
+    #[arg(long, default_value = "#ffffff", value_parser = cli::parse_background, help_heading = "Raster")]
+    background: cli::Background,
+    /// Print per-stage times (and the GPU adapter) on stderr.
+    #[arg(long)]
+    timings: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+enum Underlay {
+    /// Vector lines only.
+    None,
+    /// The GPU tone fill as a PNG image beneath the lines (feature `gpu`).
+    Tone,
 }
 
 #[derive(clap::Args)]
@@ -80,6 +136,12 @@ struct DrawArgs {
     lines: LineArgs,
     #[command(flatten)]
     weld: WeldArgs,
+    /// Put a raster tone fill beneath the vector lines, for one-file illustrations.
+    #[arg(long, value_enum, default_value = "none")]
+    underlay: Underlay,
+    #[cfg(feature = "gpu")]
+    #[command(flatten)]
+    tone: cli::ToneArgs,
     /// Print per-stage times on stderr.
     #[arg(long)]
     timings: bool,
@@ -90,6 +152,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Draw(args) => draw(args),
         Command::Inspect(args) => inspect(args),
+        #[cfg(feature = "gpu")]
+        Command::Render(args) => render(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -130,10 +194,19 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
     let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
     let mut drawing = model.draw(&args.camera.options(), &args.lines.options())?;
 
+    let underlay = match args.underlay {
+        Underlay::None => None,
+        Underlay::Tone => Some(tone_underlay(&args, &model)?),
+    };
     let t = Instant::now();
     let title = args.mesh.mesh.display().to_string();
     let bytes = match format {
-        Format::Svg => to_svg(&drawing, &args.lines.svg_options(title)).into_bytes(),
+        Format::Svg => to_svg_with_underlay(
+            &drawing,
+            &args.lines.svg_options(title),
+            underlay.as_deref(),
+        )
+        .into_bytes(),
         Format::Json => {
             let first = to_json(&drawing);
             drawing.stats.timings_ms.write = elapsed_ms(t);
@@ -216,6 +289,78 @@ fn png_bytes(out: &Path, _svg: &str) -> anyhow::Result<Vec<u8>> {
         "{}: cannot write: linework was built without the `png` feature",
         out.display()
     )
+}
+
+/// The tone fill of `draw --underlay tone` as a PNG `data:` URL.
+#[cfg(feature = "gpu")]
+fn tone_underlay(args: &DrawArgs, model: &Model) -> anyhow::Result<String> {
+    use linework::render::{Gpu, RenderOptions};
+    let camera = model.camera(&args.camera.options())?;
+    let options = RenderOptions {
+        tone: args.tone.options(args.lines.crease.crease_angle),
+        lines: false,
+        background: None,
+        ..RenderOptions::default()
+    };
+    let (image, _) = Gpu::new()?.render(model, &camera, None, &options)?;
+    Ok(linework::output::png_data_url(&image.to_png()))
+}
+
+#[cfg(not(feature = "gpu"))]
+fn tone_underlay(_args: &DrawArgs, _model: &Model) -> anyhow::Result<String> {
+    anyhow::bail!("--underlay tone needs the GPU: linework was built without the `gpu` feature")
+}
+
+#[cfg(feature = "gpu")]
+fn render(args: RenderArgs) -> anyhow::Result<()> {
+    use linework::render::{Gpu, RenderOptions};
+    let started = Instant::now();
+    check_output_dir(&args.output)?;
+    let t = Instant::now();
+    let gpu = Gpu::new()?;
+    let gpu_ms = elapsed_ms(t);
+    let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
+    let camera = model.camera(&args.camera.options())?;
+    let draw_lines = args.draw_lines == OnOff::On;
+    let mut drawing = draw_lines.then(|| model.draw_with(&camera, &args.lines.options()));
+    let options = RenderOptions {
+        tone: args.tone.options(args.lines.crease.crease_angle),
+        lines: draw_lines,
+        line_color: args.line_color,
+        msaa: args.msaa,
+        background: args.background.0,
+        svg: args.lines.svg_options(String::new()),
+    };
+    let (image, rt) = gpu.render(&model, &camera, drawing.as_ref(), &options)?;
+    let t = Instant::now();
+    write_output(&args.output, &image.to_png())?;
+    let write_ms = elapsed_ms(t);
+    if args.timings {
+        let d = drawing.get_or_insert_with(|| {
+            let mut d = model.draw_with(
+                &camera,
+                &linework::LineOptions {
+                    kinds: linework::KindSet::NONE,
+                    ..Default::default()
+                },
+            );
+            d.polylines.clear();
+            d
+        });
+        d.stats.timings_ms.write = write_ms;
+        print_timings(d, started);
+        eprintln!("  gpu: {}", gpu.adapter());
+        for (name, ms) in [
+            ("gpu init", gpu_ms),
+            ("fill", rt.fill),
+            ("tessellate", rt.tessellate),
+            ("lines", rt.lines),
+            ("readback", rt.readback),
+        ] {
+            eprintln!("  {name:<11}{ms:>9.1} ms");
+        }
+    }
+    Ok(())
 }
 
 /// Fails early, before any work, when the output's folder does not exist.

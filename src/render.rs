@@ -1,0 +1,959 @@
+//! Raster output on the GPU (feature `gpu`): a Gooch cool-to-warm tone fill of the mesh
+//! with the [`Drawing`]'s exact vector lines on top, in one image whose lines match the
+//! SVG of `draw` pixel for pixel.
+//!
+//! Headless wgpu: an offscreen colour target and depth buffer; pass 1 draws the fill,
+//! pass 2 the polylines, stroked on the CPU with lyon's `StrokeTessellator` (round caps
+//! and joins, the SVG's widths) and drawn without a depth test — their visibility is
+//! already exact, so there is no z-fighting and no offset. The image is read back with
+//! rows padded to 256 bytes.
+//!
+//! **Tone.** After Gooch et al. 1998, "A Non-Photorealistic Lighting Model for Automatic
+//! Technical Illustration": k_cool = k_blue + α·k_d, k_warm = k_yellow + β·k_d,
+//! t = (1 + l·n)/2, I = t·k_warm + (1 − t)·k_cool, so that the *warm* tone faces the light
+//! as the paper intends (its printed equation swaps the two). The formula works on the
+//! colour values as given in hex (0–1 per channel) and its result is written to the PNG
+//! unchanged (the target is `Rgba8Unorm`, not sRGB): with the defaults the mid-tone at
+//! l·n = 0 is exactly #999999.
+
+use std::time::Instant;
+
+use glam::{Mat4, Vec3, Vec4};
+use lyon::math::point;
+use lyon::tessellation::{
+    BuffersBuilder, LineCap, LineJoin, StrokeOptions, StrokeTessellator, StrokeVertex,
+    VertexBuffers,
+};
+use wgpu::util::DeviceExt;
+
+use crate::camera::{Camera, Projection};
+use crate::classify::LineKind;
+use crate::drawing::Drawing;
+use crate::error::{Error, Result};
+use crate::model::{ms, Model};
+use crate::output::{HiddenLines, SvgOptions};
+
+/// What fills the triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Fill {
+    /// Gooch cool-to-warm tone (the default).
+    #[default]
+    Gooch,
+    /// k_d · max(0, l·n).
+    Diffuse,
+    /// The normal map (n · 0.5 + 0.5).
+    Normals,
+    /// Linearised depth, near white, far black.
+    Depth,
+    /// No fill: only the lines on the background.
+    None,
+}
+
+/// Which normals shade the fill.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// Face normals (the default).
+    #[default]
+    Flat,
+    /// Vertex normals averaged over the faces around each corner that meet it at less
+    /// than the crease angle (so creases stay sharp).
+    Smooth,
+}
+
+/// Direction of the light.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Light {
+    /// The camera's right axis (the default): every view shows the whole ramp.
+    #[default]
+    CameraRight,
+    /// A direction toward the light, in the mesh's coordinates.
+    Direction(Vec3),
+}
+
+/// Tone-fill options. Defaults as in the paper's illustrations: cool #000066 (b = 0.4),
+/// warm #666600 (y = 0.4), α = 0.2, β = 0.6, k_d = #ffffff.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToneOptions {
+    /// Fill mode. Default: Gooch.
+    pub fill: Fill,
+    /// k_blue. Default: #000066.
+    pub cool: [f32; 3],
+    /// k_yellow. Default: #666600.
+    pub warm: [f32; 3],
+    /// α. Default: 0.2.
+    pub alpha: f32,
+    /// β. Default: 0.6.
+    pub beta: f32,
+    /// k_d. Default: #ffffff.
+    pub base: [f32; 3],
+    /// Light direction. Default: the camera's right axis.
+    pub light: Light,
+    /// Flat or smooth normals. Default: flat.
+    pub shading: Shading,
+    /// Crease angle that bounds smoothing (degrees). Default: 40.
+    pub crease_angle_deg: f32,
+}
+
+impl Default for ToneOptions {
+    fn default() -> Self {
+        ToneOptions {
+            fill: Fill::Gooch,
+            cool: [0.0, 0.0, 0x66 as f32 / 255.0],
+            warm: [0x66 as f32 / 255.0, 0x66 as f32 / 255.0, 0.0],
+            alpha: 0.2,
+            beta: 0.6,
+            base: [1.0; 3],
+            light: Light::CameraRight,
+            shading: Shading::Flat,
+            crease_angle_deg: 40.0,
+        }
+    }
+}
+
+impl ToneOptions {
+    /// (k_cool, k_warm) as the shader uses them.
+    pub fn cool_warm(&self) -> ([f32; 3], [f32; 3]) {
+        let kd = Vec3::from(self.base);
+        let cool = Vec3::from(self.cool) + self.alpha * kd;
+        let warm = Vec3::from(self.warm) + self.beta * kd;
+        (cool.to_array(), warm.to_array())
+    }
+
+    /// The tone for a given l·n, as the shader computes it (before 8-bit rounding).
+    pub fn gooch(&self, l_dot_n: f32) -> [f32; 3] {
+        let (cool, warm) = self.cool_warm();
+        let t = (1.0 + l_dot_n) * 0.5;
+        (t * Vec3::from(warm) + (1.0 - t) * Vec3::from(cool)).to_array()
+    }
+}
+
+/// Everything `render` needs besides the model, camera and drawing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// The fill.
+    pub tone: ToneOptions,
+    /// Draw the drawing's lines on top. Default: true.
+    pub lines: bool,
+    /// Colour of the lines. Default: black.
+    pub line_color: [f32; 3],
+    /// Samples per pixel, 1 or 4. Default: 4.
+    pub msaa: u32,
+    /// Background colour, or `None` for transparent. Default: white.
+    pub background: Option<[f32; 3]>,
+    /// Stroke widths and the hidden-line style, as in the SVG.
+    pub svg: SvgOptions,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            tone: ToneOptions::default(),
+            lines: true,
+            line_color: [0.0; 3],
+            msaa: 4,
+            background: Some([1.0; 3]),
+            svg: SvgOptions::default(),
+        }
+    }
+}
+
+/// An RGBA8 image, rows top to bottom, not premultiplied.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height × 4` bytes.
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    /// The pixel at (x, y).
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = ((y * self.width + x) * 4) as usize;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    /// PNG bytes of the image.
+    pub fn to_png(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, self.width, self.height);
+            enc.set_color(png::ColorType::Rgba);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc.write_header().expect("writing to a Vec cannot fail");
+            w.write_image_data(&self.rgba)
+                .expect("the buffer has the image's size");
+        }
+        out
+    }
+}
+
+/// Per-stage times of one render, in milliseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderTimings {
+    /// Building the vertex data and drawing the fill (pass 1, waited for).
+    pub fill: f64,
+    /// Stroking the polylines with lyon.
+    pub tessellate: f64,
+    /// Drawing the lines (pass 2, waited for).
+    pub lines: f64,
+    /// Copying the image back and unpadding it.
+    pub readback: f64,
+}
+
+/// A headless GPU device, created once and used for any number of renders.
+pub struct Gpu {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    msaa4: bool,
+    fill_layout: wgpu::BindGroupLayout,
+    fill_shader: wgpu::ShaderModule,
+    line_shader: wgpu::ShaderModule,
+}
+
+/// The message for "no adapter", with what to install.
+const NO_ADAPTER: &str =
+    "no GPU adapter found (Vulkan, Metal, DX12 or OpenGL); on Debian install Mesa's \
+     software Vulkan driver with `apt-get install mesa-vulkan-drivers libvulkan1` \
+     (or `libegl1 libgl1-mesa-dri` for OpenGL)";
+
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+impl Gpu {
+    /// Opens the first suitable adapter. Backends come from `WGPU_BACKEND` when set
+    /// (e.g. `vulkan`, `gl`), else all: Vulkan (lavapipe on machines without a GPU),
+    /// Metal, DX12, then OpenGL as the fallback.
+    pub fn new() -> Result<Gpu> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<Gpu> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            desc.backends = wgpu::Backends::all();
+        }
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                ..Default::default()
+            })
+            .await
+            .map_err(|_| Error::Gpu(NO_ADAPTER.to_owned()))?;
+        let info = adapter.get_info();
+        let msaa4 = adapter
+            .get_texture_format_features(FORMAT)
+            .flags
+            .sample_count_supported(4)
+            && adapter
+                .get_texture_format_features(DEPTH)
+                .flags
+                .sample_count_supported(4);
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("linework"),
+                required_features: wgpu::Features::empty(),
+                required_limits: adapter.limits(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| Error::Gpu(format!("cannot open the GPU device on {}: {e}", info.name)))?;
+        let fill_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("fill"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/fill.wgsl").into()),
+        });
+        let line_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("lines"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/lines.wgsl").into()),
+        });
+        let fill_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("uniforms"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        Ok(Gpu {
+            device,
+            queue,
+            info,
+            msaa4,
+            fill_layout,
+            fill_shader,
+            line_shader,
+        })
+    }
+
+    /// The adapter's name and backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
+    pub fn adapter(&self) -> String {
+        format!("{} ({:?})", self.info.name, self.info.backend)
+    }
+
+    /// Renders the tone fill of `model` seen by `camera`, and, when `drawing` is given and
+    /// `options.lines` is set, its polylines on top.
+    pub fn render(
+        &self,
+        model: &Model,
+        camera: &Camera,
+        drawing: Option<&Drawing>,
+        options: &RenderOptions,
+    ) -> Result<(Image, RenderTimings)> {
+        let mut timings = RenderTimings::default();
+        let (w, h) = (camera.width, camera.height);
+        let samples = match options.msaa {
+            1 => 1,
+            4 if self.msaa4 => 4,
+            4 => {
+                return Err(Error::Option(format!(
+                    "{} does not support 4× MSAA; use --msaa 1",
+                    self.adapter()
+                )))
+            }
+            n => {
+                return Err(Error::Option(format!(
+                    "--msaa {n}: only 1 and 4 are supported"
+                )))
+            }
+        };
+        let max = self.device.limits().max_texture_dimension_2d;
+        if w > max || h > max {
+            return Err(Error::Option(format!(
+                "image {w}x{h} is larger than this GPU's {max}x{max}"
+            )));
+        }
+        let device = &self.device;
+        let extent = wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let resolved = texture(
+            "image",
+            FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let resolved_view = resolved.create_view(&Default::default());
+        let msaa = (samples > 1).then(|| {
+            texture(
+                "msaa",
+                FORMAT,
+                samples,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+        });
+        let msaa_view = msaa.as_ref().map(|t| t.create_view(&Default::default()));
+        let target = msaa_view.as_ref().unwrap_or(&resolved_view);
+        let depth = texture(
+            "depth",
+            DEPTH,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let depth_view = depth.create_view(&Default::default());
+        let clear = match options.background {
+            Some([r, g, b]) => wgpu::Color {
+                r: r as f64,
+                g: g as f64,
+                b: b as f64,
+                a: 1.0,
+            },
+            None => wgpu::Color::TRANSPARENT,
+        };
+        let multisample = wgpu::MultisampleState {
+            count: samples,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        };
+
+        // Pass 1: the fill.
+        let t = Instant::now();
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let fill = options.tone.fill != Fill::None;
+            let vertices = if fill {
+                fill_vertices(model, options.tone.shading, options.tone.crease_angle_deg)
+            } else {
+                Vec::new()
+            };
+            let uniforms = fill_uniforms(model, camera, &options.tone);
+            let ubuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("fill uniforms"),
+                contents: bytemuck::bytes_of(&uniforms),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("fill"),
+                layout: &self.fill_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ubuf.as_entire_binding(),
+                }],
+            });
+            let pipeline = self.pipeline(
+                "fill",
+                &self.fill_shader,
+                &[wgpu::VertexBufferLayout {
+                    array_stride: 24,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                }],
+                Some(wgpu::DepthStencilState {
+                    format: DEPTH,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample,
+            );
+            let vbuf = (!vertices.is_empty()).then(|| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("fill vertices"),
+                    contents: bytemuck::cast_slice(&vertices),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            });
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("fill"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if let Some(vbuf) = &vbuf {
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.set_vertex_buffer(0, vbuf.slice(..));
+                pass.draw(0..(vertices.len() / 6) as u32, 0..1);
+            }
+        }
+        self.queue.submit([encoder.finish()]);
+        self.wait()?;
+        timings.fill = ms(t.elapsed());
+
+        // Pass 2: the lines (and the MSAA resolve).
+        let t = Instant::now();
+        let (line_vertices, line_indices) = match drawing {
+            Some(d) if options.lines => stroke_lines(d, options),
+            _ => (Vec::new(), Vec::new()),
+        };
+        timings.tessellate = ms(t.elapsed());
+        let t = Instant::now();
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let size = [w as f32, h as f32, 0.0, 0.0];
+            let ubuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("line uniforms"),
+                contents: bytemuck::cast_slice(&size),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("lines"),
+                layout: &self.fill_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ubuf.as_entire_binding(),
+                }],
+            });
+            let pipeline = self.pipeline(
+                "lines",
+                &self.line_shader,
+                &[wgpu::VertexBufferLayout {
+                    array_stride: 24,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4],
+                }],
+                None,
+                multisample,
+            );
+            let buffers = (!line_indices.is_empty()).then(|| {
+                let v = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("line vertices"),
+                    contents: bytemuck::cast_slice(&line_vertices),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+                let i = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("line indices"),
+                    contents: bytemuck::cast_slice(&line_indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                });
+                (v, i)
+            });
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("lines"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: msaa_view.as_ref().map(|_| &resolved_view),
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if let Some((v, i)) = &buffers {
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.set_vertex_buffer(0, v.slice(..));
+                pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..line_indices.len() as u32, 0, 0..1);
+            }
+        }
+        self.queue.submit([encoder.finish()]);
+        self.wait()?;
+        timings.lines = ms(t.elapsed());
+
+        // Read back, rows padded to 256 bytes.
+        let t = Instant::now();
+        let row = w * 4;
+        let padded =
+            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: (padded * h) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&Default::default());
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &resolved,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(h),
+                },
+            },
+            extent,
+        );
+        self.queue.submit([encoder.finish()]);
+        let slice = readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|_| Error::Gpu("the GPU never answered the readback".into()))?
+            .map_err(|e| Error::Gpu(format!("cannot read the image back: {e}")))?;
+        let mut rgba = Vec::with_capacity((row * h) as usize);
+        {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("cannot read the image back: {e}")))?;
+            for y in 0..h as usize {
+                rgba.extend_from_slice(
+                    &data[y * padded as usize..y * padded as usize + row as usize],
+                );
+            }
+        }
+        readback.unmap();
+        timings.readback = ms(t.elapsed());
+        Ok((
+            Image {
+                width: w,
+                height: h,
+                rgba,
+            },
+            timings,
+        ))
+    }
+
+    fn wait(&self) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| Error::Gpu(format!("GPU error: {e}")))
+    }
+
+    fn pipeline(
+        &self,
+        label: &str,
+        shader: &wgpu::ShaderModule,
+        buffers: &[wgpu::VertexBufferLayout],
+        depth_stencil: Option<wgpu::DepthStencilState>,
+        multisample: wgpu::MultisampleState,
+    ) -> wgpu::RenderPipeline {
+        let layout = self
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(&self.fill_layout)],
+                immediate_size: 0,
+            });
+        let buffers: Vec<Option<wgpu::VertexBufferLayout>> =
+            buffers.iter().cloned().map(Some).collect();
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil,
+                multisample,
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: FORMAT,
+                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct FillUniforms {
+    clip: [[f32; 4]; 4],
+    eye: [f32; 4],
+    forward: [f32; 4],
+    light: [f32; 4],
+    cool: [f32; 4],
+    warm: [f32; 4],
+    base: [f32; 4],
+    mode: [u32; 4],
+}
+
+/// The matrix from the mesh's centred frame to clip space that lands every point on the
+/// pixel [`Camera::project`] gives it (x/W·2 − 1, 1 − y/H·2), with depth in [0, 1] over
+/// the model's depth range.
+pub fn clip_matrix(camera: &Camera, near: f32, far: f32) -> Mat4 {
+    let (w, h) = (camera.width as f32, camera.height as f32);
+    let (r, u, f) = (camera.right, camera.true_up, camera.forward);
+    let c = camera.center_px;
+    let s = camera.scale;
+    // Rows over (x, y, z, 1).
+    let (rx, ry, rz, rw) = match camera.projection {
+        Projection::Orthographic => {
+            let o = camera.target;
+            // px = c.x + s·r·(p − o); ndc_x = 2 px / w − 1.
+            let rx = (r * (2.0 * s / w)).extend(2.0 * (c.x - s * r.dot(o)) / w - 1.0);
+            // py = c.y − s·u·(p − o); ndc_y = 1 − 2 py / h.
+            let ry = (u * (2.0 * s / h)).extend(1.0 - 2.0 * (c.y + s * u.dot(o)) / h);
+            // depth = f·(p − eye); z = (depth − near) / (far − near).
+            let k = 1.0 / (far - near);
+            let rz = (f * k).extend(-(f.dot(camera.eye) + near) * k);
+            (rx, ry, rz, Vec4::new(0.0, 0.0, 0.0, 1.0))
+        }
+        Projection::Perspective { .. } => {
+            let e = camera.eye;
+            // With zv = f·(p − e): clip_x = (2/w)(c.x·zv + s·xv) − zv, w_clip = zv.
+            let zv = f.extend(-f.dot(e));
+            let xv = r.extend(-r.dot(e));
+            let yv = u.extend(-u.dot(e));
+            let rx = (zv * c.x + xv * s) * (2.0 / w) - zv;
+            let ry = zv - (zv * c.y - yv * s) * (2.0 / h);
+            // z_ndc = far (zv − near) / ((far − near) zv).
+            let k = far / (far - near);
+            let rz = zv * k - Vec4::new(0.0, 0.0, 0.0, near * k);
+            (rx, ry, rz, zv)
+        }
+    };
+    Mat4::from_cols(rx, ry, rz, rw).transpose()
+}
+
+fn fill_uniforms(model: &Model, camera: &Camera, tone: &ToneOptions) -> FillUniforms {
+    // Depth range of the model along the view direction, padded.
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for &p in &model.mesh.positions {
+        let d = camera.depth(p);
+        lo = lo.min(d);
+        hi = hi.max(d);
+    }
+    let pad = (hi - lo).max(1e-6 * model.mesh.diagonal as f32) * 0.01;
+    let near = match camera.projection {
+        Projection::Perspective { .. } => {
+            (lo - pad).max(crate::camera::NEAR_REL * model.mesh.diagonal as f32)
+        }
+        Projection::Orthographic => lo - pad,
+    };
+    let far = hi + pad;
+    let light = match tone.light {
+        Light::CameraRight => camera.right,
+        Light::Direction(d) => d.normalize_or(camera.right),
+    };
+    let (cool, warm) = tone.cool_warm();
+    let mode = match tone.fill {
+        Fill::Gooch | Fill::None => 0,
+        Fill::Diffuse => 1,
+        Fill::Normals => 2,
+        Fill::Depth => 3,
+    };
+    FillUniforms {
+        clip: clip_matrix(camera, near, far).to_cols_array_2d(),
+        eye: camera
+            .eye
+            .extend(if camera.is_perspective() { 1.0 } else { 0.0 })
+            .to_array(),
+        forward: camera.forward.extend(lo).to_array(),
+        light: light.extend(hi - lo).to_array(),
+        cool: Vec3::from(cool).extend(1.0).to_array(),
+        warm: Vec3::from(warm).extend(1.0).to_array(),
+        base: Vec3::from(tone.base).extend(1.0).to_array(),
+        mode: [mode, 0, 0, 0],
+    }
+}
+
+/// Non-indexed triangle vertices (position, normal) for the fill.
+fn fill_vertices(model: &Model, shading: Shading, crease_deg: f32) -> Vec<f32> {
+    use rayon::prelude::*;
+    let topo = &model.topology;
+    let pos = &model.mesh.positions;
+    let corner_normals: Option<Vec<[Vec3; 3]>> =
+        (shading == Shading::Smooth).then(|| smooth_normals(model, crease_deg));
+    topo.triangles
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(f, t)| {
+            let n = topo.normals[f];
+            let ns = corner_normals.as_ref().map(|c| c[f]).unwrap_or([n; 3]);
+            (0..3).flat_map(move |k| {
+                let p = pos[t[k] as usize];
+                [p.x, p.y, p.z, ns[k].x, ns[k].y, ns[k].z]
+            })
+        })
+        .collect()
+}
+
+/// Per corner: the area-weighted average of the normals of the faces around its vertex
+/// that meet the corner's face at less than the crease angle.
+fn smooth_normals(model: &Model, crease_deg: f32) -> Vec<[Vec3; 3]> {
+    use rayon::prelude::*;
+    let topo = &model.topology;
+    let pos = &model.mesh.positions;
+    let nv = pos.len();
+    // Vertex -> incident faces (compressed rows).
+    let mut start = vec![0u32; nv + 1];
+    for t in &topo.triangles {
+        for &v in t {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..nv {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut faces = vec![0u32; start[nv] as usize];
+    for (f, t) in topo.triangles.iter().enumerate() {
+        for &v in t {
+            faces[fill[v as usize] as usize] = f as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    let weighted: Vec<Vec3> = topo
+        .triangles
+        .par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| pos[i as usize]);
+            (b - a).cross(c - a)
+        })
+        .collect();
+    let cos = crease_deg.to_radians().cos();
+    topo.triangles
+        .par_iter()
+        .enumerate()
+        .map(|(f, t)| {
+            let nf = topo.normals[f];
+            t.map(|v| {
+                let around = &faces[start[v as usize] as usize..start[v as usize + 1] as usize];
+                let sum: Vec3 = around
+                    .iter()
+                    .filter(|&&g| topo.normals[g as usize].dot(nf) >= cos)
+                    .map(|&g| weighted[g as usize])
+                    .sum();
+                sum.try_normalize().unwrap_or(nf)
+            })
+        })
+        .collect()
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct LineVertex {
+    pos: [f32; 2],
+    color: [f32; 4],
+}
+
+/// Strokes the drawing's polylines like the SVG does: hidden lines first (dashed or
+/// grey), then creases, boundaries and silhouettes, with the SVG's widths.
+fn stroke_lines(drawing: &Drawing, options: &RenderOptions) -> (Vec<LineVertex>, Vec<u32>) {
+    let mut buffers: VertexBuffers<LineVertex, u32> = VertexBuffers::new();
+    let mut tess = StrokeTessellator::new();
+    let svg = &options.svg;
+    let ink = Vec3::from(options.line_color).extend(1.0).to_array();
+    let grey = [0.5019608, 0.5019608, 0.5019608, 1.0];
+    let mut stroke = |points: &[[f32; 2]], closed: bool, width: f32, color: [f32; 4]| {
+        let pts: Vec<_> = points.iter().map(|p| point(p[0], p[1])).collect();
+        let opts = StrokeOptions::default()
+            .with_line_width(width)
+            .with_line_join(LineJoin::Round)
+            .with_line_cap(LineCap::Round)
+            .with_tolerance(0.05);
+        let _ = tess.tessellate_polygon(
+            lyon::path::Polygon {
+                points: &pts,
+                closed,
+            },
+            &opts,
+            &mut BuffersBuilder::new(&mut buffers, |v: StrokeVertex| LineVertex {
+                pos: v.position().to_array(),
+                color,
+            }),
+        );
+    };
+    let hw = svg.hidden_width;
+    for p in drawing.polylines.iter().filter(|p| !p.visible) {
+        match svg.hidden {
+            HiddenLines::Hide => {}
+            HiddenLines::Show => stroke(&p.points, p.closed, hw, grey),
+            HiddenLines::Dashed => {
+                for dash in dashes(&p.points, p.closed, hw * 4.0, hw * 3.0) {
+                    stroke(&dash, false, hw, ink);
+                }
+            }
+        }
+    }
+    for kind in [LineKind::Crease, LineKind::Boundary, LineKind::Silhouette] {
+        for p in drawing
+            .polylines
+            .iter()
+            .filter(|p| p.visible && p.kind == kind)
+        {
+            stroke(&p.points, p.closed, svg.width(kind), ink);
+        }
+    }
+    (buffers.vertices, buffers.indices)
+}
+
+/// Splits a polyline into dashes `on` long with gaps `off` long, as SVG's
+/// `stroke-dasharray` does (the pattern runs on across vertices).
+pub fn dashes(points: &[[f32; 2]], closed: bool, on: f32, off: f32) -> Vec<Vec<[f32; 2]>> {
+    let mut pts: Vec<glam::Vec2> = points.iter().map(|&p| p.into()).collect();
+    if closed && pts.len() > 2 {
+        pts.push(pts[0]);
+    }
+    let mut out = Vec::new();
+    let mut current: Vec<[f32; 2]> = Vec::new();
+    let (mut drawing, mut left) = (true, on);
+    for w in pts.windows(2) {
+        let (mut a, b) = (w[0], w[1]);
+        let mut seg = a.distance(b);
+        while seg > 0.0 {
+            if drawing && current.is_empty() {
+                current.push(a.to_array());
+            }
+            let step = seg.min(left);
+            let p = a + (b - a) * (step / seg);
+            if drawing {
+                current.push(p.to_array());
+            }
+            left -= step;
+            seg -= step;
+            a = p;
+            if left <= 0.0 {
+                if drawing {
+                    out.push(std::mem::take(&mut current));
+                }
+                drawing = !drawing;
+                left = if drawing { on } else { off };
+            }
+        }
+    }
+    if current.len() > 1 {
+        out.push(current);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_mid_tone_is_999999() {
+        let t = ToneOptions::default().gooch(0.0);
+        for c in t {
+            assert!((c * 255.0 - 153.0).abs() < 1e-3, "{t:?}");
+        }
+        // Warm faces the light.
+        let lit = ToneOptions::default().gooch(1.0);
+        assert!(lit[0] > lit[2]);
+    }
+
+    #[test]
+    fn dashes_follow_the_pattern() {
+        let d = dashes(&[[0.0, 0.0], [10.0, 0.0]], false, 3.0, 2.0);
+        let lens: Vec<f32> = d.iter().map(|p| p.last().unwrap()[0] - p[0][0]).collect();
+        assert_eq!(lens, vec![3.0, 3.0]);
+        assert_eq!(d[1][0][0], 5.0);
+    }
+}
