@@ -186,6 +186,7 @@ impl Image {
         {
             let mut enc = png::Encoder::new(&mut out, self.width, self.height);
             enc.set_color(png::ColorType::Rgba);
+            enc.set_compression(png::Compression::Fast);
             enc.set_depth(png::BitDepth::Eight);
             let mut w = enc.write_header().expect("writing to a Vec cannot fail");
             w.write_image_data(&self.rgba)
@@ -217,6 +218,9 @@ pub struct Gpu {
     fill_layout: wgpu::BindGroupLayout,
     fill_shader: wgpu::ShaderModule,
     line_shader: wgpu::ShaderModule,
+    /// Compiled (fill, lines) pipelines per sample count: compiling is the slow part on a
+    /// software driver, so it happens once.
+    pipelines: std::sync::Mutex<Vec<(u32, std::sync::Arc<(wgpu::RenderPipeline, wgpu::RenderPipeline)>)>>,
 }
 
 /// The message for "no adapter", with what to install.
@@ -237,18 +241,28 @@ impl Gpu {
     }
 
     async fn new_async() -> Result<Gpu> {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        if std::env::var_os("WGPU_BACKEND").is_none() {
-            desc.backends = wgpu::Backends::all();
-        }
-        let instance = wgpu::Instance::new(desc);
-        let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                ..Default::default()
-            })
-            .await
-            .map_err(|_| Error::Gpu(NO_ADAPTER.to_owned()))?;
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        };
+        let instance = |backends: Option<wgpu::Backends>| {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            if let Some(b) = backends {
+                desc.backends = b;
+            }
+            wgpu::Instance::new(desc)
+        };
+        let adapter = if std::env::var_os("WGPU_BACKEND").is_some() {
+            instance(None).request_adapter(&options).await.ok()
+        } else {
+            // Vulkan, Metal or DX12 first; OpenGL only when none of them has an adapter
+            // (probing GL is slow and noisy on headless machines).
+            match instance(Some(wgpu::Backends::PRIMARY)).request_adapter(&options).await {
+                Ok(a) => Some(a),
+                Err(_) => instance(Some(wgpu::Backends::GL)).request_adapter(&options).await.ok(),
+            }
+        };
+        let adapter = adapter.ok_or_else(|| Error::Gpu(NO_ADAPTER.to_owned()))?;
         let info = adapter.get_info();
         let msaa4 = adapter
             .get_texture_format_features(FORMAT)
@@ -296,7 +310,84 @@ impl Gpu {
             fill_layout,
             fill_shader,
             line_shader,
+            pipelines: Default::default(),
         })
+    }
+
+    /// Opens the adapter and compiles the pipelines for `msaa` samples ahead of the first
+    /// render (so that it can run while the mesh is being prepared).
+    pub fn with_pipelines(msaa: u32) -> Result<Gpu> {
+        let gpu = Gpu::new()?;
+        if msaa == 1 || (msaa == 4 && gpu.msaa4) {
+            gpu.warm_up(msaa)?;
+        }
+        Ok(gpu)
+    }
+
+    /// Compiles the pipelines and draws one triangle with each into an 8×8 image: software
+    /// drivers (lavapipe) finish compiling shaders at the first draw, which this moves
+    /// out of the first real render.
+    fn warm_up(&self, samples: u32) -> Result<()> {
+        let mesh = crate::load::Mesh::from_triangles(
+            vec![glam::DVec3::ZERO, glam::DVec3::X, glam::DVec3::Y],
+            vec![[0, 1, 2]],
+        );
+        let model = Model::new(&mesh, &Default::default())?;
+        let camera = model.camera(&crate::camera::CameraOptions {
+            view: crate::camera::ViewPreset::Front,
+            size: (8, 8),
+            margin: 1.0,
+            ..Default::default()
+        })?;
+        let drawing = model.draw_with(&camera, &Default::default());
+        let options = RenderOptions {
+            msaa: samples,
+            ..RenderOptions::default()
+        };
+        self.render(&model, &camera, Some(&drawing), &options).map(|_| ())
+    }
+
+    fn pipelines_for(&self, samples: u32) -> std::sync::Arc<(wgpu::RenderPipeline, wgpu::RenderPipeline)> {
+        let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, p)) = cache.iter().find(|(n, _)| *n == samples) {
+            return p.clone();
+        }
+        let multisample = wgpu::MultisampleState {
+            count: samples,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        };
+        let fill = self.pipeline(
+            "fill",
+            &self.fill_shader,
+            &[wgpu::VertexBufferLayout {
+                array_stride: 24,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+            }],
+            Some(wgpu::DepthStencilState {
+                format: DEPTH,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample,
+        );
+        let lines = self.pipeline(
+            "lines",
+            &self.line_shader,
+            &[wgpu::VertexBufferLayout {
+                array_stride: 24,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4],
+            }],
+            None,
+            multisample,
+        );
+        let p = std::sync::Arc::new((fill, lines));
+        cache.push((samples, p.clone()));
+        p
     }
 
     /// The adapter's name and backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
@@ -387,11 +478,7 @@ impl Gpu {
             },
             None => wgpu::Color::TRANSPARENT,
         };
-        let multisample = wgpu::MultisampleState {
-            count: samples,
-            mask: !0,
-            alpha_to_coverage_enabled: false,
-        };
+        let pipelines = self.pipelines_for(samples);
 
         // Pass 1: the fill.
         let t = Instant::now();
@@ -417,23 +504,7 @@ impl Gpu {
                     resource: ubuf.as_entire_binding(),
                 }],
             });
-            let pipeline = self.pipeline(
-                "fill",
-                &self.fill_shader,
-                &[wgpu::VertexBufferLayout {
-                    array_stride: 24,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-                }],
-                Some(wgpu::DepthStencilState {
-                    format: DEPTH,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample,
-            );
+            let pipeline = &pipelines.0;
             let vbuf = (!vertices.is_empty()).then(|| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("fill vertices"),
@@ -465,7 +536,7 @@ impl Gpu {
                 multiview_mask: None,
             });
             if let Some(vbuf) = &vbuf {
-                pass.set_pipeline(&pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 pass.set_vertex_buffer(0, vbuf.slice(..));
                 pass.draw(0..(vertices.len() / 6) as u32, 0..1);
@@ -499,17 +570,7 @@ impl Gpu {
                     resource: ubuf.as_entire_binding(),
                 }],
             });
-            let pipeline = self.pipeline(
-                "lines",
-                &self.line_shader,
-                &[wgpu::VertexBufferLayout {
-                    array_stride: 24,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4],
-                }],
-                None,
-                multisample,
-            );
+            let pipeline = &pipelines.1;
             let buffers = (!line_indices.is_empty()).then(|| {
                 let v = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("line vertices"),
@@ -540,7 +601,7 @@ impl Gpu {
                 multiview_mask: None,
             });
             if let Some((v, i)) = &buffers {
-                pass.set_pipeline(&pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 pass.set_vertex_buffer(0, v.slice(..));
                 pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);

@@ -148,6 +148,11 @@ struct DrawArgs {
 }
 
 fn main() -> ExitCode {
+    // Mesa's Vulkan device-select layer complains about XDG_RUNTIME_DIR on headless
+    // machines; it only orders GPUs, which wgpu does itself. Set before any thread starts.
+    if std::env::var_os("NODEVICE_SELECT").is_none() {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Draw(args) => draw(args),
@@ -302,7 +307,7 @@ fn tone_underlay(args: &DrawArgs, model: &Model) -> anyhow::Result<String> {
         background: None,
         ..RenderOptions::default()
     };
-    let (image, _) = Gpu::new()?.render(model, &camera, None, &options)?;
+    let (image, _) = Gpu::with_pipelines(options.msaa)?.render(model, &camera, None, &options)?;
     Ok(linework::output::png_data_url(&image.to_png()))
 }
 
@@ -316,13 +321,17 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     use linework::render::{Gpu, RenderOptions};
     let started = Instant::now();
     check_output_dir(&args.output)?;
-    let t = Instant::now();
-    let gpu = Gpu::new()?;
-    let gpu_ms = elapsed_ms(t);
+    // Open the GPU and compile the pipelines while the mesh is prepared and drawn.
+    let msaa = args.msaa;
+    let gpu_thread = std::thread::spawn(move || {
+        let t = Instant::now();
+        Gpu::with_pipelines(msaa).map(|g| (g, elapsed_ms(t)))
+    });
     let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
     let camera = model.camera(&args.camera.options())?;
     let draw_lines = args.draw_lines == OnOff::On;
     let mut drawing = draw_lines.then(|| model.draw_with(&camera, &args.lines.options()));
+    let (gpu, gpu_ms) = gpu_thread.join().map_err(|_| anyhow::anyhow!("the GPU thread panicked"))??;
     let options = RenderOptions {
         tone: args.tone.options(args.lines.crease.crease_angle),
         lines: draw_lines,
@@ -349,9 +358,9 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         });
         d.stats.timings_ms.write = write_ms;
         print_timings(d, started);
-        eprintln!("  gpu: {}", gpu.adapter());
+        eprintln!("  gpu: {} (* in parallel with load → chain)", gpu.adapter());
         for (name, ms) in [
-            ("gpu init", gpu_ms),
+            ("gpu init*", gpu_ms),
             ("fill", rt.fill),
             ("tessellate", rt.tessellate),
             ("lines", rt.lines),
