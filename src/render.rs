@@ -16,6 +16,7 @@
 //! unchanged (the target is `Rgba8Unorm`, not sRGB): with the defaults the mid-tone at
 //! l·n = 0 is exactly #999999.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{Mat4, Vec3, Vec4};
@@ -209,6 +210,9 @@ pub struct RenderTimings {
     pub readback: f64,
 }
 
+/// The (fill, lines) pipelines for one sample count.
+type Pipelines = (wgpu::RenderPipeline, wgpu::RenderPipeline);
+
 /// A headless GPU device, created once and used for any number of renders.
 pub struct Gpu {
     device: wgpu::Device,
@@ -220,7 +224,7 @@ pub struct Gpu {
     line_shader: wgpu::ShaderModule,
     /// Compiled (fill, lines) pipelines per sample count: compiling is the slow part on a
     /// software driver, so it happens once.
-    pipelines: std::sync::Mutex<Vec<(u32, std::sync::Arc<(wgpu::RenderPipeline, wgpu::RenderPipeline)>)>>,
+    pipelines: std::sync::Mutex<Vec<(u32, Arc<Pipelines>)>>,
 }
 
 /// The message for "no adapter", with what to install.
@@ -257,9 +261,15 @@ impl Gpu {
         } else {
             // Vulkan, Metal or DX12 first; OpenGL only when none of them has an adapter
             // (probing GL is slow and noisy on headless machines).
-            match instance(Some(wgpu::Backends::PRIMARY)).request_adapter(&options).await {
+            match instance(Some(wgpu::Backends::PRIMARY))
+                .request_adapter(&options)
+                .await
+            {
                 Ok(a) => Some(a),
-                Err(_) => instance(Some(wgpu::Backends::GL)).request_adapter(&options).await.ok(),
+                Err(_) => instance(Some(wgpu::Backends::GL))
+                    .request_adapter(&options)
+                    .await
+                    .ok(),
             }
         };
         let adapter = adapter.ok_or_else(|| Error::Gpu(NO_ADAPTER.to_owned()))?;
@@ -344,10 +354,11 @@ impl Gpu {
             msaa: samples,
             ..RenderOptions::default()
         };
-        self.render(&model, &camera, Some(&drawing), &options).map(|_| ())
+        self.render(&model, &camera, Some(&drawing), &options)
+            .map(|_| ())
     }
 
-    fn pipelines_for(&self, samples: u32) -> std::sync::Arc<(wgpu::RenderPipeline, wgpu::RenderPipeline)> {
+    fn pipelines_for(&self, samples: u32) -> Arc<Pipelines> {
         let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((_, p)) = cache.iter().find(|(n, _)| *n == samples) {
             return p.clone();
@@ -385,7 +396,7 @@ impl Gpu {
             None,
             multisample,
         );
-        let p = std::sync::Arc::new((fill, lines));
+        let p = Arc::new((fill, lines));
         cache.push((samples, p.clone()));
         p
     }
@@ -790,7 +801,9 @@ fn fill_uniforms(model: &Model, camera: &Camera, tone: &ToneOptions) -> FillUnif
         lo = lo.min(d);
         hi = hi.max(d);
     }
-    let pad = (hi - lo).max(1e-6 * model.mesh.diagonal as f32) * 0.01;
+    // Padded relative to the model size too: a flat model seen face-on has no depth
+    // range, and its depth must still sit well inside [near, far] in f32.
+    let pad = (hi - lo) * 0.01 + 1e-3 * model.mesh.diagonal as f32;
     let near = match camera.projection {
         Projection::Perspective { .. } => {
             (lo - pad).max(crate::camera::NEAR_REL * model.mesh.diagonal as f32)

@@ -7,3 +7,5 @@ mod analytic;
 mod cli;
 mod inspect;
 mod real;
+#[cfg(feature = "gpu")]
+mod render;

@@ -344,6 +344,7 @@ impl ToneArgs {
 }
 
 /// `#RRGGBB` → 0–1 per channel.
+#[cfg(feature = "gpu")]
 pub fn parse_color(s: &str) -> Result<[f32; 3], String> {
     let hex = s.strip_prefix('#').unwrap_or(s);
     let bad = || format!("`{s}` is not a colour #RRGGBB");
@@ -359,10 +360,12 @@ pub fn parse_color(s: &str) -> Result<[f32; 3], String> {
 }
 
 /// A background colour, or `None` for transparent.
+#[cfg(feature = "gpu")]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Background(pub Option<[f32; 3]>);
 
 /// `#RRGGBB` or `transparent`.
+#[cfg(feature = "gpu")]
 pub fn parse_background(s: &str) -> Result<Background, String> {
     if s == "transparent" {
         Ok(Background(None))

@@ -331,7 +331,9 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let camera = model.camera(&args.camera.options())?;
     let draw_lines = args.draw_lines == OnOff::On;
     let mut drawing = draw_lines.then(|| model.draw_with(&camera, &args.lines.options()));
-    let (gpu, gpu_ms) = gpu_thread.join().map_err(|_| anyhow::anyhow!("the GPU thread panicked"))??;
+    let (gpu, gpu_ms) = gpu_thread
+        .join()
+        .map_err(|_| anyhow::anyhow!("the GPU thread panicked"))??;
     let options = RenderOptions {
         tone: args.tone.options(args.lines.crease.crease_angle),
         lines: draw_lines,

@@ -1,0 +1,424 @@
+//! `render`: tone-fill pixels against the formula, lines against resvg's raster of the
+//! SVG from `draw`, backgrounds, and the no-adapter error. Runs on whatever adapter the
+//! machine has (lavapipe in CI).
+
+use std::path::Path;
+use std::process::Command;
+use std::sync::OnceLock;
+
+use glam::DVec3;
+use linework::render::{Fill, Gpu, Image, RenderOptions, ToneOptions};
+use linework::shapes::{uv_sphere, Part};
+use linework::{CameraOptions, LineOptions, ViewPreset};
+
+use crate::util::{model, shared_mesh};
+
+fn gpu() -> &'static Gpu {
+    static GPU: OnceLock<Gpu> = OnceLock::new();
+    GPU.get_or_init(|| {
+        Gpu::new().expect("the render tests need a GPU adapter (lavapipe: mesa-vulkan-drivers)")
+    })
+}
+
+fn render(parts: &[Part], camera: &CameraOptions, options: &RenderOptions) -> Image {
+    let m = model(parts);
+    let cam = m.camera(camera).unwrap();
+    let d = m.draw_with(&cam, &LineOptions::default());
+    gpu().render(&m, &cam, Some(&d), options).unwrap().0
+}
+
+fn square() -> Part {
+    let mut p = Part::new("plane");
+    let v: Vec<u32> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .iter()
+        .map(|&(x, y)| p.vertex(DVec3::new(x, y, 0.0)))
+        .collect();
+    p.quad(v[0], v[1], v[2], v[3]);
+    p
+}
+
+const RED: [f32; 3] = [1.0, 0.0, 0.0];
+
+#[test]
+fn plane_facing_the_camera_is_the_mid_tone_everywhere() {
+    let front = CameraOptions {
+        view: ViewPreset::Front,
+        size: (200, 160),
+        ..Default::default()
+    };
+    let paper = ToneOptions::default();
+    let custom = ToneOptions {
+        cool: [0.1, 0.2, 0.5],
+        warm: [0.5, 0.4, 0.0],
+        alpha: 0.3,
+        beta: 0.5,
+        base: [0.8, 0.7, 0.6],
+        ..paper
+    };
+    for tone in [paper, custom] {
+        for msaa in [1, 4] {
+            let img = render(
+                &[square()],
+                &front,
+                &RenderOptions {
+                    tone,
+                    lines: false,
+                    msaa,
+                    background: Some(RED),
+                    ..Default::default()
+                },
+            );
+            let want = tone.gooch(0.0).map(|c| c * 255.0);
+            if tone == paper {
+                assert!(
+                    want.iter().all(|&c| (c - 153.0).abs() < 0.01),
+                    "#999999 by default: {want:?}"
+                );
+            }
+            let mut fill = 0;
+            for y in 2..img.height - 2 {
+                for x in 2..img.width - 2 {
+                    // Inner pixels: not touching the background (edge pixels blend with MSAA).
+                    let near_bg = (-2i32..=2).any(|d| {
+                        let px = img.pixel((x as i32 + d) as u32, y);
+                        let py = img.pixel(x, (y as i32 + d) as u32);
+                        px == [255, 0, 0, 255] || py == [255, 0, 0, 255]
+                    });
+                    if near_bg {
+                        continue;
+                    }
+                    let p = img.pixel(x, y);
+                    for c in 0..3 {
+                        assert!(
+                            (p[c] as f32 - want[c]).abs() <= 2.0,
+                            "pixel {x},{y} = {p:?}, want {want:?}"
+                        );
+                    }
+                    fill += 1;
+                }
+            }
+            // The fitted square fills the image minus the margin: 128 × 128 pixels.
+            assert!(fill > 120 * 120, "only {fill} fill pixels");
+        }
+    }
+}
+
+#[test]
+fn sphere_ramps_from_warm_to_cool_across_the_light() {
+    let sphere = uv_sphere("s", DVec3::ZERO, 1.0, 96, 48);
+    let front = CameraOptions {
+        view: ViewPreset::Front,
+        size: (256, 256),
+        ..Default::default()
+    };
+    let tone = ToneOptions::default();
+    let (cool, warm) = tone.cool_warm();
+    for smooth in [false, true] {
+        let tone = ToneOptions {
+            shading: if smooth {
+                linework::render::Shading::Smooth
+            } else {
+                Default::default()
+            },
+            ..tone
+        };
+        let img = render(
+            std::slice::from_ref(&sphere),
+            &front,
+            &RenderOptions {
+                tone,
+                lines: false,
+                background: Some(RED),
+                ..Default::default()
+            },
+        );
+        let y = img.height / 2;
+        let row: Vec<[u8; 4]> = (0..img.width)
+            .map(|x| img.pixel(x, y))
+            .filter(|p| *p != [255, 0, 0, 255])
+            .collect();
+        let inner = &row[3..row.len() - 3];
+        // The light is the camera's right axis: left of the centre is cool, right warm, and
+        // the red channel (0.2 cool … 1.0 warm) rises monotonically from left to right.
+        for w in inner.windows(2) {
+            assert!(
+                w[1][0] as i32 >= w[0][0] as i32 - 2,
+                "smooth={smooth}: not monotone: {:?} -> {:?}",
+                w[0],
+                w[1]
+            );
+        }
+        let (left, right) = (inner[0], inner[inner.len() - 1]);
+        assert!(
+            (left[0] as f32 - cool[0] * 255.0).abs() < 0.08 * 255.0,
+            "left {left:?} vs cool {cool:?}"
+        );
+        assert!(
+            (right[0] as f32 - warm[0] * 255.0).abs() < 0.08 * 255.0,
+            "right {right:?} vs warm {warm:?}"
+        );
+        // Blue stays 0.6 throughout with the default colours (cool and warm share it).
+        assert!(
+            inner.iter().all(|p| (p[2] as i32 - 153).abs() <= 2),
+            "blue channel"
+        );
+    }
+}
+
+#[test]
+fn fill_none_and_transparent_background() {
+    let m = model(&[uv_sphere("s", DVec3::ZERO, 1.0, 32, 16)]);
+    let cam = m
+        .camera(&CameraOptions {
+            size: (128, 128),
+            ..Default::default()
+        })
+        .unwrap();
+    let d = m.draw_with(&cam, &LineOptions::default());
+    let bg = [0x33, 0x66, 0x99];
+    let options = RenderOptions {
+        tone: ToneOptions {
+            fill: Fill::None,
+            ..Default::default()
+        },
+        background: Some(bg.map(|c| c as f32 / 255.0)),
+        ..Default::default()
+    };
+    let img = gpu().render(&m, &cam, Some(&d), &options).unwrap().0;
+    let mut line = 0;
+    for p in img.rgba.chunks(4) {
+        if p[..3] == bg {
+            continue;
+        }
+        // Only black lines blended over the background: every channel darker, same hue.
+        line += 1;
+        let a = 1.0 - p[2] as f32 / bg[2] as f32;
+        for c in 0..3 {
+            assert!(
+                (p[c] as f32 - bg[c] as f32 * (1.0 - a)).abs() <= 3.0,
+                "{p:?} is not a line over the background"
+            );
+        }
+    }
+    assert!(line > 200, "the silhouette is drawn: {line} pixels");
+    let transparent = RenderOptions {
+        background: None,
+        ..RenderOptions::default()
+    };
+    let img = gpu().render(&m, &cam, Some(&d), &transparent).unwrap().0;
+    assert_eq!(img.pixel(0, 0)[3], 0, "alpha 0 outside the model");
+    assert_eq!(img.pixel(64, 64)[3], 255, "opaque fill");
+}
+
+fn linework(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn decode(path: &Path) -> resvg::tiny_skia::Pixmap {
+    resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(path).unwrap()).unwrap()
+}
+
+/// Dark pixels (lines), dilated by one pixel.
+fn dark_mask(pixmap: &resvg::tiny_skia::Pixmap) -> Vec<bool> {
+    let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
+    let dark: Vec<bool> = pixmap
+        .pixels()
+        .iter()
+        .map(|p| {
+            let c = p.demultiply();
+            (c.red() as u32 + c.green() as u32 + c.blue() as u32) < 3 * 160 && c.alpha() > 128
+        })
+        .collect();
+    let mut out = vec![false; dark.len()];
+    for y in 0..h {
+        for x in 0..w {
+            out[(y * w + x) as usize] = (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (u, v) = (x + dx, y + dy);
+                    u >= 0 && v >= 0 && u < w && v < h && dark[(v * w + u) as usize]
+                })
+            });
+        }
+    }
+    out
+}
+
+#[test]
+fn render_lines_coincide_with_the_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, extra) in [
+        ("stanford-bunny.obj", vec![]),
+        ("ldraw-car.obj", vec![]),
+        (
+            "ldraw-part-3649-split.obj",
+            vec!["--view", "front", "--hidden", "dashed"],
+        ),
+    ] {
+        let mesh = shared_mesh(name);
+        let (png, svg) = (dir.path().join("r.png"), dir.path().join("d.svg"));
+        let mut args = vec![
+            "render",
+            mesh.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+            "--fill",
+            "none",
+            "--size",
+            "512x512",
+        ];
+        args.extend(&extra);
+        let o = linework(&args);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let mut args = vec![
+            "draw",
+            mesh.to_str().unwrap(),
+            "-o",
+            svg.to_str().unwrap(),
+            "--size",
+            "512x512",
+        ];
+        args.extend(&extra);
+        assert!(linework(&args).status.success());
+        let tree = usvg::Tree::from_str(
+            &std::fs::read_to_string(&svg).unwrap(),
+            &usvg::Options::default(),
+        )
+        .unwrap();
+        let mut reference = resvg::tiny_skia::Pixmap::new(512, 512).unwrap();
+        reference.fill(resvg::tiny_skia::Color::WHITE);
+        resvg::render(&tree, Default::default(), &mut reference.as_mut());
+        let (a, b) = (dark_mask(&decode(&png)), dark_mask(&reference));
+        let inter = a.iter().zip(&b).filter(|(x, y)| **x && **y).count();
+        let union = a.iter().zip(&b).filter(|(x, y)| **x || **y).count();
+        let iou = inter as f64 / union as f64;
+        eprintln!("{name}: IoU {iou:.3} over {union} pixels");
+        assert!(union > 1000, "{name}: lines drawn");
+        assert!(iou >= 0.8, "{name}: IoU {iou:.3}");
+    }
+}
+
+#[test]
+fn underlay_tone_embeds_the_fill_under_the_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("u.svg");
+    let bracket = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/bracket.obj");
+    let o = linework(&[
+        "draw",
+        bracket.to_str().unwrap(),
+        "--underlay",
+        "tone",
+        "--size",
+        "300x300",
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains(r#"<g id="tone""#) && text.contains("data:image/png;base64,"));
+    assert!(
+        text.find(r#"<g id="tone""#) < text.find(r#"<g id="silhouette""#),
+        "the tone lies beneath the lines"
+    );
+    let tree = usvg::Tree::from_str(&text, &usvg::Options::default()).unwrap();
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(300, 300).unwrap();
+    resvg::render(&tree, Default::default(), &mut pixmap.as_mut());
+    // The top face of the plate (normal +Y, perpendicular to the light) is the mid-tone.
+    let mid = pixmap
+        .pixels()
+        .iter()
+        .filter(|p| {
+            let c = p.demultiply();
+            c.alpha() == 255
+                && [c.red(), c.green(), c.blue()]
+                    .iter()
+                    .all(|&v| (v as i32 - 153).abs() <= 2)
+        })
+        .count();
+    assert!(mid > 2000, "{mid} mid-tone pixels");
+}
+
+#[test]
+fn no_adapter_is_a_clear_error() {
+    let cube =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cube-unwelded.obj");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args([
+            "render",
+            cube.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("no GPU adapter") && err.contains("apt-get install mesa-vulkan-drivers"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(!out.exists(), "no output file");
+}
+
+#[test]
+fn render_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.png");
+    let o = linework(&[
+        "render",
+        dir.path().join("none.obj").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read"));
+    assert!(!out.exists());
+    let cube =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cube-unwelded.obj");
+    for bad in [
+        vec!["--msaa", "3"],
+        vec!["--fill", "wireframe"],
+        vec!["--cool", "#12345"],
+        vec!["--background", "blue"],
+        vec!["--light", "up"],
+    ] {
+        let mut args = vec![
+            "render",
+            cube.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend(&bad);
+        let o = linework(&args);
+        assert!(
+            o.status.code() == Some(2) || o.status.code() == Some(1),
+            "{bad:?}: {:?}",
+            o.status
+        );
+        assert!(
+            !String::from_utf8_lossy(&o.stderr).contains("panicked"),
+            "{bad:?}"
+        );
+        assert!(!out.exists(), "{bad:?}");
+    }
+    let o = linework(&[
+        "render",
+        cube.to_str().unwrap(),
+        "-o",
+        dir.path().join("no/dir/x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+}
