@@ -35,12 +35,36 @@ fn vs_main(@location(0) p: vec3<f32>, @location(1) n: vec3<f32>) -> VsOut {
     return out;
 }
 
+// Flat shading from shared, indexed vertices: the face normal comes from the
+// screen-space derivatives of the position, exact inside each triangle.
+struct FlatOut {
+    @builtin(position) position: vec4<f32>,
+    @location(1) world: vec3<f32>,
+};
+
+@vertex
+fn vs_flat(@location(0) p: vec3<f32>) -> FlatOut {
+    var out: FlatOut;
+    out.position = u.clip * vec4<f32>(p, 1.0);
+    out.world = p;
+    return out;
+}
+
+@fragment
+fn fs_flat(in: FlatOut) -> @location(0) vec4<f32> {
+    return shade(cross(dpdx(in.world), dpdy(in.world)), in.world);
+}
+
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    var n = normalize(in.normal);
+    return shade(in.normal, in.world);
+}
+
+fn shade(normal: vec3<f32>, world: vec3<f32>) -> vec4<f32> {
+    var n = normalize(normal);
     var to_eye = -u.forward.xyz;
     if (u.eye.w > 0.5) {
-        to_eye = normalize(u.eye.xyz - in.world);
+        to_eye = normalize(u.eye.xyz - world);
     }
     // Two-sided: an open surface seen from behind is shaded with the normal facing us.
     if (dot(n, to_eye) < 0.0) {
@@ -61,7 +85,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
         }
         default: {
             // Linearised depth: near white, far black.
-            let d = dot(in.world - u.eye.xyz, u.forward.xyz);
+            let d = dot(world - u.eye.xyz, u.forward.xyz);
             let z = clamp((d - u.forward.w) / max(u.light.w, 1e-20), 0.0, 1.0);
             return vec4<f32>(vec3<f32>(1.0 - z), 1.0);
         }

@@ -210,8 +210,12 @@ pub struct RenderTimings {
     pub readback: f64,
 }
 
-/// The (fill, lines) pipelines for one sample count.
-type Pipelines = (wgpu::RenderPipeline, wgpu::RenderPipeline);
+/// The pipelines for one sample count: smooth fill, lines, flat fill.
+type Pipelines = (
+    wgpu::RenderPipeline,
+    wgpu::RenderPipeline,
+    wgpu::RenderPipeline,
+);
 
 /// A headless GPU device, created once and used for any number of renders.
 pub struct Gpu {
@@ -368,26 +372,41 @@ impl Gpu {
             mask: !0,
             alpha_to_coverage_enabled: false,
         };
+        let depth = Some(wgpu::DepthStencilState {
+            format: DEPTH,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        });
         let fill = self.pipeline(
             "fill",
             &self.fill_shader,
+            ("vs_main", "fs_main"),
             &[wgpu::VertexBufferLayout {
                 array_stride: 24,
                 step_mode: wgpu::VertexStepMode::Vertex,
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
             }],
-            Some(wgpu::DepthStencilState {
-                format: DEPTH,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth.clone(),
+            multisample,
+        );
+        let flat = self.pipeline(
+            "fill flat",
+            &self.fill_shader,
+            ("vs_flat", "fs_flat"),
+            &[wgpu::VertexBufferLayout {
+                array_stride: 12,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3],
+            }],
+            depth,
             multisample,
         );
         let lines = self.pipeline(
             "lines",
             &self.line_shader,
+            ("vs_main", "fs_main"),
             &[wgpu::VertexBufferLayout {
                 array_stride: 24,
                 step_mode: wgpu::VertexStepMode::Vertex,
@@ -396,7 +415,7 @@ impl Gpu {
             None,
             multisample,
         );
-        let p = Arc::new((fill, lines));
+        let p = Arc::new((fill, lines, flat));
         cache.push((samples, p.clone()));
         p
     }
@@ -496,10 +515,19 @@ impl Gpu {
         let mut encoder = device.create_command_encoder(&Default::default());
         {
             let fill = options.tone.fill != Fill::None;
-            let vertices = if fill {
-                fill_vertices(model, options.tone.shading, options.tone.crease_angle_deg)
-            } else {
-                Vec::new()
+            let flat = options.tone.shading == Shading::Flat;
+            // Flat: shared positions + indices (normals from derivatives in the shader);
+            // smooth: a (position, normal) vertex per corner.
+            let (vertices, indices): (Vec<f32>, Vec<u32>) = match (fill, flat) {
+                (false, _) => (Vec::new(), Vec::new()),
+                (true, true) => (
+                    bytemuck::cast_slice(&model.mesh.positions).to_vec(),
+                    bytemuck::cast_slice(&model.topology.triangles).to_vec(),
+                ),
+                (true, false) => (
+                    smooth_vertices(model, options.tone.crease_angle_deg),
+                    Vec::new(),
+                ),
             };
             let uniforms = fill_uniforms(model, camera, &options.tone);
             let ubuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -515,12 +543,19 @@ impl Gpu {
                     resource: ubuf.as_entire_binding(),
                 }],
             });
-            let pipeline = &pipelines.0;
+            let pipeline = if flat { &pipelines.2 } else { &pipelines.0 };
             let vbuf = (!vertices.is_empty()).then(|| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("fill vertices"),
                     contents: bytemuck::cast_slice(&vertices),
                     usage: wgpu::BufferUsages::VERTEX,
+                })
+            });
+            let ibuf = (!indices.is_empty()).then(|| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("fill indices"),
+                    contents: bytemuck::cast_slice(&indices),
+                    usage: wgpu::BufferUsages::INDEX,
                 })
             });
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -550,7 +585,13 @@ impl Gpu {
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 pass.set_vertex_buffer(0, vbuf.slice(..));
-                pass.draw(0..(vertices.len() / 6) as u32, 0..1);
+                match &ibuf {
+                    Some(ibuf) => {
+                        pass.set_index_buffer(ibuf.slice(..), wgpu::IndexFormat::Uint32);
+                        pass.draw_indexed(0..indices.len() as u32, 0, 0..1);
+                    }
+                    None => pass.draw(0..(vertices.len() / 6) as u32, 0..1),
+                }
             }
         }
         self.queue.submit([encoder.finish()]);
@@ -696,6 +737,7 @@ impl Gpu {
         &self,
         label: &str,
         shader: &wgpu::ShaderModule,
+        (vs, fs): (&str, &str),
         buffers: &[wgpu::VertexBufferLayout],
         depth_stencil: Option<wgpu::DepthStencilState>,
         multisample: wgpu::MultisampleState,
@@ -715,7 +757,7 @@ impl Gpu {
                 layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: shader,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(vs),
                     compilation_options: Default::default(),
                     buffers: &buffers,
                 },
@@ -728,7 +770,7 @@ impl Gpu {
                 multisample,
                 fragment: Some(wgpu::FragmentState {
                     module: shader,
-                    entry_point: Some("fs_main"),
+                    entry_point: Some(fs),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: FORMAT,
@@ -837,19 +879,17 @@ fn fill_uniforms(model: &Model, camera: &Camera, tone: &ToneOptions) -> FillUnif
     }
 }
 
-/// Non-indexed triangle vertices (position, normal) for the fill.
-fn fill_vertices(model: &Model, shading: Shading, crease_deg: f32) -> Vec<f32> {
+/// Non-indexed triangle vertices (position, smooth normal) for the smooth fill.
+fn smooth_vertices(model: &Model, crease_deg: f32) -> Vec<f32> {
     use rayon::prelude::*;
-    let topo = &model.topology;
     let pos = &model.mesh.positions;
-    let corner_normals: Option<Vec<[Vec3; 3]>> =
-        (shading == Shading::Smooth).then(|| smooth_normals(model, crease_deg));
-    topo.triangles
+    let corner_normals = smooth_normals(model, crease_deg);
+    model
+        .topology
+        .triangles
         .par_iter()
-        .enumerate()
-        .flat_map_iter(|(f, t)| {
-            let n = topo.normals[f];
-            let ns = corner_normals.as_ref().map(|c| c[f]).unwrap_or([n; 3]);
+        .zip(&corner_normals)
+        .flat_map_iter(|(t, ns)| {
             (0..3).flat_map(move |k| {
                 let p = pos[t[k] as usize];
                 [p.x, p.y, p.z, ns[k].x, ns[k].y, ns[k].z]
