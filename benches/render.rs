@@ -14,7 +14,9 @@ fn render(c: &mut Criterion) {
     let gpu = Gpu::new().expect("a GPU adapter (lavapipe: mesa-vulkan-drivers)");
     eprintln!("adapter: {}", gpu.adapter());
     for name in ["stanford-bunny.obj", "stanford-dragon.obj"] {
-        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes").join(name);
+        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared/meshes")
+            .join(name);
         let model = Model::open(&p, &WeldOptions::default()).unwrap();
         let cam = model.camera(&CameraOptions::default()).unwrap();
         let drawing = model.draw_with(&cam, &LineOptions::default());

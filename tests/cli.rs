@@ -327,3 +327,49 @@ fn output_under_a_file_is_unwritable_and_leaves_nothing() {
     assert!(e.contains("out.svg") && e.contains("cannot write"), "{e}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
+
+/// resvg and librsvg (`rsvg-convert`, installed by `.ci/run`) draw the same lines.
+#[test]
+fn svg_renders_the_same_in_resvg_and_librsvg() {
+    let dir = tempfile::tempdir().unwrap();
+    let (svg, png) = (dir.path().join("d.svg"), dir.path().join("d.png"));
+    let o = linework(&[
+        "draw",
+        s(&shared_mesh("ldraw-car.obj")),
+        "-o",
+        s(&svg),
+        "--hidden",
+        "dashed",
+        "--size",
+        "400x400",
+    ]);
+    assert!(o.status.success());
+    let status = Command::new("rsvg-convert")
+        .args(["-b", "white", "-o", s(&png), s(&svg)])
+        .status()
+        .expect("rsvg-convert (Debian librsvg2-bin) is needed: .ci/run installs it");
+    assert!(status.success());
+    let lib = resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(&png).unwrap()).unwrap();
+    let tree = usvg::Tree::from_str(
+        &std::fs::read_to_string(&svg).unwrap(),
+        &usvg::Options::default(),
+    )
+    .unwrap();
+    let mut res = resvg::tiny_skia::Pixmap::new(400, 400).unwrap();
+    res.fill(resvg::tiny_skia::Color::WHITE);
+    resvg::render(&tree, Default::default(), &mut res.as_mut());
+    let dark = |p: &resvg::tiny_skia::PremultipliedColorU8| {
+        (p.red() as u32 + p.green() as u32 + p.blue() as u32) < 3 * 160
+    };
+    let (a, b): (Vec<bool>, Vec<bool>) = (
+        lib.pixels().iter().map(dark).collect(),
+        res.pixels().iter().map(dark).collect(),
+    );
+    let inter = a.iter().zip(&b).filter(|(x, y)| **x && **y).count();
+    let union = a.iter().zip(&b).filter(|(x, y)| **x || **y).count();
+    let iou = inter as f64 / union as f64;
+    assert!(
+        union > 1000 && iou > 0.9,
+        "IoU {iou:.3} over {union} pixels"
+    );
+}

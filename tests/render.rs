@@ -422,3 +422,50 @@ fn render_bad_input() {
     ]);
     assert_eq!(o.status.code(), Some(1));
 }
+
+/// The OpenGL fallback draws the same image as Vulkan (both on Mesa's llvmpipe here).
+#[test]
+fn gl_fallback_matches_vulkan() {
+    let dir = tempfile::tempdir().unwrap();
+    let car = shared_mesh("ldraw-car.obj");
+    let mut images = Vec::new();
+    for backend in ["vulkan", "gl"] {
+        let out = dir.path().join(format!("{backend}.png"));
+        let o = Command::new(env!("CARGO_BIN_EXE_linework"))
+            .args([
+                "render",
+                car.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--size",
+                "256x256",
+                "--timings",
+            ])
+            .env("WGPU_BACKEND", backend)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{backend}: {err}");
+        let expect = if backend == "gl" { "(Gl)" } else { "(Vulkan)" };
+        assert!(err.contains(expect), "{backend} adapter: {err}");
+        images.push(decode(&out));
+    }
+    let (a, b) = (&images[0], &images[1]);
+    let close = a
+        .pixels()
+        .iter()
+        .zip(b.pixels())
+        .filter(|(p, q)| {
+            let (p, q) = (p.demultiply(), q.demultiply());
+            [
+                (p.red(), q.red()),
+                (p.green(), q.green()),
+                (p.blue(), q.blue()),
+            ]
+            .iter()
+            .all(|(x, y)| (*x as i32 - *y as i32).abs() <= 8)
+        })
+        .count();
+    let share = close as f64 / a.pixels().len() as f64;
+    assert!(share > 0.98, "only {:.1}% of pixels agree", share * 100.0);
+}
