@@ -80,7 +80,9 @@ impl Topology {
                 let t = tris[(h / 3) as usize];
                 let (a, b) = (t[(h % 3) as usize], t[((h % 3 + 1) % 3) as usize]);
                 let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-                (((lo as u64) << 32) | hi as u64, h)
+                // The low bit records the direction (lo → hi), the rest the half-edge
+                // (so up to 715M triangles; memory runs out long before).
+                (((lo as u64) << 32) | hi as u64, h << 1 | (a < b) as u32)
             })
             .collect();
         half.par_sort_unstable();
@@ -88,6 +90,8 @@ impl Topology {
         let mut edges = Vec::with_capacity(nt * 3 / 2 + 16);
         let mut face_edges = vec![[0u32; 3]; nt];
         let mut nonmanifold_faces = Vec::new();
+        // Per edge with two faces: whether both run it the same way (inconsistent winding).
+        let mut same_winding = Vec::with_capacity(nt * 3 / 2 + 16);
         let mut i = 0;
         while i < half.len() {
             let key = half[i].0;
@@ -97,20 +101,25 @@ impl Topology {
             }
             let id = edges.len() as u32;
             let group = &half[i..j];
-            for &(_, h) in group {
+            for &(_, hd) in group {
+                let h = hd >> 1;
                 face_edges[(h / 3) as usize][(h % 3) as usize] = id;
             }
+            same_winding.push(group.len() == 2 && (group[0].1 & 1) == (group[1].1 & 1));
             let topology = match group.len() {
                 1 => EdgeTopology::Boundary,
                 2 => EdgeTopology::Manifold,
                 _ => EdgeTopology::NonManifold,
             };
             if topology == EdgeTopology::NonManifold {
-                nonmanifold_faces.extend(group.iter().map(|&(_, h)| (id, h / 3)));
+                nonmanifold_faces.extend(group.iter().map(|&(_, hd)| (id, (hd >> 1) / 3)));
             }
             edges.push(Edge {
                 v: [(key >> 32) as u32, key as u32],
-                faces: [group[0].1 / 3, group.get(1).map_or(NO_FACE, |g| g.1 / 3)],
+                faces: [
+                    (group[0].1 >> 1) / 3,
+                    group.get(1).map_or(NO_FACE, |g| (g.1 >> 1) / 3),
+                ],
                 topology,
             });
             i = j;
@@ -128,7 +137,7 @@ impl Topology {
             unorientable_components: 0,
             nonmanifold_faces,
         };
-        topo.orient(&mesh.positions);
+        topo.orient(&mesh.positions, &same_winding);
         topo.normals = topo
             .triangles
             .par_iter()
@@ -234,7 +243,7 @@ impl Topology {
     }
 
     /// Makes the winding consistent per component (see the module docs).
-    fn orient(&mut self, positions: &[Vec3]) {
+    fn orient(&mut self, positions: &[Vec3], same_winding: &[bool]) {
         let nt = self.triangles.len();
         let mut flip = vec![false; nt];
         let mut component = vec![u32::MAX; nt];
@@ -268,9 +277,7 @@ impl Topology {
                         edge.faces[0]
                     };
                     // In the file's winding, do f and g traverse the edge the same way?
-                    let same = self.direction(f, edge.v[0], edge.v[1])
-                        == self.direction(g, edge.v[0], edge.v[1]);
-                    let want = flip[f as usize] ^ same;
+                    let want = flip[f as usize] ^ same_winding[e as usize];
                     if component[g as usize] == u32::MAX {
                         component[g as usize] = c;
                         flip[g as usize] = want;

@@ -164,11 +164,25 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
         let c = (p / cell).floor();
         (c.x as i64, c.y as i64, c.z as i64)
     };
-    let mut grid: HashMap<(i64, i64, i64), Vec<u32>, FxBuild> = HashMap::default();
-    for (i, &p) in points.iter().enumerate() {
-        if used[i] {
-            grid.entry(key(p)).or_default().push(i as u32);
+    // Points sorted by cell, and each cell's range in that order: one allocation for
+    // the whole grid instead of one per cell.
+    let mut order: Vec<((i64, i64, i64), u32)> = (0..points.len())
+        .into_par_iter()
+        .filter(|&i| used[i])
+        .map(|i| (key(points[i]), i as u32))
+        .collect();
+    order.par_sort_unstable();
+    let mut grid: HashMap<(i64, i64, i64), (u32, u32), FxBuild> = HashMap::default();
+    grid.reserve(order.len());
+    let mut start = 0;
+    while start < order.len() {
+        let k = order[start].0;
+        let mut end = start + 1;
+        while end < order.len() && order[end].0 == k {
+            end += 1;
         }
+        grid.insert(k, (start as u32, end as u32));
+        start = end;
     }
     let tol2 = tol * tol;
     (0..points.len())
@@ -188,8 +202,8 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
             for dx in range(p.x, base.x) {
                 for dy in range(p.y, base.y) {
                     for dz in range(p.z, base.z) {
-                        if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
-                            for &j in list {
+                        if let Some(&(lo, hi)) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                            for &(_, j) in &order[lo as usize..hi as usize] {
                                 if (j as usize) > i
                                     && points[j as usize].distance_squared(p) <= tol2
                                 {
