@@ -54,6 +54,9 @@ fn stages(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("view", n), |b| {
             b.iter(|| model.draw_with(&cam, &lines))
         });
+        g.bench_function(BenchmarkId::new("inspect", n), |b| {
+            b.iter(|| linework::inspect::Report::analyze(&p, &mesh, &weld_opts, 40.0).unwrap())
+        });
         g.bench_function(BenchmarkId::new("whole", n), |b| {
             b.iter(|| {
                 let m = Model::open(&p, &weld_opts).unwrap();

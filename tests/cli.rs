@@ -328,48 +328,83 @@ fn output_under_a_file_is_unwritable_and_leaves_nothing() {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
 
-/// resvg and librsvg (`rsvg-convert`, installed by `.ci/run`) draw the same lines.
+/// Dark pixels of a PNG against resvg's raster of `svg` (400×400): intersection over union.
+fn iou_with_resvg(svg: &Path, other: &Path) -> f64 {
+    let theirs = resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(other).unwrap()).unwrap();
+    assert_eq!((theirs.width(), theirs.height()), (400, 400));
+    let tree = usvg::Tree::from_str(
+        &std::fs::read_to_string(svg).unwrap(),
+        &usvg::Options::default(),
+    )
+    .unwrap();
+    let mut ours = resvg::tiny_skia::Pixmap::new(400, 400).unwrap();
+    ours.fill(resvg::tiny_skia::Color::WHITE);
+    resvg::render(&tree, Default::default(), &mut ours.as_mut());
+    let dark = |p: &resvg::tiny_skia::PremultipliedColorU8| {
+        let c = p.demultiply();
+        c.alpha() > 128 && (c.red() as u32 + c.green() as u32 + c.blue() as u32) < 3 * 160
+    };
+    let a: Vec<bool> = theirs.pixels().iter().map(dark).collect();
+    let b: Vec<bool> = ours.pixels().iter().map(dark).collect();
+    let inter = a.iter().zip(&b).filter(|(x, y)| **x && **y).count();
+    let union = a.iter().zip(&b).filter(|(x, y)| **x || **y).count();
+    assert!(union > 1000, "{union} dark pixels");
+    inter as f64 / union as f64
+}
+
+/// resvg, librsvg (`rsvg-convert`) and Chromium draw the same lines; `.ci/run` installs
+/// the two programs.
 #[test]
-fn svg_renders_the_same_in_resvg_and_librsvg() {
+fn svg_renders_the_same_in_resvg_librsvg_and_chromium() {
     let dir = tempfile::tempdir().unwrap();
     let (svg, png) = (dir.path().join("d.svg"), dir.path().join("d.png"));
-    let o = linework(&[
+    let car = shared_mesh("ldraw-car.obj");
+    let args = [
         "draw",
-        s(&shared_mesh("ldraw-car.obj")),
+        s(&car),
         "-o",
         s(&svg),
         "--hidden",
         "dashed",
         "--size",
         "400x400",
-    ]);
-    assert!(o.status.success());
+    ];
+    assert!(linework(&args).status.success());
     let status = Command::new("rsvg-convert")
         .args(["-b", "white", "-o", s(&png), s(&svg)])
         .status()
         .expect("rsvg-convert (Debian librsvg2-bin) is needed: .ci/run installs it");
     assert!(status.success());
-    let lib = resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(&png).unwrap()).unwrap();
-    let tree = usvg::Tree::from_str(
-        &std::fs::read_to_string(&svg).unwrap(),
-        &usvg::Options::default(),
-    )
-    .unwrap();
-    let mut res = resvg::tiny_skia::Pixmap::new(400, 400).unwrap();
-    res.fill(resvg::tiny_skia::Color::WHITE);
-    resvg::render(&tree, Default::default(), &mut res.as_mut());
-    let dark = |p: &resvg::tiny_skia::PremultipliedColorU8| {
-        (p.red() as u32 + p.green() as u32 + p.blue() as u32) < 3 * 160
-    };
-    let (a, b): (Vec<bool>, Vec<bool>) = (
-        lib.pixels().iter().map(dark).collect(),
-        res.pixels().iter().map(dark).collect(),
-    );
-    let inter = a.iter().zip(&b).filter(|(x, y)| **x && **y).count();
-    let union = a.iter().zip(&b).filter(|(x, y)| **x || **y).count();
-    let iou = inter as f64 / union as f64;
+    let iou = iou_with_resvg(&svg, &png);
+    assert!(iou > 0.9, "librsvg: IoU {iou:.3}");
+
+    let shot = dir.path().join("chromium.png");
+    let o = Command::new("chromium")
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--window-size=400,400",
+        ])
+        .arg(format!(
+            "--user-data-dir={}",
+            dir.path().join("profile").display()
+        ))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("file://{}", svg.display()))
+        .output()
+        .expect("chromium (Debian package chromium) is needed: .ci/run installs it");
     assert!(
-        union > 1000 && iou > 0.9,
-        "IoU {iou:.3} over {union} pixels"
+        shot.exists(),
+        "no screenshot: {}",
+        String::from_utf8_lossy(&o.stderr)
     );
+    let iou = iou_with_resvg(&svg, &shot);
+    assert!(iou > 0.9, "chromium: IoU {iou:.3}");
 }

@@ -12,7 +12,7 @@ mod cli;
 use cli::{CameraArgs, CreaseArg, LineArgs, MeshArg, WeldArgs};
 use linework::inspect::Report;
 use linework::output::{to_json, to_svg_with_underlay, write_output};
-use linework::{Drawing, Model};
+use linework::{Model, Stats};
 
 #[derive(Parser)]
 #[command(
@@ -222,7 +222,7 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
     write_output(&output, &bytes)?;
     drawing.stats.timings_ms.write = elapsed_ms(t);
     if args.timings {
-        print_timings(&drawing, started);
+        print_timings(&drawing.stats, drawing.polylines.len(), started);
     }
     Ok(())
 }
@@ -330,7 +330,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
     let camera = model.camera(&args.camera.options())?;
     let draw_lines = args.draw_lines == OnOff::On;
-    let mut drawing = draw_lines.then(|| model.draw_with(&camera, &args.lines.options()));
+    let drawing = draw_lines.then(|| model.draw_with(&camera, &args.lines.options()));
     let (gpu, gpu_ms) = gpu_thread
         .join()
         .map_err(|_| anyhow::anyhow!("the GPU thread panicked"))??;
@@ -347,19 +347,13 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     write_output(&args.output, &image.to_png())?;
     let write_ms = elapsed_ms(t);
     if args.timings {
-        let d = drawing.get_or_insert_with(|| {
-            let mut d = model.draw_with(
-                &camera,
-                &linework::LineOptions {
-                    kinds: linework::KindSet::NONE,
-                    ..Default::default()
-                },
-            );
-            d.polylines.clear();
-            d
-        });
-        d.stats.timings_ms.write = write_ms;
-        print_timings(d, started);
+        let mut stats = drawing.as_ref().map_or(model.stats, |d| d.stats);
+        stats.timings_ms.write = write_ms;
+        print_timings(
+            &stats,
+            drawing.as_ref().map_or(0, |d| d.polylines.len()),
+            started,
+        );
         eprintln!("  gpu: {} (* in parallel with load → chain)", gpu.adapter());
         for (name, ms) in [
             ("gpu init*", gpu_ms),
@@ -398,16 +392,11 @@ fn elapsed_ms(t: Instant) -> f64 {
     (t.elapsed().as_secs_f64() * 1e6).round() / 1e3
 }
 
-fn print_timings(d: &Drawing, started: Instant) {
-    let t = &d.stats.timings_ms;
-    let s = &d.stats;
+fn print_timings(s: &Stats, polylines: usize, started: Instant) {
+    let t = &s.timings_ms;
     eprintln!(
         "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} polylines",
-        s.triangles,
-        s.welded_vertices,
-        s.candidate_edges,
-        s.rays,
-        d.polylines.len()
+        s.triangles, s.welded_vertices, s.candidate_edges, s.rays, polylines
     );
     for (name, ms) in [
         ("load", t.load),
