@@ -18,6 +18,7 @@ use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 
+use crate::adjacency::NO_FACE;
 use crate::camera::{Camera, NEAR_REL};
 use crate::classify::{Classification, LineKind};
 use crate::model::Model;
@@ -230,7 +231,26 @@ pub fn resolve(
                 let mut pieces: Vec<Piece> = Vec::new();
                 let mut rays = 0;
                 let mut start = splits[0];
-                let own: Vec<u32> = topo.edge_faces(cand.edge).collect();
+                // The edge's own faces: two at most, except around non-manifold edges.
+                let mut own_inline = [NO_FACE; 4];
+                let mut own_heap = Vec::new();
+                let mut n_own = 0;
+                for f in topo.edge_faces(cand.edge) {
+                    if n_own < own_inline.len() {
+                        own_inline[n_own] = f;
+                    } else {
+                        own_heap.push(f);
+                    }
+                    n_own += 1;
+                }
+                if n_own > own_inline.len() {
+                    own_heap.extend_from_slice(&own_inline);
+                }
+                let own: &[u32] = if n_own > own_inline.len() {
+                    &own_heap
+                } else {
+                    &own_inline[..n_own]
+                };
                 // A piece this much shorter than a pixel in the image cannot be seen: it
                 // takes its predecessor's answer instead of a ray of its own.
                 let image_len = (b - a).length();
@@ -249,7 +269,7 @@ pub fn resolve(
                     }
                     let mid = p.lerp(q, 0.5 * (start + t));
                     rays += 1;
-                    let visible = model.is_visible(camera, mid, &own);
+                    let visible = model.is_visible(camera, mid, own);
                     match pieces.last_mut() {
                         Some(last) if last.visible == visible => last.t1 = t,
                         _ => pieces.push(piece(start, t, visible)),
