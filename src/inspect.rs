@@ -520,9 +520,9 @@ pub fn suggest_crease_angle(histogram: &[usize]) -> (Option<f32>, String) {
             (
                 None,
                 format!(
-                    "no clear valley: the dihedral angles spread without a gap of {MIN_VALLEY_DEG}° or more \
-                     between smooth surface and creases (99% of interior edges are below {p99}°, as on a scan); \
-                     choose the angle by the lines you want"
+                    "no clear valley: the dihedral angles fall off without a gap of {MIN_VALLEY_DEG}° or more \
+                     between smooth surface and creases (99% of interior edges are below {p99}°), as on scans \
+                     and smoothly tessellated parts; choose the angle by the lines you want"
                 ),
             )
         }
