@@ -12,7 +12,7 @@ use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
 use rayon::prelude::*;
 
-use crate::adjacency::{EdgeTopology, Topology};
+use crate::adjacency::Topology;
 use crate::camera::{Camera, CameraOptions};
 use crate::classify::{classify, KindSet};
 use crate::drawing::{CameraInfo, Drawing, Stats, Timings};
@@ -220,15 +220,6 @@ impl Model {
                 crate::visibility::intersect(&self.tris[f as usize], ray)
             }
         })
-    }
-
-    /// Number of edges of the welded mesh that are boundary or non-manifold.
-    pub fn open_edge_count(&self) -> usize {
-        self.topology
-            .edges
-            .iter()
-            .filter(|e| e.topology != EdgeTopology::Manifold)
-            .count()
     }
 }
 

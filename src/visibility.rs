@@ -6,7 +6,9 @@
 //!
 //! 1. at its image-space crossings with contour edges, found through a uniform grid over
 //!    the projected contours (cost ≈ edges + crossings, never all pairs); in perspective a
-//!    crossing at image fraction `s` lies at 3D fraction `t = s·w_a / ((1 − s)·w_b + s·w_a)`;
+//!    crossing at image fraction `s` lies at 3D fraction `t = s·w_a / ((1 − s)·w_b + s·w_a)`.
+//!    Only crossings where the contour lies *in front of* the edge split it: a contour
+//!    behind the edge bounds a surface that is behind it too, so nothing changes there;
 //! 2. where it pierces another triangle (a BVH segment query);
 //!
 //! and then one ray per piece, from its 3D midpoint toward the eye, against the BVH of all

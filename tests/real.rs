@@ -129,7 +129,8 @@ fn agreement(name: &str, camera: &CameraOptions) -> (usize, usize, usize) {
         }
         total += 1;
         agree += (seen == visible) as usize;
-        if seen != visible && std::env::var("LW_DEBUG").is_ok() {
+        if seen != visible {
+            // Shown when the test fails (cargo captures it otherwise).
             eprintln!("  disagree at {p} drawn visible={visible}");
         }
     }
