@@ -31,6 +31,9 @@ pub struct LineOptions {
     pub hidden: HiddenLines,
     /// Kinds to draw. Default: all.
     pub kinds: KindSet,
+    /// Polylines shorter than this in the image (pixels) are left out — the specks that
+    /// scan noise makes (tiny, exact silhouette loops). Default: 0 (keep everything).
+    pub min_length_px: f32,
 }
 
 impl Default for LineOptions {
@@ -39,6 +42,7 @@ impl Default for LineOptions {
             crease_angle_deg: 40.0,
             hidden: HiddenLines::Hide,
             kinds: KindSet::ALL,
+            min_length_px: 0.0,
         }
     }
 }
@@ -178,7 +182,11 @@ impl Model {
         stats.rays = vis.rays;
 
         let t = Instant::now();
-        let polylines = crate::chain::chain(self, cam, &vis.pieces);
+        let mut polylines = crate::chain::chain(self, cam, &vis.pieces);
+        if lines.min_length_px > 0.0 {
+            polylines
+                .retain(|p| crate::chain::image_length(&p.points, p.closed) >= lines.min_length_px);
+        }
         stats.timings_ms.chain = ms(t.elapsed());
         Drawing {
             width: cam.width,

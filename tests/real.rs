@@ -237,3 +237,33 @@ fn lines_are_long_and_maximal() {
         );
     }
 }
+
+#[test]
+fn min_length_drops_only_the_specks() {
+    let m = Model::open(&shared_mesh("stanford-dragon.obj"), &WeldOptions::default()).unwrap();
+    let cam = CameraOptions::default();
+    let all = m.draw(&cam, &linework::LineOptions::default()).unwrap();
+    let clean = m
+        .draw(
+            &cam,
+            &linework::LineOptions {
+                min_length_px: 4.0,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    let len = |p: &linework::Polyline| linework::chain::image_length(&p.points, p.closed);
+    assert!(clean.polylines.iter().all(|p| len(p) >= 4.0));
+    let kept: Vec<_> = all.polylines.iter().filter(|p| len(p) >= 4.0).collect();
+    assert_eq!(
+        kept.len(),
+        clean.polylines.len(),
+        "exactly the short ones go"
+    );
+    assert!(
+        clean.polylines.len() * 2 < all.polylines.len(),
+        "{} of {} polylines are specks",
+        all.polylines.len() - clean.polylines.len(),
+        all.polylines.len()
+    );
+}

@@ -143,6 +143,9 @@ pub struct LineArgs {
     /// Kinds of lines to draw, comma separated.
     #[arg(long, default_value = "silhouette,crease,boundary", value_parser = parse_kinds, help_heading = "Lines")]
     pub kinds: KindSet,
+    /// Leave out polylines shorter than PX in the image (specks from scan noise).
+    #[arg(long, value_name = "PX", default_value_t = 0.0, value_parser = parse_length, help_heading = "Lines")]
+    pub min_length: f32,
     /// Stroke width of a kind (silhouette, crease, boundary, hidden), e.g. crease=0.5;
     /// repeatable.
     #[arg(long, value_name = "KIND=PX", value_parser = parse_stroke, help_heading = "Lines")]
@@ -156,6 +159,7 @@ impl LineArgs {
             crease_angle_deg: self.crease.crease_angle,
             hidden: self.hidden_lines(),
             kinds: self.kinds,
+            min_length_px: self.min_length,
         }
     }
 
@@ -223,6 +227,13 @@ fn parse_angle(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(a) if (0.0..=180.0).contains(&a) => Ok(a),
         _ => Err(format!("`{s}` is not an angle between 0 and 180 degrees")),
+    }
+}
+
+fn parse_length(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(l) if l >= 0.0 && l.is_finite() => Ok(l),
+        _ => Err(format!("`{s}` is not a length in pixels (>= 0)")),
     }
 }
 
