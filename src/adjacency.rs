@@ -92,15 +92,9 @@ impl Topology {
         let mut nonmanifold_faces = Vec::new();
         // Per edge with two faces: whether both run it the same way (inconsistent winding).
         let mut same_winding = Vec::with_capacity(nt * 3 / 2 + 16);
-        let mut i = 0;
-        while i < half.len() {
-            let key = half[i].0;
-            let mut j = i + 1;
-            while j < half.len() && half[j].0 == key {
-                j += 1;
-            }
+        for group in half.chunk_by(|a, b| a.0 == b.0) {
+            let key = group[0].0;
             let id = edges.len() as u32;
-            let group = &half[i..j];
             for &(_, hd) in group {
                 let h = hd >> 1;
                 face_edges[(h / 3) as usize][(h % 3) as usize] = id;
@@ -122,7 +116,6 @@ impl Topology {
                 ],
                 topology,
             });
-            i = j;
         }
 
         let mut topo = Topology {

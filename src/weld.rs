@@ -175,14 +175,9 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
     let mut grid: HashMap<(i64, i64, i64), (u32, u32), FxBuild> = HashMap::default();
     grid.reserve(order.len());
     let mut start = 0;
-    while start < order.len() {
-        let k = order[start].0;
-        let mut end = start + 1;
-        while end < order.len() && order[end].0 == k {
-            end += 1;
-        }
-        grid.insert(k, (start as u32, end as u32));
-        start = end;
+    for cell in order.chunk_by(|a, b| a.0 == b.0) {
+        grid.insert(cell[0].0, (start as u32, (start + cell.len()) as u32));
+        start += cell.len();
     }
     let tol2 = tol * tol;
     (0..points.len())
