@@ -172,9 +172,32 @@ pub fn to_svg_with_underlay(
 
 /// The JSON document for `drawing` (see the README for its schema).
 pub fn to_json(drawing: &Drawing) -> String {
-    let mut s = serde_json::to_string(drawing).expect("a Drawing always serialises");
-    s.push('\n');
-    s
+    json_document(drawing, &json_polylines(drawing))
+}
+
+/// The JSON document with `stats.timings_ms.write` set to the time spent formatting it:
+/// the polylines, which are nearly all of it, are formatted once, timed, and the rest
+/// is put around them.
+pub fn to_json_timed(drawing: &mut Drawing) -> String {
+    let t = std::time::Instant::now();
+    let polylines = json_polylines(drawing);
+    drawing.stats.timings_ms.write = crate::model::ms(t.elapsed());
+    json_document(drawing, &polylines)
+}
+
+fn json_polylines(drawing: &Drawing) -> String {
+    serde_json::to_string(&drawing.polylines).expect("polylines always serialise")
+}
+
+/// `drawing` as JSON, its polylines already formatted. Same keys, same order as the
+/// derived `Serialize` of [`Drawing`].
+fn json_document(drawing: &Drawing, polylines: &str) -> String {
+    let camera = serde_json::to_string(&drawing.camera).expect("the camera always serialises");
+    let stats = serde_json::to_string(&drawing.stats).expect("stats always serialise");
+    format!(
+        "{{\"width\":{},\"height\":{},\"camera\":{camera},\"polylines\":{polylines},\"stats\":{stats}}}\n",
+        drawing.width, drawing.height
+    )
 }
 
 /// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed,
@@ -252,6 +275,22 @@ pub fn svg_to_png(svg: &str) -> std::result::Result<Vec<u8>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn json_document_equals_the_derived_serialisation() {
+        let mesh = crate::shapes::to_mesh(&crate::shapes::unwelded_cuboid(
+            glam::DVec3::ZERO,
+            glam::DVec3::ONE,
+        ));
+        let model = crate::Model::new(&mesh, &Default::default()).unwrap();
+        let mut d = model
+            .draw(&Default::default(), &Default::default())
+            .unwrap();
+        // Byte for byte what serde derives for the whole Drawing.
+        assert_eq!(to_json(&d), serde_json::to_string(&d).unwrap() + "\n");
+        let timed = to_json_timed(&mut d);
+        assert_eq!(timed, serde_json::to_string(&d).unwrap() + "\n");
+    }
 
     #[test]
     fn base64_matches_the_rfc_examples() {

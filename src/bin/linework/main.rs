@@ -11,7 +11,7 @@ mod cli;
 
 use cli::{CameraArgs, CreaseArg, LineArgs, MeshArg, WeldArgs};
 use linework::inspect::Report;
-use linework::output::{to_json, to_svg_with_underlay, write_output};
+use linework::output::{to_json_timed, to_svg_with_underlay, write_output};
 use linework::{Model, Stats};
 
 #[derive(Parser)]
@@ -212,12 +212,7 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
             underlay.as_deref(),
         )
         .into_bytes(),
-        Format::Json => {
-            let first = to_json(&drawing);
-            drawing.stats.timings_ms.write = elapsed_ms(t);
-            drop(first);
-            to_json(&drawing).into_bytes()
-        }
+        Format::Json => to_json_timed(&mut drawing).into_bytes(),
     };
     write_output(&output, &bytes)?;
     drawing.stats.timings_ms.write = elapsed_ms(t);
