@@ -1,16 +1,9 @@
 //! The `linework` binary: outputs on real meshes, and every bad-input case.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-use crate::util::shared_mesh;
-
-fn linework(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linework"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use crate::util::{asset, linework, shared_mesh};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -18,12 +11,6 @@ fn stderr(o: &Output) -> String {
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
-}
-
-fn asset(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets")
-        .join(name)
 }
 
 /// Parses an SVG with usvg, renders it with resvg, and returns the count of dark pixels.

@@ -3,14 +3,13 @@
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::process::Command;
 
 use glam::DVec3;
 use linework::inspect::Report;
 use linework::shapes::{cylinder, to_mesh, unwelded_cuboid, uv_sphere};
 use linework::WeldOptions;
 
-use crate::util::shared_mesh;
+use crate::util::{asset, linework, shared_mesh};
 
 fn report(parts: &[linework::shapes::Part]) -> Report {
     let mesh = to_mesh(parts);
@@ -214,13 +213,6 @@ fn scans_get_no_invented_suggestion() {
     }
 }
 
-fn linework(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_linework"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn inspect_command_text_json_and_pictures() {
     let car = shared_mesh("ldraw-car.obj");
@@ -326,8 +318,7 @@ fn inspect_bad_input_is_the_same_clear_error() {
     let o = linework(&["inspect", bad.to_str().unwrap(), "--crease-angle", "x"]);
     assert_eq!(o.status.code(), Some(2));
     let out = dir.path().join("no/dir/p.png");
-    let cube =
-        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cube-unwelded.obj");
+    let cube = asset("cube-unwelded.obj");
     let o = linework(&[
         "inspect",
         cube.to_str().unwrap(),

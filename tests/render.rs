@@ -11,7 +11,7 @@ use linework::render::{Fill, Gpu, Image, RenderOptions, ToneOptions};
 use linework::shapes::{uv_sphere, Part};
 use linework::{CameraOptions, LineOptions, ViewPreset};
 
-use crate::util::{model, shared_mesh};
+use crate::util::{asset, linework, model, shared_mesh};
 
 fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
@@ -210,13 +210,6 @@ fn fill_none_and_transparent_background() {
     assert_eq!(img.pixel(64, 64)[3], 255, "opaque fill");
 }
 
-fn linework(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_linework"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 fn decode(path: &Path) -> resvg::tiny_skia::Pixmap {
     resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(path).unwrap()).unwrap()
 }
@@ -308,7 +301,7 @@ fn render_lines_coincide_with_the_svg() {
 fn underlay_tone_embeds_the_fill_under_the_lines() {
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("u.svg");
-    let bracket = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/bracket.obj");
+    let bracket = asset("bracket.obj");
     let o = linework(&[
         "draw",
         bracket.to_str().unwrap(),
@@ -346,8 +339,7 @@ fn underlay_tone_embeds_the_fill_under_the_lines() {
 
 #[test]
 fn no_adapter_is_a_clear_error() {
-    let cube =
-        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cube-unwelded.obj");
+    let cube = asset("cube-unwelded.obj");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.png");
     let o = Command::new(env!("CARGO_BIN_EXE_linework"))
@@ -386,8 +378,7 @@ fn render_bad_input() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read"));
     assert!(!out.exists());
-    let cube =
-        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cube-unwelded.obj");
+    let cube = asset("cube-unwelded.obj");
     for bad in [
         vec!["--msaa", "3"],
         vec!["--fill", "wireframe"],

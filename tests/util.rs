@@ -6,6 +6,21 @@ use glam::DVec3;
 use linework::shapes::{to_mesh, Part};
 use linework::{CameraOptions, Drawing, LineKind, LineOptions, Model, Polyline, WeldOptions};
 
+/// Runs the `linework` binary with `args`.
+pub fn linework(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args(args)
+        .output()
+        .expect("the linework binary runs")
+}
+
+/// `assets/NAME` of this repository.
+pub fn asset(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(name)
+}
+
 /// `../shared/meshes/NAME`.
 pub fn shared_mesh(name: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
