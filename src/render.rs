@@ -223,7 +223,7 @@ pub struct Gpu {
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
     msaa4: bool,
-    fill_layout: wgpu::BindGroupLayout,
+    uniform_layout: wgpu::BindGroupLayout,
     fill_shader: wgpu::ShaderModule,
     line_shader: wgpu::ShaderModule,
     /// Compiled (fill, lines) pipelines per sample count: compiling is the slow part on a
@@ -303,7 +303,7 @@ impl Gpu {
             label: Some("lines"),
             source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/lines.wgsl").into()),
         });
-        let fill_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        let uniform_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("uniforms"),
             entries: &[wgpu::BindGroupLayoutEntry {
                 binding: 0,
@@ -321,7 +321,7 @@ impl Gpu {
             queue,
             info,
             msaa4,
-            fill_layout,
+            uniform_layout,
             fill_shader,
             line_shader,
             pipelines: Default::default(),
@@ -518,46 +518,30 @@ impl Gpu {
             let flat = options.tone.shading == Shading::Flat;
             // Flat: shared positions + indices (normals from derivatives in the shader);
             // smooth: a (position, normal) vertex per corner.
-            let (vertices, indices): (Vec<f32>, Vec<u32>) = match (fill, flat) {
-                (false, _) => (Vec::new(), Vec::new()),
+            let smooth;
+            let (vertices, indices, count): (&[u8], &[u8], u32) = match (fill, flat) {
+                (false, _) => (&[], &[], 0),
                 (true, true) => (
-                    bytemuck::cast_slice(&model.mesh.positions).to_vec(),
-                    bytemuck::cast_slice(&model.topology.triangles).to_vec(),
+                    bytemuck::cast_slice(&model.mesh.positions),
+                    bytemuck::cast_slice(&model.topology.triangles),
+                    model.topology.triangles.len() as u32 * 3,
                 ),
-                (true, false) => (
-                    smooth_vertices(model, options.tone.crease_angle_deg),
-                    Vec::new(),
-                ),
+                (true, false) => {
+                    smooth = smooth_vertices(model, options.tone.crease_angle_deg);
+                    (
+                        bytemuck::cast_slice(&smooth),
+                        &[],
+                        (smooth.len() / 6) as u32,
+                    )
+                }
             };
             let uniforms = fill_uniforms(model, camera, &options.tone);
-            let ubuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("fill uniforms"),
-                contents: bytemuck::bytes_of(&uniforms),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("fill"),
-                layout: &self.fill_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: ubuf.as_entire_binding(),
-                }],
-            });
+            let (_ubuf, bind) = self.uniforms("fill", bytemuck::bytes_of(&uniforms));
             let pipeline = if flat { &pipelines.2 } else { &pipelines.0 };
-            let vbuf = (!vertices.is_empty()).then(|| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("fill vertices"),
-                    contents: bytemuck::cast_slice(&vertices),
-                    usage: wgpu::BufferUsages::VERTEX,
-                })
-            });
-            let ibuf = (!indices.is_empty()).then(|| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("fill indices"),
-                    contents: bytemuck::cast_slice(&indices),
-                    usage: wgpu::BufferUsages::INDEX,
-                })
-            });
+            let vbuf = (!vertices.is_empty())
+                .then(|| self.buffer("fill vertices", vertices, wgpu::BufferUsages::VERTEX));
+            let ibuf = (!indices.is_empty())
+                .then(|| self.buffer("fill indices", indices, wgpu::BufferUsages::INDEX));
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("fill"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -588,9 +572,9 @@ impl Gpu {
                 match &ibuf {
                     Some(ibuf) => {
                         pass.set_index_buffer(ibuf.slice(..), wgpu::IndexFormat::Uint32);
-                        pass.draw_indexed(0..indices.len() as u32, 0, 0..1);
+                        pass.draw_indexed(0..count, 0, 0..1);
                     }
-                    None => pass.draw(0..(vertices.len() / 6) as u32, 0..1),
+                    None => pass.draw(0..count, 0..1),
                 }
             }
         }
@@ -609,32 +593,21 @@ impl Gpu {
         let mut encoder = device.create_command_encoder(&Default::default());
         {
             let size = [w as f32, h as f32, 0.0, 0.0];
-            let ubuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("line uniforms"),
-                contents: bytemuck::cast_slice(&size),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("lines"),
-                layout: &self.fill_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: ubuf.as_entire_binding(),
-                }],
-            });
+            let (_ubuf, bind) = self.uniforms("lines", bytemuck::cast_slice(&size));
             let pipeline = &pipelines.1;
             let buffers = (!line_indices.is_empty()).then(|| {
-                let v = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("line vertices"),
-                    contents: bytemuck::cast_slice(&line_vertices),
-                    usage: wgpu::BufferUsages::VERTEX,
-                });
-                let i = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("line indices"),
-                    contents: bytemuck::cast_slice(&line_indices),
-                    usage: wgpu::BufferUsages::INDEX,
-                });
-                (v, i)
+                (
+                    self.buffer(
+                        "line vertices",
+                        bytemuck::cast_slice(&line_vertices),
+                        wgpu::BufferUsages::VERTEX,
+                    ),
+                    self.buffer(
+                        "line indices",
+                        bytemuck::cast_slice(&line_indices),
+                        wgpu::BufferUsages::INDEX,
+                    ),
+                )
             });
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("lines"),
@@ -726,6 +699,29 @@ impl Gpu {
         ))
     }
 
+    fn buffer(&self, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+    }
+
+    /// A uniform buffer with `contents` and its bind group (binding 0).
+    fn uniforms(&self, label: &str, contents: &[u8]) -> (wgpu::Buffer, wgpu::BindGroup) {
+        let buffer = self.buffer(label, contents, wgpu::BufferUsages::UNIFORM);
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout: &self.uniform_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: buffer.as_entire_binding(),
+            }],
+        });
+        (buffer, bind)
+    }
+
     fn wait(&self) -> Result<()> {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
@@ -746,7 +742,7 @@ impl Gpu {
             .device
             .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),
-                bind_group_layouts: &[Some(&self.fill_layout)],
+                bind_group_layouts: &[Some(&self.uniform_layout)],
                 immediate_size: 0,
             });
         let buffers: Vec<Option<wgpu::VertexBufferLayout>> =
