@@ -12,7 +12,7 @@ use linework::model::LineOptions;
 use linework::output::{HiddenLines, SvgOptions};
 use linework::weld::WeldOptions;
 
-/// `--view`.
+/// `--view`. (The binary mirrors the library's enums so that the library needs no clap.)
 #[derive(Clone, Copy, Debug, ValueEnum)]
 #[allow(missing_docs)]
 pub enum ViewArg {
