@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use crate::util::{asset, linework, shared_mesh};
+use crate::util::{asset, linework, require_program, shared_mesh};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -339,12 +339,9 @@ fn iou_with_resvg(svg: &Path, other: &Path) -> f64 {
     inter as f64 / union as f64
 }
 
-/// resvg, librsvg (`rsvg-convert`) and Chromium draw the same lines; `.ci/run` installs
-/// the two programs.
-#[test]
-fn svg_renders_the_same_in_resvg_librsvg_and_chromium() {
-    let dir = tempfile::tempdir().unwrap();
-    let (svg, png) = (dir.path().join("d.svg"), dir.path().join("d.png"));
+/// The LDraw car drawn with dashed hidden lines at 400×400, in `dir`.
+fn car_svg(dir: &Path) -> std::path::PathBuf {
+    let svg = dir.join("d.svg");
     let car = shared_mesh("ldraw-car.obj");
     let args = [
         "draw",
@@ -357,14 +354,43 @@ fn svg_renders_the_same_in_resvg_librsvg_and_chromium() {
         "400x400",
     ];
     assert!(linework(&args).status.success());
+    svg
+}
+
+/// resvg and librsvg (`rsvg-convert`) draw the same lines.
+#[test]
+fn svg_renders_the_same_in_resvg_and_librsvg() {
+    if !require_program(
+        "svg_renders_the_same_in_resvg_and_librsvg",
+        "rsvg-convert",
+        "librsvg2-bin",
+    ) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let svg = car_svg(dir.path());
+    let png = dir.path().join("d.png");
     let status = Command::new("rsvg-convert")
         .args(["-b", "white", "-o", s(&png), s(&svg)])
         .status()
-        .expect("rsvg-convert (Debian librsvg2-bin) is needed: .ci/run installs it");
+        .unwrap();
     assert!(status.success());
     let iou = iou_with_resvg(&svg, &png);
     assert!(iou > 0.9, "librsvg: IoU {iou:.3}");
+}
 
+/// resvg and Chromium draw the same lines.
+#[test]
+fn svg_renders_the_same_in_resvg_and_chromium() {
+    if !require_program(
+        "svg_renders_the_same_in_resvg_and_chromium",
+        "chromium",
+        "chromium",
+    ) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let svg = car_svg(dir.path());
     let shot = dir.path().join("chromium.png");
     let o = Command::new("chromium")
         .args([
@@ -386,7 +412,7 @@ fn svg_renders_the_same_in_resvg_librsvg_and_chromium() {
         .arg(format!("--screenshot={}", shot.display()))
         .arg(format!("file://{}", svg.display()))
         .output()
-        .expect("chromium (Debian package chromium) is needed: .ci/run installs it");
+        .unwrap();
     assert!(
         shot.exists(),
         "no screenshot: {}",

@@ -11,20 +11,24 @@ use linework::render::{Fill, Gpu, Image, RenderOptions, ToneOptions};
 use linework::shapes::{uv_sphere, Part};
 use linework::{CameraOptions, LineOptions, ViewPreset};
 
-use crate::util::{asset, linework, model, shared_mesh};
+use crate::util::{asset, linework, model, require, shared_mesh};
 
-fn gpu() -> &'static Gpu {
-    static GPU: OnceLock<Gpu> = OnceLock::new();
-    GPU.get_or_init(|| {
-        Gpu::new().expect("the render tests need a GPU adapter (lavapipe: mesa-vulkan-drivers)")
-    })
+/// The machine's GPU adapter, or `None` (after [`require`]'s one-line notice) when it
+/// has none: the render tests need one (lavapipe on machines without a GPU).
+fn gpu(test: &str) -> Option<&'static Gpu> {
+    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
+    let gpu = GPU.get_or_init(|| Gpu::new().ok()).as_ref();
+    require(test, gpu.is_some(), "a GPU adapter", LAVAPIPE).then(|| gpu.unwrap())
 }
 
-fn render(parts: &[Part], camera: &CameraOptions, options: &RenderOptions) -> Image {
+/// Mesa's software Vulkan driver and its loader.
+const LAVAPIPE: &str = "mesa-vulkan-drivers libvulkan1";
+
+fn render(gpu: &Gpu, parts: &[Part], camera: &CameraOptions, options: &RenderOptions) -> Image {
     let m = model(parts);
     let cam = m.camera(camera).unwrap();
     let d = m.draw_with(&cam, &LineOptions::default());
-    gpu().render(&m, &cam, Some(&d), options).unwrap().0
+    gpu.render(&m, &cam, Some(&d), options).unwrap().0
 }
 
 fn square() -> Part {
@@ -41,6 +45,9 @@ const RED: [f32; 3] = [1.0, 0.0, 0.0];
 
 #[test]
 fn plane_facing_the_camera_is_the_mid_tone_everywhere() {
+    let Some(gpu) = gpu("plane_facing_the_camera_is_the_mid_tone_everywhere") else {
+        return;
+    };
     let front = CameraOptions {
         view: ViewPreset::Front,
         size: (200, 160),
@@ -58,6 +65,7 @@ fn plane_facing_the_camera_is_the_mid_tone_everywhere() {
     for tone in [paper, custom] {
         for msaa in [1, 4] {
             let img = render(
+                gpu,
                 &[square()],
                 &front,
                 &RenderOptions {
@@ -105,6 +113,9 @@ fn plane_facing_the_camera_is_the_mid_tone_everywhere() {
 
 #[test]
 fn sphere_ramps_from_warm_to_cool_across_the_light() {
+    let Some(gpu) = gpu("sphere_ramps_from_warm_to_cool_across_the_light") else {
+        return;
+    };
     let sphere = uv_sphere("s", DVec3::ZERO, 1.0, 96, 48);
     let front = CameraOptions {
         view: ViewPreset::Front,
@@ -123,6 +134,7 @@ fn sphere_ramps_from_warm_to_cool_across_the_light() {
             ..tone
         };
         let img = render(
+            gpu,
             std::slice::from_ref(&sphere),
             &front,
             &RenderOptions {
@@ -167,6 +179,9 @@ fn sphere_ramps_from_warm_to_cool_across_the_light() {
 
 #[test]
 fn fill_none_and_transparent_background() {
+    let Some(gpu) = gpu("fill_none_and_transparent_background") else {
+        return;
+    };
     let m = model(&[uv_sphere("s", DVec3::ZERO, 1.0, 32, 16)]);
     let cam = m
         .camera(&CameraOptions {
@@ -184,7 +199,7 @@ fn fill_none_and_transparent_background() {
         background: Some(bg.map(|c| c as f32 / 255.0)),
         ..Default::default()
     };
-    let img = gpu().render(&m, &cam, Some(&d), &options).unwrap().0;
+    let img = gpu.render(&m, &cam, Some(&d), &options).unwrap().0;
     let mut line = 0;
     for p in img.rgba.chunks(4) {
         if p[..3] == bg {
@@ -205,7 +220,7 @@ fn fill_none_and_transparent_background() {
         background: None,
         ..RenderOptions::default()
     };
-    let img = gpu().render(&m, &cam, Some(&d), &transparent).unwrap().0;
+    let img = gpu.render(&m, &cam, Some(&d), &transparent).unwrap().0;
     assert_eq!(img.pixel(0, 0)[3], 0, "alpha 0 outside the model");
     assert_eq!(img.pixel(64, 64)[3], 255, "opaque fill");
 }
@@ -241,6 +256,9 @@ fn dark_mask(pixmap: &resvg::tiny_skia::Pixmap) -> Vec<bool> {
 
 #[test]
 fn render_lines_coincide_with_the_svg() {
+    if gpu("render_lines_coincide_with_the_svg").is_none() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     for (name, extra) in [
         ("stanford-bunny.obj", vec![]),
@@ -299,6 +317,9 @@ fn render_lines_coincide_with_the_svg() {
 
 #[test]
 fn underlay_tone_embeds_the_fill_under_the_lines() {
+    if gpu("underlay_tone_embeds_the_fill_under_the_lines").is_none() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("u.svg");
     let bracket = asset("bracket.obj");
@@ -436,6 +457,21 @@ fn gl_fallback_matches_vulkan() {
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
+        let (what, package) = match backend {
+            "gl" => (
+                "an OpenGL (EGL) adapter",
+                "libegl1 libegl-mesa0 libgl1-mesa-dri",
+            ),
+            _ => ("a Vulkan adapter", LAVAPIPE),
+        };
+        if !require(
+            "gl_fallback_matches_vulkan",
+            !err.contains("no GPU adapter"),
+            what,
+            package,
+        ) {
+            return;
+        }
         assert!(o.status.success(), "{backend}: {err}");
         let expect = if backend == "gl" { "(Gl)" } else { "(Vulkan)" };
         assert!(err.contains(expect), "{backend} adapter: {err}");

@@ -90,3 +90,41 @@ pub fn segments(d: &Drawing, visible: bool) -> Vec<(DVec3, DVec3)> {
 pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
     assert!((a - b).abs() <= tol, "{what}: {a} != {b} (tolerance {tol})");
 }
+
+/// Whether something a test needs from outside cargo is there. When it is missing and
+/// `CI` is unset (a newcomer's fresh machine), prints one line saying what `test` skipped
+/// and which Debian package brings it, and returns `false`: the test then passes without
+/// checking anything. With `CI` set (`.ci/run` installs everything first), a missing
+/// requirement fails the test.
+pub fn require(test: &str, present: bool, what: &str, package: &str) -> bool {
+    if present {
+        return true;
+    }
+    let line = format!(
+        "skipped {test}: needs {what} (Debian: apt-get install {package}; see README, Tests)"
+    );
+    if std::env::var_os("CI").is_some_and(|v| !v.is_empty()) {
+        panic!("CI is set but {what} is missing: {line}");
+    }
+    // Straight to the stderr handle: libtest captures `eprintln!` of passing tests, and
+    // this line is meant to be seen.
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{line}");
+    false
+}
+
+/// Whether `program` is an executable file on `PATH`.
+pub fn on_path(program: &str) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    std::env::var_os("PATH").is_some_and(|paths| {
+        std::env::split_paths(&paths).any(|dir| {
+            std::fs::metadata(dir.join(program))
+                .is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+        })
+    })
+}
+
+/// [`require`] for a program on `PATH`.
+pub fn require_program(test: &str, program: &str, package: &str) -> bool {
+    require(test, on_path(program), &format!("`{program}`"), package)
+}
