@@ -101,6 +101,8 @@ pub struct Stats {
     pub candidate_edges: usize,
     /// Occlusion rays cast.
     pub rays: usize,
+    /// Edges and pieces proven hidden by the occlusion buffer, without a ray.
+    pub proven_hidden: usize,
     /// Per-stage times.
     pub timings_ms: Timings,
 }

@@ -569,7 +569,7 @@ pub fn picture_svg(model: &Model, camera: &Camera, report: &Report) -> String {
         report.crease_angle_deg,
         &eye_outside,
     );
-    let vis = resolve(model, camera, &cls, false);
+    let vis = resolve(model, camera, &cls, false, Default::default());
 
     // Group pieces by colour and width: one <path> per group.
     let threshold = report.crease_angle_deg;

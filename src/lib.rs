@@ -48,6 +48,7 @@ pub mod error;
 pub mod inspect;
 pub mod load;
 pub mod model;
+pub mod occlusion;
 pub mod output;
 #[cfg(feature = "gpu")]
 pub mod render;
@@ -63,4 +64,5 @@ pub use error::{Error, Result};
 pub use load::{load_obj, Mesh};
 pub use model::{LineOptions, Model};
 pub use output::{HiddenLines, SvgOptions};
+pub use visibility::Occlusion;
 pub use weld::{WeldOptions, WeldedMesh};

@@ -19,7 +19,7 @@ use crate::drawing::{CameraInfo, Drawing, Stats, Timings};
 use crate::error::Result;
 use crate::load::{load_obj, Mesh};
 use crate::output::HiddenLines;
-use crate::visibility::{resolve, RAY_OFFSET_REL};
+use crate::visibility::{resolve, Occlusion, RAY_OFFSET_REL};
 use crate::weld::{weld, WeldOptions, WeldedMesh};
 
 /// Which lines a view draws. Defaults: crease angle 40°, hidden lines left out, all kinds.
@@ -34,6 +34,9 @@ pub struct LineOptions {
     /// Polylines shorter than this in the image (pixels) are left out — the specks that
     /// scan noise makes (tiny, exact silhouette loops). Default: 0 (keep everything).
     pub min_length_px: f32,
+    /// Prove pieces hidden with an occlusion buffer before casting rays (the same
+    /// drawing, sooner). Default: [`Occlusion::Auto`].
+    pub occlusion: Occlusion,
 }
 
 impl Default for LineOptions {
@@ -43,6 +46,7 @@ impl Default for LineOptions {
             hidden: HiddenLines::Hide,
             kinds: KindSet::ALL,
             min_length_px: 0.0,
+            occlusion: Occlusion::Auto,
         }
     }
 }
@@ -177,9 +181,10 @@ impl Model {
 
         let t = Instant::now();
         let keep_hidden = lines.hidden != HiddenLines::Hide;
-        let vis = resolve(self, cam, &cls, keep_hidden);
+        let vis = resolve(self, cam, &cls, keep_hidden, lines.occlusion);
         stats.timings_ms.visibility = ms(t.elapsed());
         stats.rays = vis.rays;
+        stats.proven_hidden = vis.proven_hidden;
 
         let t = Instant::now();
         let mut polylines = crate::chain::chain(self, cam, &vis.pieces);

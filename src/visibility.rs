@@ -24,6 +24,7 @@ use crate::adjacency::NO_FACE;
 use crate::camera::{Camera, NEAR_REL};
 use crate::classify::{Classification, LineKind};
 use crate::model::Model;
+use crate::occlusion::OcclusionBuffer;
 
 /// A part of an edge, between two parameters along it, with one visibility.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,6 +46,10 @@ pub const RAY_OFFSET_REL: f32 = 1e-5;
 /// Pieces shorter than this in the image (pixels) take their neighbour's visibility
 /// instead of a ray: 1/50 px is far below anything a renderer or plotter can show.
 pub const MIN_PIECE_PX: f32 = 0.02;
+/// Cells of the occlusion buffer along the longer image side (at most one per pixel).
+const OCCLUSION_SIDE: u32 = 1024;
+/// The occlusion buffer is built when candidates × this ≥ triangles.
+const OCCLUSION_MIN_RATIO: usize = 4;
 /// Split points closer than this (in edge parameter) are merged.
 const SPLIT_EPS: f32 = 1e-6;
 
@@ -89,6 +94,8 @@ pub struct Visibility {
     pub pieces: Vec<Piece>,
     /// Occlusion rays cast.
     pub rays: usize,
+    /// Edges and pieces the occlusion buffer proved hidden without a ray.
+    pub proven_hidden: usize,
 }
 
 /// A projected contour edge: its image a→b is the part `[tl, th]` of the 3D edge, with
@@ -115,6 +122,21 @@ fn perspective_t(camera: &Camera, s: f32, wa: f32, wb: f32) -> f32 {
     }
 }
 
+/// Whether [`resolve`] proves pieces hidden with an [`OcclusionBuffer`] before casting
+/// rays. The drawing is the same either way; only the time differs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Occlusion {
+    /// When there are many candidate edges for the triangles (at least one for every
+    /// four): assemblies, CAD parts. Not on scans, where the buffer proves little. The
+    /// default.
+    #[default]
+    Auto,
+    /// Always.
+    On,
+    /// Never: one ray per piece.
+    Off,
+}
+
 /// Splits and ray-tests every candidate of `cls`. `keep_hidden`: also return the hidden
 /// pieces (otherwise only visible ones).
 pub fn resolve(
@@ -122,6 +144,7 @@ pub fn resolve(
     camera: &Camera,
     cls: &Classification,
     keep_hidden: bool,
+    occlusion: Occlusion,
 ) -> Visibility {
     let mesh = &model.mesh;
     let topo = &model.topology;
@@ -129,9 +152,33 @@ pub fn resolve(
     let near = NEAR_REL * diag;
     let depth_eps = 1e-6 * diag;
 
+    // The occlusion buffer pays where there are many candidates for the triangles
+    // (assemblies, where most creases are hidden inside the model); on scans its raster
+    // costs more than the rays it saves. Back faces of closed components the eye is
+    // outside of always lie behind a front face of their own: no need to draw them.
+    let use_occlusion = match occlusion {
+        Occlusion::Auto => cls.candidates.len() * OCCLUSION_MIN_RATIO >= topo.triangles.len(),
+        Occlusion::On => true,
+        Occlusion::Off => false,
+    };
+    let occlusion = use_occlusion.then(|| {
+        let eye_outside = model.eye_outside(camera);
+        OcclusionBuffer::new(
+            &mesh.positions,
+            &topo.triangles,
+            |f| {
+                let c = topo.component[f] as usize;
+                cls.front[f] || !(topo.component_closed[c] && eye_outside[c])
+            },
+            camera,
+            diag,
+            OCCLUSION_SIDE,
+        )
+    });
+
     let segments: Vec<Segment> = cls
         .contours
-        .iter()
+        .par_iter()
         .filter_map(|&e| {
             let edge = topo.edges[e as usize];
             let (p, q) = (
@@ -139,8 +186,17 @@ pub fn resolve(
                 mesh.positions[edge.v[1] as usize],
             );
             let (tl, th) = clip_near(camera, p, q, near)?;
-            let (a, wa) = camera.project(p.lerp(q, tl));
-            let (b, wb) = camera.project(p.lerp(q, th));
+            let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
+            let (a, wa) = camera.project(pa);
+            let (b, wb) = camera.project(pb);
+            // A contour hidden all along (by more than the depth tolerance of the
+            // in-front test below) changes nothing: where it passes in front of an edge,
+            // whatever hides it hides the edge on both sides too.
+            if occlusion.as_ref().is_some_and(|o| {
+                o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), depth_eps)
+            }) {
+                return None;
+            }
             Some(Segment {
                 a,
                 b,
@@ -153,145 +209,170 @@ pub fn resolve(
         })
         .collect();
     let grid = Grid::new(&segments);
-
-    let results: Vec<(Vec<Piece>, usize)> = cls
-        .candidates
-        .par_iter()
-        .map_init(
-            || (Vec::new(), Vec::new()),
-            |(ids, splits): &mut (Vec<u32>, Vec<f32>), cand| {
-                let edge = topo.edges[cand.edge as usize];
-                let (p, q) = (
-                    mesh.positions[edge.v[0] as usize],
-                    mesh.positions[edge.v[1] as usize],
-                );
-                let Some((tl, th)) = clip_near(camera, p, q, near) else {
-                    return (Vec::new(), 0);
-                };
-                let piece = |t0, t1, visible| Piece {
-                    edge: cand.edge,
-                    kind: cand.kind,
-                    t0,
-                    t1,
-                    visible,
-                };
-                if cand.self_hidden {
-                    let pieces = if keep_hidden {
-                        vec![piece(tl, th, false)]
-                    } else {
-                        Vec::new()
+    let results: Vec<(Vec<Piece>, usize, usize)> =
+        cls.candidates
+            .par_iter()
+            .map_init(
+                || (Vec::new(), Vec::new()),
+                |(ids, splits): &mut (Vec<u32>, Vec<f32>), cand| {
+                    let edge = topo.edges[cand.edge as usize];
+                    let (p, q) = (
+                        mesh.positions[edge.v[0] as usize],
+                        mesh.positions[edge.v[1] as usize],
+                    );
+                    let Some((tl, th)) = clip_near(camera, p, q, near) else {
+                        return (Vec::new(), 0, 0);
                     };
-                    return (pieces, 0);
-                }
-                splits.clear();
-                splits.push(tl);
-                splits.push(th);
-
-                // 1. Image-space crossings with contours.
-                let (a, wa) = camera.project(p.lerp(q, tl));
-                let (b, wb) = camera.project(p.lerp(q, th));
-                ids.clear();
-                grid.visit(a, b, |cell| ids.extend_from_slice(grid.cell(cell)));
-                ids.sort_unstable();
-                ids.dedup();
-                for &s_id in ids.iter() {
-                    let s = &segments[s_id as usize];
-                    if s.v.contains(&edge.v[0]) || s.v.contains(&edge.v[1]) {
-                        continue;
+                    let piece = |t0, t1, visible| Piece {
+                        edge: cand.edge,
+                        kind: cand.kind,
+                        t0,
+                        t1,
+                        visible,
+                    };
+                    if cand.self_hidden {
+                        let pieces = if keep_hidden {
+                            vec![piece(tl, th, false)]
+                        } else {
+                            Vec::new()
+                        };
+                        return (pieces, 0, 0);
                     }
-                    for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
-                        // Perspective-correct: image fraction -> 3D fraction.
-                        let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
-                        // Visibility only changes where the contour passes *in front of*
-                        // the edge: a contour behind it bounds nothing that covers it.
-                        let u = s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
-                        let c = mesh.positions[s.v[0] as usize]
-                            .lerp(mesh.positions[s.v[1] as usize], u);
-                        if camera.depth(c) > camera.depth(p.lerp(q, t)) + depth_eps {
+                    let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
+                    let (a, wa) = camera.project(pa);
+                    let (b, wb) = camera.project(pb);
+                    // Hidden along its whole image: no splits, no rays.
+                    if occlusion.as_ref().is_some_and(|o| {
+                        o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0)
+                    }) {
+                        let pieces = if keep_hidden {
+                            vec![piece(tl, th, false)]
+                        } else {
+                            Vec::new()
+                        };
+                        return (pieces, 0, 1);
+                    }
+                    splits.clear();
+                    splits.push(tl);
+                    splits.push(th);
+
+                    // 1. Image-space crossings with contours.
+                    ids.clear();
+                    grid.visit(a, b, |cell| ids.extend_from_slice(grid.cell(cell)));
+                    ids.sort_unstable();
+                    ids.dedup();
+                    for &s_id in ids.iter() {
+                        let s = &segments[s_id as usize];
+                        if s.v.contains(&edge.v[0]) || s.v.contains(&edge.v[1]) {
                             continue;
                         }
-                        splits.push(t);
+                        for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
+                            // Perspective-correct: image fraction -> 3D fraction.
+                            let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
+                            // Visibility only changes where the contour passes *in front of*
+                            // the edge: a contour behind it bounds nothing that covers it.
+                            let u =
+                                s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
+                            let c = mesh.positions[s.v[0] as usize]
+                                .lerp(mesh.positions[s.v[1] as usize], u);
+                            if camera.depth(c) > camera.depth(p.lerp(q, t)) + depth_eps {
+                                continue;
+                            }
+                            splits.push(t);
+                        }
                     }
-                }
 
-                // 2. Piercings: the edge as a segment against the BVH.
-                let dir = q - p;
-                let seg_ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), tl, th);
-                model.bvh.ray_traverse_anyhit(seg_ray, |ray, id| {
-                    let f = model.bvh.primitive_indices[id] as usize;
-                    let tri = topo.triangles[f];
-                    if tri.contains(&edge.v[0]) || tri.contains(&edge.v[1]) {
-                        return;
-                    }
-                    let t = intersect(&model.tris[f], ray);
-                    if t.is_finite() {
-                        splits.push(t);
-                    }
-                });
+                    // 2. Piercings: the edge as a segment against the BVH.
+                    let dir = q - p;
 
-                splits.sort_unstable_by(f32::total_cmp);
-                let mut pieces: Vec<Piece> = Vec::new();
-                let mut rays = 0;
-                let mut start = splits[0];
-                // The edge's own faces: two at most, except around non-manifold edges.
-                let mut own_inline = [NO_FACE; 4];
-                let mut own_heap = Vec::new();
-                let mut n_own = 0;
-                for f in topo.edge_faces(cand.edge) {
-                    if n_own < own_inline.len() {
-                        own_inline[n_own] = f;
+                    let seg_ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), tl, th);
+                    model.bvh.ray_traverse_anyhit(seg_ray, |ray, id| {
+                        let f = model.bvh.primitive_indices[id] as usize;
+                        let tri = topo.triangles[f];
+                        if tri.contains(&edge.v[0]) || tri.contains(&edge.v[1]) {
+                            return;
+                        }
+                        let t = intersect(&model.tris[f], ray);
+                        if t.is_finite() {
+                            splits.push(t);
+                        }
+                    });
+
+                    splits.sort_unstable_by(f32::total_cmp);
+                    let mut pieces: Vec<Piece> = Vec::new();
+                    let (mut rays, mut proven) = (0, 0);
+                    let mut start = splits[0];
+                    // The edge's own faces: two at most, except around non-manifold edges.
+                    let mut own_inline = [NO_FACE; 4];
+                    let mut own_heap = Vec::new();
+                    let mut n_own = 0;
+                    for f in topo.edge_faces(cand.edge) {
+                        if n_own < own_inline.len() {
+                            own_inline[n_own] = f;
+                        } else {
+                            own_heap.push(f);
+                        }
+                        n_own += 1;
+                    }
+                    if n_own > own_inline.len() {
+                        own_heap.extend_from_slice(&own_inline);
+                    }
+                    let own: &[u32] = if n_own > own_inline.len() {
+                        &own_heap
                     } else {
-                        own_heap.push(f);
-                    }
-                    n_own += 1;
-                }
-                if n_own > own_inline.len() {
-                    own_heap.extend_from_slice(&own_inline);
-                }
-                let own: &[u32] = if n_own > own_inline.len() {
-                    &own_heap
-                } else {
-                    &own_inline[..n_own]
-                };
-                // A piece this much shorter than a pixel in the image cannot be seen: it
-                // takes its predecessor's answer instead of a ray of its own.
-                let image_len = (b - a).length();
-                let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
-                for (k, &t) in splits[1..].iter().enumerate() {
-                    if t - start <= SPLIT_EPS {
-                        continue;
-                    }
-                    let last_split = k + 2 == splits.len();
-                    if t - start < min_dt && !last_split {
-                        if let Some(last) = pieces.last_mut() {
-                            last.t1 = t;
-                            start = t;
+                        &own_inline[..n_own]
+                    };
+                    // A piece this much shorter than a pixel in the image cannot be seen: it
+                    // takes its predecessor's answer instead of a ray of its own.
+                    let image_len = (b - a).length();
+                    let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
+                    for (k, &t) in splits[1..].iter().enumerate() {
+                        if t - start <= SPLIT_EPS {
                             continue;
                         }
+                        let last_split = k + 2 == splits.len();
+                        if t - start < min_dt && !last_split {
+                            if let Some(last) = pieces.last_mut() {
+                                last.t1 = t;
+                                start = t;
+                                continue;
+                            }
+                        }
+                        let mid = p.lerp(q, 0.5 * (start + t));
+                        let visible = if occlusion.as_ref().is_some_and(|o| {
+                            o.hides_point(camera.project(mid).0, camera.depth(mid))
+                        }) {
+                            proven += 1;
+                            false
+                        } else {
+                            rays += 1;
+                            model.is_visible(camera, mid, own)
+                        };
+                        match pieces.last_mut() {
+                            Some(last) if last.visible == visible => last.t1 = t,
+                            _ => pieces.push(piece(start, t, visible)),
+                        }
+                        start = t;
                     }
-                    let mid = p.lerp(q, 0.5 * (start + t));
-                    rays += 1;
-                    let visible = model.is_visible(camera, mid, own);
-                    match pieces.last_mut() {
-                        Some(last) if last.visible == visible => last.t1 = t,
-                        _ => pieces.push(piece(start, t, visible)),
+                    if let Some(last) = pieces.last_mut() {
+                        // Absorb a sliver left at the end by the epsilon merge.
+                        last.t1 = th;
                     }
-                    start = t;
-                }
-                if let Some(last) = pieces.last_mut() {
-                    // Absorb a sliver left at the end by the epsilon merge.
-                    last.t1 = th;
-                }
-                if !keep_hidden {
-                    pieces.retain(|p| p.visible);
-                }
-                (pieces, rays)
-            },
-        )
-        .collect();
+                    if !keep_hidden {
+                        pieces.retain(|p| p.visible);
+                    }
+                    (pieces, rays, proven)
+                },
+            )
+            .collect();
     let rays = results.iter().map(|r| r.1).sum();
+    let proven_hidden = results.iter().map(|r| r.2).sum();
     let pieces = results.into_iter().flat_map(|r| r.0).collect();
-    Visibility { pieces, rays }
+    Visibility {
+        pieces,
+        rays,
+        proven_hidden,
+    }
 }
 
 /// The part `[t0, t1]` of the edge p→q in front of the near plane (perspective), or the

@@ -2,7 +2,7 @@
 //! checked against an independent brute-force ray caster.
 
 use glam::DVec3;
-use linework::{load_obj, CameraOptions, Model, ViewPreset, WeldOptions};
+use linework::{load_obj, CameraOptions, HiddenLines, Model, ViewPreset, WeldOptions};
 
 use crate::util::*;
 
@@ -266,4 +266,70 @@ fn min_length_drops_only_the_specks() {
         all.polylines.len() - clean.polylines.len(),
         all.polylines.len()
     );
+}
+
+/// The occlusion buffer only saves rays: with it and without it, the same polylines, on
+/// assemblies seen from several views (orthographic and perspective), hidden lines kept.
+#[test]
+fn occlusion_buffer_changes_nothing() {
+    use linework::Occlusion;
+    let views = [
+        CameraOptions::default(),
+        CameraOptions {
+            view: ViewPreset::Front,
+            ..Default::default()
+        },
+        CameraOptions {
+            view: ViewPreset::Top,
+            size: (640, 480),
+            ..Default::default()
+        },
+        CameraOptions {
+            perspective_fov_deg: Some(50.0),
+            ..Default::default()
+        },
+        CameraOptions {
+            eye: Some(DVec3::new(-3.0, 2.0, -1.5)),
+            ..Default::default()
+        },
+    ];
+    for name in [
+        "ldraw-car.obj",
+        "ldraw-part-3649-split.obj",
+        "ldraw-30051-x-wing-mini.obj",
+        "fandisk.obj",
+    ] {
+        let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
+        let diag = m.mesh.diagonal;
+        let mut proven = 0;
+        for (k, view) in views.iter().enumerate() {
+            let mut view = view.clone();
+            // Eyes given relative to the model's size, about its centre.
+            view.eye = view.eye.map(|e| m.mesh.center + e * diag);
+            for hidden in [HiddenLines::Dashed, HiddenLines::Hide] {
+                let draw = |occlusion| {
+                    let lines = linework::LineOptions {
+                        hidden,
+                        occlusion,
+                        ..Default::default()
+                    };
+                    m.draw(&view, &lines).unwrap()
+                };
+                let (on, off) = (draw(Occlusion::On), draw(Occlusion::Off));
+                assert_eq!(off.stats.proven_hidden, 0);
+                assert!(on.stats.rays <= off.stats.rays);
+                proven += on.stats.proven_hidden;
+                assert_eq!(
+                    on.polylines.len(),
+                    off.polylines.len(),
+                    "{name}, view {k}, {hidden:?}"
+                );
+                for (a, b) in on.polylines.iter().zip(&off.polylines) {
+                    assert_eq!(a, b, "{name}, view {k}, {hidden:?}");
+                }
+            }
+        }
+        eprintln!("{name}: {proven} edges and pieces proven hidden over all views");
+        assert!(proven > 100, "{name}: the buffer proves something");
+    }
 }

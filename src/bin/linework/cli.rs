@@ -160,6 +160,7 @@ impl LineArgs {
             hidden: self.hidden_lines(),
             kinds: self.kinds,
             min_length_px: self.min_length,
+            ..LineOptions::default()
         }
     }
 

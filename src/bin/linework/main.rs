@@ -390,8 +390,8 @@ fn elapsed_ms(t: Instant) -> f64 {
 fn print_timings(s: &Stats, polylines: usize, started: Instant) {
     let t = &s.timings_ms;
     eprintln!(
-        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} polylines",
-        s.triangles, s.welded_vertices, s.candidate_edges, s.rays, polylines
+        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} proven hidden without a ray, {} polylines",
+        s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.proven_hidden, polylines
     );
     for (name, ms) in [
         ("load", t.load),

@@ -1,0 +1,348 @@
+//! A conservative occlusion buffer, per view: proves points and whole edges hidden
+//! without casting a ray.
+//!
+//! Per cell of a grid over the image, the buffer keeps the smallest, over the triangles
+//! that cover the *whole* cell, of that triangle's *largest* view depth within the cell
+//! (a triangle that covers only part of a cell writes nothing). A point deeper than that
+//! value (by more than a margin) at its cell is certainly hidden: one triangle lies in
+//! front of it over the whole cell, so the ray from the point toward the eye meets that
+//! triangle. The edge's own faces can never prove it hidden — their depth at the point is
+//! the point's own — so the buffer's answer is the answer of the ray test of
+//! [`crate::visibility`], and where it cannot be sure it says so and the ray is cast.
+//!
+//! Cheap on big occluders (LEGO brick faces, CAD planes), useless on fine triangles
+//! (scans), exact either way. See `design/visibility.md`, "Fewer rays".
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+use crate::camera::{Camera, NEAR_REL};
+use crate::visibility::RAY_OFFSET_REL;
+
+/// Corners closer than this to a triangle's edge (in cells) do not count as inside it.
+const INSIDE_MARGIN: f32 = 1e-3;
+
+/// The buffer of one view.
+pub struct OcclusionBuffer {
+    nx: usize,
+    ny: usize,
+    /// Buffer cells per image pixel.
+    cells_per_px: f32,
+    /// Per cell (row-major): the least over triangles covering the whole cell of their
+    /// largest depth in it; `f32::INFINITY` where no triangle covers it.
+    depth: Vec<f32>,
+    /// How much deeper than the buffer a point must be to count as hidden: twice the
+    /// ray offset, so that the ray test would meet the occluder past its starting offset.
+    margin: f32,
+    perspective: bool,
+}
+
+impl OcclusionBuffer {
+    /// Rasterises the `triangles` (vertex ids into `positions`, centred frame) for which
+    /// `occluder(index)` holds, as seen by `camera`, into at most `max_side` cells along
+    /// the longer image side. Leaving triangles out only makes the buffer prove less.
+    pub fn new(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        occluder: impl Fn(usize) -> bool + Sync,
+        camera: &Camera,
+        diagonal: f32,
+        max_side: u32,
+    ) -> OcclusionBuffer {
+        let (w, h) = (camera.width as f32, camera.height as f32);
+        let cells_per_px = (max_side as f32 / w.max(h)).min(1.0);
+        let nx = (w * cells_per_px).ceil() as usize;
+        let ny = (h * cells_per_px).ceil() as usize;
+        let near = NEAR_REL * diagonal;
+        let perspective = camera.is_perspective();
+        // Vertices in cell coordinates, with their depth (NaN: before the near plane).
+        let projected: Vec<[f32; 3]> = positions
+            .par_iter()
+            .map(|&p| {
+                let d = camera.depth(p);
+                if perspective && d < near {
+                    return [f32::NAN; 3];
+                }
+                let q = camera.project(p).0 * cells_per_px;
+                [q.x, q.y, d]
+            })
+            .collect();
+        // One buffer per thread over its share of the triangles, then the least of them.
+        let threads = rayon::current_num_threads().max(1);
+        let chunk = triangles.len().div_ceil(threads).max(1);
+        let buffers: Vec<Vec<f32>> = triangles
+            .par_chunks(chunk)
+            .enumerate()
+            .map(|(k, tris)| {
+                let mut depth = vec![f32::INFINITY; nx * ny];
+                let mut raster = Raster::new(nx, ny, perspective);
+                for (i, t) in tris.iter().enumerate() {
+                    if occluder(k * chunk + i) {
+                        raster.triangle(t.map(|v| projected[v as usize]), &mut depth);
+                    }
+                }
+                depth
+            })
+            .collect();
+        let mut iter = buffers.into_iter();
+        let mut depth = iter.next().unwrap_or_else(|| vec![f32::INFINITY; nx * ny]);
+        for other in iter {
+            depth
+                .par_iter_mut()
+                .zip(other.par_iter())
+                .for_each(|(a, &b)| *a = a.min(b));
+        }
+        OcclusionBuffer {
+            nx,
+            ny,
+            cells_per_px,
+            depth,
+            margin: 2.0 * RAY_OFFSET_REL * diagonal,
+            perspective,
+        }
+    }
+
+    /// Whether a point at image position `px` with view depth `depth` is certainly
+    /// hidden. `false` means "not proven", not "visible".
+    #[inline]
+    pub fn hides_point(&self, px: Vec2, depth: f32) -> bool {
+        let c = px * self.cells_per_px;
+        if !(c.x >= 0.0 && c.y >= 0.0) {
+            return false;
+        }
+        let (i, j) = (c.x as usize, c.y as usize);
+        i < self.nx && j < self.ny && self.depth[j * self.nx + i] < depth - self.margin
+    }
+
+    /// Whether every point of the image segment a→b is certainly hidden, by more than
+    /// `slack` in depth, where the 3D segment behind it has view depths `da` at a and `db`
+    /// at b. Walks the cells the segment passes through along its major axis, comparing
+    /// each with the least depth of the segment's part in that column (or row).
+    pub fn hides_segment(&self, a: Vec2, b: Vec2, da: f32, db: f32, slack: f32) -> bool {
+        let margin = self.margin + slack;
+        let (a, b) = (a * self.cells_per_px, b * self.cells_per_px);
+        let (nx, ny) = (self.nx as f32, self.ny as f32);
+        let inside = |p: Vec2| p.x >= 0.0 && p.y >= 0.0 && p.x < nx && p.y < ny;
+        if !(inside(a) && inside(b)) {
+            return false;
+        }
+        // Most edges that are not hidden fail here, before the walk.
+        let mid = (a + b) * 0.5;
+        let dm = if self.perspective {
+            2.0 / (1.0 / da + 1.0 / db)
+        } else {
+            0.5 * (da + db)
+        };
+        if self.depth[mid.y as usize * self.nx + mid.x as usize] >= dm - margin {
+            return false;
+        }
+        // Depth at image fraction s: linear in orthographic views; in perspective 1/depth
+        // is the linear one.
+        let depth_at = |s: f32| {
+            if self.perspective {
+                1.0 / ((1.0 - s) / da + s / db)
+            } else {
+                da + (db - da) * s
+            }
+        };
+        let d = b - a;
+        let x_major = d.x.abs() >= d.y.abs();
+        // Coordinates as (major, minor).
+        let swap = |p: Vec2| if x_major { p } else { Vec2::new(p.y, p.x) };
+        let (a, b) = (swap(a), swap(b));
+        let span = b.x - a.x;
+        let (lo, hi) = (a.x.min(b.x), a.x.max(b.x));
+        const PAD: f32 = 1e-3;
+        for c in (lo as usize)..=(hi as usize) {
+            // The part of the segment whose major coordinate lies in [c, c + 1].
+            let (s0, s1) = if span.abs() < 1e-9 {
+                (0.0, 1.0)
+            } else {
+                let sa = ((c as f32 - a.x) / span).clamp(0.0, 1.0);
+                let sb = ((c as f32 + 1.0 - a.x) / span).clamp(0.0, 1.0);
+                (sa.min(sb), sa.max(sb))
+            };
+            let (n0, n1) = (a.y + (b.y - a.y) * s0, a.y + (b.y - a.y) * s1);
+            let least = depth_at(s0).min(depth_at(s1)) - margin;
+            let (r0, r1) = (
+                (n0.min(n1) - PAD).max(0.0) as usize,
+                (n0.max(n1) + PAD) as usize,
+            );
+            for r in r0..=r1 {
+                let (i, j) = if x_major { (c, r) } else { (r, c) };
+                if i >= self.nx || j >= self.ny || self.depth[j * self.nx + i] >= least {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Scratch space for rasterising triangles into a buffer.
+struct Raster {
+    nx: usize,
+    ny: usize,
+    perspective: bool,
+    /// Per corner of the current and the previous row: the depth there, or infinity
+    /// where the corner is outside the triangle.
+    rows: [Vec<f32>; 2],
+}
+
+impl Raster {
+    fn new(nx: usize, ny: usize, perspective: bool) -> Raster {
+        Raster {
+            nx,
+            ny,
+            perspective,
+            rows: [Vec::new(), Vec::new()],
+        }
+    }
+
+    /// Writes one triangle (cell coordinates and depth per vertex) into `depth`.
+    fn triangle(&mut self, v: [[f32; 3]; 3], depth: &mut [f32]) {
+        let [a, mut b, mut c] = v.map(|p| (Vec2::new(p[0], p[1]), p[2]));
+        if !(a.0.is_finite() && b.0.is_finite() && c.0.is_finite()) {
+            return;
+        }
+        let (lo, hi) = (a.0.min(b.0).min(c.0), a.0.max(b.0).max(c.0));
+        // Corner indices inside the bounding box, clamped to the buffer.
+        let x0 = lo.x.ceil().max(0.0);
+        let y0 = lo.y.ceil().max(0.0);
+        let x1 = hi.x.floor().min(self.nx as f32);
+        let y1 = hi.y.floor().min(self.ny as f32);
+        // A whole cell needs two corner columns and two corner rows.
+        if !(x1 >= x0 + 1.0 && y1 >= y0 + 1.0) {
+            return;
+        }
+        let mut area = (b.0 - a.0).perp_dot(c.0 - a.0);
+        if area < 0.0 {
+            std::mem::swap(&mut b, &mut c);
+            area = -area;
+        }
+        if area.is_nan() || area <= 0.0 {
+            return;
+        }
+        let (x0, y0, x1, y1) = (x0 as usize, y0 as usize, x1 as usize, y1 as usize);
+        // Edge functions e(p) = (q − p0) ⟂ (p − p0), ≥ margin × |edge| inside.
+        let edges = [(b.0, c.0), (c.0, a.0), (a.0, b.0)];
+        let limits = edges.map(|(p, q)| INSIDE_MARGIN * (q - p).length());
+        // Interpolated per vertex: depth (orthographic) or 1/depth (perspective).
+        let val = |d: f32| if self.perspective { 1.0 / d } else { d };
+        let (va, vb, vc) = (val(a.1), val(b.1), val(c.1));
+        let inv_area = 1.0 / area;
+        let ncols = x1 - x0 + 1;
+        for r in &mut self.rows {
+            r.clear();
+            r.resize(ncols, f32::INFINITY);
+        }
+        // Edge functions change by a constant per corner along a row.
+        let step = edges.map(|(p0, q0)| -(q0 - p0).y);
+        for (k, y) in (y0..=y1).enumerate() {
+            let cur = k % 2;
+            let start = Vec2::new(x0 as f32, y as f32);
+            let e0 = edges.map(|(p0, q0)| (q0 - p0).perp_dot(start - p0));
+            let row = &mut self.rows[cur];
+            for (i, corner) in row.iter_mut().enumerate() {
+                // From the row's start with one rounding, not accumulated: the inside
+                // test must stay within its margin across a thousand corners.
+                let i = i as f32;
+                let e = [
+                    e0[0] + step[0] * i,
+                    e0[1] + step[1] * i,
+                    e0[2] + step[2] * i,
+                ];
+                // Depth where the corner is inside, infinity where it is not: a cell
+                // with a corner outside then takes no value.
+                *corner = if e[0] >= limits[0] && e[1] >= limits[1] && e[2] >= limits[2] {
+                    let v = (e[0] * va + e[1] * vb + e[2] * vc) * inv_area;
+                    if self.perspective {
+                        1.0 / v
+                    } else {
+                        v
+                    }
+                } else {
+                    f32::INFINITY
+                };
+            }
+            if k == 0 {
+                continue;
+            }
+            let (prev, now) = (&self.rows[1 - cur], &self.rows[cur]);
+            let cells = &mut depth[(y - 1) * self.nx + x0..][..ncols - 1];
+            for (i, cell) in cells.iter_mut().enumerate() {
+                let most = prev[i].max(prev[i + 1]).max(now[i]).max(now[i + 1]);
+                if most < *cell {
+                    *cell = most;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::{CameraOptions, ViewPreset};
+    use glam::DVec3;
+
+    /// A unit square at z = `z` (facing +Z), as two triangles.
+    fn square(z: f32, base: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let p = vec![
+            Vec3::new(-1.0, -1.0, z),
+            Vec3::new(1.0, -1.0, z),
+            Vec3::new(1.0, 1.0, z),
+            Vec3::new(-1.0, 1.0, z),
+        ];
+        (
+            p,
+            vec![[base, base + 1, base + 2], [base, base + 2, base + 3]],
+        )
+    }
+
+    fn camera(positions: &[Vec3], perspective: bool) -> Camera {
+        let options = CameraOptions {
+            view: ViewPreset::Front,
+            size: (100, 100),
+            margin: 10.0,
+            perspective_fov_deg: perspective.then_some(40.0),
+            ..Default::default()
+        };
+        Camera::new(&options, positions, DVec3::ZERO, 4.0).unwrap()
+    }
+
+    #[test]
+    fn a_square_hides_what_is_behind_it_and_nothing_else() {
+        for perspective in [false, true] {
+            let (mut pos, tris) = square(0.0, 0);
+            // Points that fit the camera: the square and something behind it.
+            pos.push(Vec3::new(0.0, 0.0, -1.0));
+            let cam = camera(&pos, perspective);
+            let buf = OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096);
+            let behind = Vec3::new(0.3, -0.2, -1.0);
+            let front = Vec3::new(0.3, -0.2, 1.0);
+            let on = Vec3::new(0.3, -0.2, 0.0);
+            let px = |p: Vec3| cam.project(p).0;
+            assert!(
+                buf.hides_point(px(behind), cam.depth(behind)),
+                "{perspective}"
+            );
+            assert!(!buf.hides_point(px(front), cam.depth(front)));
+            // The square's own points are not hidden by the square.
+            assert!(!buf.hides_point(px(on), cam.depth(on)));
+            // Behind, but outside the square's image.
+            let beside = Vec3::new(3.0, 0.0, -1.0);
+            assert!(!buf.hides_point(px(beside), cam.depth(beside)));
+            // A segment behind the square's middle is hidden; one that leaves its image
+            // or lies on it is not.
+            let seg =
+                |p: Vec3, q: Vec3| buf.hides_segment(px(p), px(q), cam.depth(p), cam.depth(q), 0.0);
+            assert!(seg(Vec3::new(-0.7, -0.5, -0.5), Vec3::new(0.6, 0.7, -0.8)));
+            assert!(seg(Vec3::new(-0.7, 0.0, -0.5), Vec3::new(-0.7, 0.5, -0.8)));
+            assert!(!seg(Vec3::new(-0.7, -0.5, -0.5), Vec3::new(1.6, 0.7, -0.8)));
+            assert!(!seg(Vec3::new(-0.7, -0.5, 0.0), Vec3::new(0.6, 0.7, 0.0)));
+            // An edge of the square itself.
+            assert!(!seg(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)));
+        }
+    }
+}
