@@ -63,6 +63,9 @@ pub struct Model {
     pub tris: Vec<Triangle>,
     /// Per component: bounds, for "is the eye outside?".
     component_bounds: Vec<(Vec3, Vec3)>,
+    /// Where each edge pierces other triangles: view-independent, computed the first
+    /// time a view asks for the edge and kept for all later views.
+    piercings: PiercingCache,
     /// Mesh counts (the per-view ones are filled in by [`Model::draw`]).
     pub stats: Stats,
 }
@@ -137,12 +140,14 @@ impl Model {
             timings_ms: timings,
             ..Stats::default()
         };
+        let piercings = PiercingCache::new(topology.edges.len());
         Ok(Model {
             mesh: welded,
             topology,
             bvh,
             tris,
             component_bounds,
+            piercings,
             stats,
         })
     }
@@ -233,6 +238,72 @@ impl Model {
                 crate::visibility::intersect(&self.tris[f as usize], ray)
             }
         })
+    }
+}
+
+impl Model {
+    /// Calls `f` with the parameters `t ∈ [0, 1]` along edge `edge` where it pierces a
+    /// triangle that shares no vertex with it (a BVH segment query, made once per edge
+    /// and kept).
+    pub fn with_piercings<R>(&self, edge: u32, f: impl FnOnce(&[f32]) -> R) -> R {
+        use std::sync::atomic::Ordering::{Acquire, Release};
+        let slot = &self.piercings.slots[edge as usize];
+        match slot.load(Acquire) {
+            PiercingCache::UNKNOWN => {}
+            PiercingCache::NONE => return f(&[]),
+            k => return f(&self.piercings.lists()[(k - 2) as usize]),
+        }
+        // Computed without a lock: two threads may compute the same edge, harmlessly.
+        let e = self.topology.edges[edge as usize];
+        let (p, q) = (
+            self.mesh.positions[e.v[0] as usize],
+            self.mesh.positions[e.v[1] as usize],
+        );
+        let mut ts = Vec::new();
+        let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
+        self.bvh.ray_traverse_anyhit(ray, |ray, id| {
+            let f = self.bvh.primitive_indices[id] as usize;
+            let tri = self.topology.triangles[f];
+            if tri.contains(&e.v[0]) || tri.contains(&e.v[1]) {
+                return;
+            }
+            let t = crate::visibility::intersect(&self.tris[f], ray);
+            if t.is_finite() {
+                ts.push(t);
+            }
+        });
+        if ts.is_empty() {
+            slot.store(PiercingCache::NONE, Release);
+            return f(&[]);
+        }
+        let r = f(&ts);
+        let mut lists = self.piercings.lists();
+        lists.push(ts.into_boxed_slice());
+        slot.store(lists.len() as u32 + 1, Release);
+        r
+    }
+}
+
+/// Per edge: [`PiercingCache::UNKNOWN`], [`PiercingCache::NONE`] (most edges), or
+/// `2 + k` for the `k`-th list of parameters.
+struct PiercingCache {
+    slots: Vec<std::sync::atomic::AtomicU32>,
+    lists: std::sync::Mutex<Vec<Box<[f32]>>>,
+}
+
+impl PiercingCache {
+    const UNKNOWN: u32 = 0;
+    const NONE: u32 = 1;
+
+    fn new(edges: usize) -> PiercingCache {
+        PiercingCache {
+            slots: (0..edges).map(|_| Default::default()).collect(),
+            lists: Default::default(),
+        }
+    }
+
+    fn lists(&self) -> std::sync::MutexGuard<'_, Vec<Box<[f32]>>> {
+        self.lists.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
 

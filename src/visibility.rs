@@ -15,7 +15,7 @@
 //! triangles (ignoring the edge's own faces, starting a small offset relative to the model
 //! size away from the surface) decides the whole piece. No sampling, no depth buffer.
 
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3};
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
@@ -282,20 +282,10 @@ pub fn resolve(
                         }
                     }
 
-                    // 2. Piercings: the edge as a segment against the BVH.
-                    let dir = q - p;
-
-                    let seg_ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), tl, th);
-                    model.bvh.ray_traverse_anyhit(seg_ray, |ray, id| {
-                        let f = model.bvh.primitive_indices[id] as usize;
-                        let tri = topo.triangles[f];
-                        if tri.contains(&edge.v[0]) || tri.contains(&edge.v[1]) {
-                            return;
-                        }
-                        let t = intersect(&model.tris[f], ray);
-                        if t.is_finite() {
-                            splits.push(t);
-                        }
+                    // 2. Piercings (view-independent, kept in the model), within the part
+                    // of the edge before the near plane.
+                    model.with_piercings(cand.edge, |ts| {
+                        splits.extend(ts.iter().filter(|&&t| t >= tl && t <= th));
                     });
 
                     splits.sort_unstable_by(f32::total_cmp);
