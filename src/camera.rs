@@ -30,6 +30,30 @@ pub enum ViewPreset {
 }
 
 impl ViewPreset {
+    /// Every preset.
+    pub const ALL: [ViewPreset; 7] = [
+        ViewPreset::Iso,
+        ViewPreset::Front,
+        ViewPreset::Back,
+        ViewPreset::Left,
+        ViewPreset::Right,
+        ViewPreset::Top,
+        ViewPreset::Bottom,
+    ];
+
+    /// Lower-case name, as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewPreset::Iso => "iso",
+            ViewPreset::Front => "front",
+            ViewPreset::Back => "back",
+            ViewPreset::Left => "left",
+            ViewPreset::Right => "right",
+            ViewPreset::Top => "top",
+            ViewPreset::Bottom => "bottom",
+        }
+    }
+
     /// Direction from the target to the eye, and the up vector.
     pub fn direction_and_up(self) -> (DVec3, DVec3) {
         match self {
@@ -42,6 +66,19 @@ impl ViewPreset {
             ViewPreset::Bottom => (-DVec3::Y, DVec3::Z),
         }
     }
+}
+
+/// How an orthographic view is framed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Fit {
+    /// The projected bounding box of the vertices fills the image minus the margin,
+    /// centred. The default: the tightest framing of one view.
+    #[default]
+    Bounds,
+    /// The bounding sphere about the target fills the smaller image side minus the
+    /// margin, the target at the image centre: every direction gets the same scale and
+    /// centre, so the frames of a turntable neither jump nor breathe.
+    Sphere,
 }
 
 /// What the user asks for; [`Camera::new`] turns it into a concrete camera for a mesh.
@@ -62,6 +99,12 @@ pub struct CameraOptions {
     pub size: (u32, u32),
     /// Empty border in pixels kept by fitted views. Default: 16.
     pub margin: f64,
+    /// Turns the eye about the up vector through the target by this many degrees,
+    /// right-handed (from the front view, 90° is the right view). Default: 0.
+    pub orbit_deg: f64,
+    /// Framing of orthographic views. Default: [`Fit::Bounds`]. (Perspective views
+    /// without an eye always fit the bounding sphere.)
+    pub fit: Fit,
 }
 
 impl Default for CameraOptions {
@@ -74,7 +117,25 @@ impl Default for CameraOptions {
             perspective_fov_deg: None,
             size: (1024, 1024),
             margin: 16.0,
+            orbit_deg: 0.0,
+            fit: Fit::Bounds,
         }
+    }
+}
+
+impl CameraOptions {
+    /// `n` views evenly around the up vector through the target, starting at this view
+    /// (its eye or preset direction and elevation), all framed by the bounding sphere so
+    /// that they share one scale and centre: frame `k` (from 0) is this view with
+    /// `orbit_deg` increased by `360·k/n` and [`Fit::Sphere`].
+    pub fn turntable(&self, n: usize) -> Vec<CameraOptions> {
+        (0..n)
+            .map(|k| CameraOptions {
+                orbit_deg: self.orbit_deg + 360.0 * k as f64 / n as f64,
+                fit: Fit::Sphere,
+                ..self.clone()
+            })
+            .collect()
     }
 }
 
@@ -158,11 +219,26 @@ impl Camera {
         if dir_to_eye.length() <= 0.0 || !dir_to_eye.is_finite() {
             return Err(Error::Option("the eye must differ from the target".into()));
         }
-        let forward = (-dir_to_eye).normalize();
         let up = options
             .up
             .map(|u| u.as_vec3())
             .unwrap_or(preset_up.as_vec3());
+        if !options.orbit_deg.is_finite() {
+            return Err(Error::Option(format!(
+                "orbit {} is not an angle",
+                options.orbit_deg
+            )));
+        }
+        let dir_to_eye = if options.orbit_deg != 0.0 && up.length() > 0.0 {
+            let turn = glam::DQuat::from_axis_angle(
+                up.as_dvec3().normalize(),
+                options.orbit_deg.to_radians(),
+            );
+            (turn * dir_to_eye.as_dvec3()).as_vec3()
+        } else {
+            dir_to_eye
+        };
+        let forward = (-dir_to_eye).normalize();
         let mut right = forward.cross(up);
         if right.length() < 1e-6 * up.length().max(1e-30) {
             // Up is parallel to the view direction: pick the nearest axis that is not.
@@ -191,7 +267,20 @@ impl Camera {
             center_px: Vec2::new(w as f32, h as f32) * 0.5,
         };
         let margin = options.margin as f32;
+        // Bounding sphere about the target.
+        let radius = || {
+            positions
+                .iter()
+                .map(|p| p.distance(target))
+                .fold(0.0f32, f32::max)
+                .max(diag * 1e-6)
+        };
         match options.perspective_fov_deg {
+            None if options.fit == Fit::Sphere => {
+                let avail = w.min(h) as f32 - 2.0 * margin;
+                cam.scale = avail / (2.0 * radius());
+                cam.center_px = Vec2::new(w as f32, h as f32) * 0.5;
+            }
             None => {
                 // Fit the projected bounds.
                 let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
@@ -222,11 +311,7 @@ impl Camera {
                     cam.eye = target + dir_to_eye;
                 } else {
                     // Bounding sphere (about the target) fits the smaller image half-extent.
-                    let r = positions
-                        .iter()
-                        .map(|p| p.distance(target))
-                        .fold(0.0f32, f32::max)
-                        .max(diag * 1e-6);
+                    let r = radius();
                     let half_px = w.min(h) as f32 * 0.5 - margin;
                     let alpha = (half_px / cam.scale).atan();
                     cam.eye = target - forward * (r / alpha.sin());
@@ -335,6 +420,41 @@ mod tests {
         };
         let cam = Camera::new(&opts, &unit_cube(), DVec3::ZERO, 1.0).unwrap();
         assert!(cam.right.is_finite() && cam.true_up.is_finite());
+    }
+
+    #[test]
+    fn orbit_turns_front_into_right_and_sphere_fit_keeps_scale_and_centre() {
+        let front = CameraOptions {
+            view: ViewPreset::Front,
+            ..Default::default()
+        };
+        let right = CameraOptions {
+            view: ViewPreset::Right,
+            ..Default::default()
+        };
+        let cube = unit_cube();
+        let make = |o: &CameraOptions| Camera::new(o, &cube, DVec3::ZERO, 3f64.sqrt()).unwrap();
+        let turned = make(&CameraOptions {
+            orbit_deg: 90.0,
+            ..front.clone()
+        });
+        let r = make(&right);
+        assert!((turned.forward - r.forward).length() < 1e-6);
+        assert!((turned.right - r.right).length() < 1e-6);
+        assert!((turned.true_up - r.true_up).length() < 1e-6);
+        // Every frame of a turntable has one scale, and the target at the image centre.
+        let frames: Vec<Camera> = CameraOptions::default()
+            .turntable(7)
+            .iter()
+            .map(make)
+            .collect();
+        let radius = 0.75f32.sqrt();
+        for c in &frames {
+            assert!((c.scale - (1024.0 - 32.0) / (2.0 * radius)).abs() < 1e-3);
+            assert!((c.project(Vec3::ZERO).0 - Vec2::splat(512.0)).length() < 1e-3);
+            // The elevation of the iso view is kept.
+            assert!((c.forward.y + 3f32.sqrt().recip()).abs() < 1e-5);
+        }
     }
 
     #[test]

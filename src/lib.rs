@@ -57,7 +57,7 @@ pub mod visibility;
 pub mod weld;
 
 pub use adjacency::{Topology, NO_FACE};
-pub use camera::{Camera, CameraOptions, Projection, ViewPreset};
+pub use camera::{Camera, CameraOptions, Fit, Projection, ViewPreset};
 pub use classify::{KindSet, LineKind};
 pub use drawing::{CameraInfo, Drawing, Polyline, Stats, Timings};
 pub use error::{Error, Result};

@@ -421,3 +421,187 @@ fn svg_renders_the_same_in_resvg_and_chromium() {
     let iou = iou_with_resvg(&svg, &shot);
     assert!(iou > 0.9, "chromium: IoU {iou:.3}");
 }
+
+/// Several views from one run: each file equals the single-view run's; names from
+/// `{view}` and `{n}`; without a placeholder, a usage error that writes nothing.
+#[test]
+fn several_views_equal_single_view_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let car = shared_mesh("ldraw-car.obj");
+    let template = dir.path().join("car-{view}.svg");
+    let o = linework(&[
+        "draw",
+        s(&car),
+        "--view",
+        "front,top,right,iso",
+        "--hidden",
+        "dashed",
+        "-o",
+        s(&template),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for view in ["front", "top", "right", "iso"] {
+        let single = dir.path().join(format!("single-{view}.svg"));
+        let args = [
+            "draw",
+            s(&car),
+            "--view",
+            view,
+            "--hidden",
+            "dashed",
+            "-o",
+            s(&single),
+        ];
+        assert!(linework(&args).status.success());
+        let many = std::fs::read(dir.path().join(format!("car-{view}.svg"))).unwrap();
+        assert!(
+            many == std::fs::read(&single).unwrap(),
+            "{view}: differs from the single-view run"
+        );
+    }
+    // {n} is the 1-based index.
+    let o = linework(&[
+        "draw",
+        s(&car),
+        "--view",
+        "top,front",
+        "-o",
+        s(&dir.path().join("n-{n}.json")),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("n-1.json")).unwrap()).unwrap();
+    assert!(first["camera"]["eye"][1].as_f64() > first["camera"]["target"][1].as_f64());
+    assert!(dir.path().join("n-2.json").exists());
+
+    let before = std::fs::read_dir(dir.path()).unwrap().count();
+    for bad in [
+        vec!["--view", "front,top", "-o", "plain.svg"],
+        vec!["--view", "front,top"],
+        vec!["--view", "front,front", "-o", "{view}.svg"],
+        vec!["--view", "front,top", "--eye", "1,2,3", "-o", "{n}.svg"],
+        vec!["--turntable", "4", "--view", "front,top", "-o", "{n}.svg"],
+        vec!["--turntable", "0", "-o", "{n}.svg"],
+    ] {
+        let mut args = vec!["draw", s(&car)];
+        let bad: Vec<String> = bad
+            .iter()
+            .map(|a| {
+                if a.ends_with(".svg") {
+                    dir.path().join(a).to_string_lossy().into_owned()
+                } else {
+                    a.to_string()
+                }
+            })
+            .collect();
+        args.extend(bad.iter().map(String::as_str));
+        let o = linework(&args);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(!stderr(&o).trim().is_empty(), "{bad:?}: says why");
+        assert!(!stderr(&o).contains("panicked"), "{bad:?}");
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        before,
+        "nothing written"
+    );
+}
+
+/// A turntable's frames share one scale and centre (the bounding sphere about the
+/// target), keep the starting elevation, and each equals the single-view run with
+/// `--orbit` and `--fit sphere`.
+#[test]
+fn turntable_frames_share_scale_and_centre() {
+    let dir = tempfile::tempdir().unwrap();
+    let bricks = asset("bricks.obj");
+    let n = 6;
+    let o = linework(&[
+        "draw",
+        s(&bricks),
+        "--turntable",
+        &n.to_string(),
+        "--size",
+        "400x300",
+        "-o",
+        s(&dir.path().join("tt-{view}.json")),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mesh = linework::load_obj(&bricks).unwrap();
+    let (lo, hi) = mesh.positions.iter().fold(
+        (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let centre = (lo + hi) * 0.5;
+    let radius = mesh
+        .positions
+        .iter()
+        .map(|p| p.distance(centre))
+        .fold(0.0, f64::max);
+    // Sphere fit: radius maps to (300 - 2·16) / 2 px, centre at (200, 150).
+    let scale = (300.0 - 32.0) / (2.0 * radius);
+    let mut elevations = Vec::new();
+    for k in 1..=n {
+        let path = dir.path().join(format!("tt-turntable-{k}.json"));
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        let eye = glam::DVec3::from_slice(
+            &v["camera"]["eye"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect::<Vec<_>>(),
+        );
+        let dir3 = (eye - centre).normalize();
+        elevations.push(dir3.y);
+        // Every 3D point lands where the sphere-fitted orthographic camera puts it.
+        let forward = -dir3;
+        let right = forward.cross(glam::DVec3::Y).normalize();
+        let up = right.cross(forward);
+        for p in v["polylines"].as_array().unwrap() {
+            for (q2, q3) in p["points"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .zip(p["points3d"].as_array().unwrap())
+            {
+                let q3 = glam::DVec3::new(
+                    q3[0].as_f64().unwrap(),
+                    q3[1].as_f64().unwrap(),
+                    q3[2].as_f64().unwrap(),
+                ) - centre;
+                let x = 200.0 + q3.dot(right) * scale;
+                let y = 150.0 - q3.dot(up) * scale;
+                assert!(
+                    (x - q2[0].as_f64().unwrap()).abs() < 0.02
+                        && (y - q2[1].as_f64().unwrap()).abs() < 0.02,
+                    "frame {k}: ({x}, {y}) vs {q2}"
+                );
+            }
+        }
+        // Frame k is the single view orbited by (k - 1)·360/n degrees.
+        let single = dir.path().join(format!("single-{k}.json"));
+        let orbit = format!("{}", (k - 1) as f64 * 360.0 / n as f64);
+        let args = [
+            "draw",
+            s(&bricks),
+            "--orbit",
+            &orbit,
+            "--fit",
+            "sphere",
+            "--size",
+            "400x300",
+            "-o",
+            s(&single),
+        ];
+        assert!(linework(&args).status.success());
+        let a: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&single).unwrap()).unwrap();
+        assert_eq!(a["polylines"], v["polylines"], "frame {k}");
+    }
+    for e in &elevations {
+        assert!(
+            (e - 3f64.sqrt().recip()).abs() < 1e-6,
+            "iso elevation kept: {e}"
+        );
+    }
+}

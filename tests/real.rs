@@ -333,3 +333,27 @@ fn occlusion_buffer_changes_nothing() {
         assert!(proven > 100, "{name}: the buffer proves something");
     }
 }
+
+/// One `Model` drawn from several threads at once gives what it gives one view at a
+/// time (the piercing cache fills concurrently).
+#[test]
+fn model_draws_from_many_threads() {
+    let m = Model::open(&shared_mesh("ldraw-car.obj"), &WeldOptions::default()).unwrap();
+    let views: Vec<CameraOptions> = CameraOptions::default().turntable(8);
+    let lines = linework::LineOptions {
+        hidden: HiddenLines::Dashed,
+        ..Default::default()
+    };
+    let parallel: Vec<_> = std::thread::scope(|s| {
+        let handles: Vec<_> = views
+            .iter()
+            .map(|v| s.spawn(|| m.draw(v, &lines).unwrap()))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let fresh = Model::open(&shared_mesh("ldraw-car.obj"), &WeldOptions::default()).unwrap();
+    for (v, p) in views.iter().zip(&parallel) {
+        let one = fresh.draw(v, &lines).unwrap();
+        assert_eq!(one.polylines, p.polylines);
+    }
+}

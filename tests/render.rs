@@ -496,3 +496,63 @@ fn gl_fallback_matches_vulkan() {
     let share = close as f64 / a.pixels().len() as f64;
     assert!(share > 0.98, "only {:.1}% of pixels agree", share * 100.0);
 }
+
+/// `render` draws several views from one prepared model; each PNG matches the
+/// single-view render.
+#[test]
+fn render_several_views_match_single_views() {
+    if gpu("render_several_views_match_single_views").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bricks = asset("bricks.obj");
+    let b = bricks.to_str().unwrap();
+    let template = dir.path().join("r-{view}.png");
+    let o = linework(&[
+        "render",
+        b,
+        "--view",
+        "front,top",
+        "--size",
+        "200x150",
+        "-o",
+        template.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for view in ["front", "top"] {
+        let single = dir.path().join(format!("single-{view}.png"));
+        let args = [
+            "render",
+            b,
+            "--view",
+            view,
+            "--size",
+            "200x150",
+            "-o",
+            single.to_str().unwrap(),
+        ];
+        assert!(linework(&args).status.success());
+        let (a, b) = (
+            decode(&dir.path().join(format!("r-{view}.png"))),
+            decode(&single),
+        );
+        let far = a
+            .pixels()
+            .iter()
+            .zip(b.pixels())
+            .filter(|(p, q)| {
+                let (p, q) = (p.demultiply(), q.demultiply());
+                [
+                    (p.red(), q.red()),
+                    (p.green(), q.green()),
+                    (p.blue(), q.blue()),
+                ]
+                .iter()
+                .any(|(x, y)| (*x as i32 - *y as i32).abs() > 2)
+            })
+            .count();
+        assert_eq!(far, 0, "{view}: {far} pixels differ");
+    }
+    let o = linework(&["render", b, "--view", "front,top", "-o", "x.png"]);
+    assert_eq!(o.status.code(), Some(2));
+}

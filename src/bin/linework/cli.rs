@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use glam::DVec3;
 
-use linework::camera::{CameraOptions, ViewPreset};
+use linework::camera::{CameraOptions, Fit, ViewPreset};
 use linework::classify::{KindSet, LineKind};
 use linework::model::LineOptions;
 use linework::output::{HiddenLines, SvgOptions};
@@ -36,12 +36,46 @@ pub enum HiddenArg {
     Show,
 }
 
+/// `--fit`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum FitArg {
+    /// The projected bounding box fills the image (the tightest framing).
+    Bounds,
+    /// The bounding sphere fills the image, the target at its centre: the same scale
+    /// from every direction.
+    Sphere,
+}
+
 /// Camera flags.
 #[derive(Clone, Debug, Args)]
 pub struct CameraArgs {
-    /// Viewing direction (orthographic unless --perspective).
-    #[arg(long, value_enum, default_value = "iso", help_heading = "Camera")]
-    pub view: ViewArg,
+    /// Viewing direction (orthographic unless --perspective); several, comma separated,
+    /// draw several views of one prepared model (then -o needs {view} or {n}).
+    #[arg(
+        long,
+        value_enum,
+        default_value = "iso",
+        value_delimiter = ',',
+        help_heading = "Camera"
+    )]
+    pub view: Vec<ViewArg>,
+    /// N views evenly around the up vector through the target, from the elevation of
+    /// --eye or --view, all at one scale and centre (-o needs {view} or {n}).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100000), help_heading = "Camera")]
+    pub turntable: Option<u32>,
+    /// Turn the eye about the up vector through the target by DEG degrees (from the
+    /// front view, 90 is the right view).
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        help_heading = "Camera"
+    )]
+    pub orbit: f64,
+    /// Framing of orthographic views.
+    #[arg(long, value_enum, default_value = "bounds", help_heading = "Camera")]
+    pub fit: FitArg,
     /// Eye position X,Y,Z (overrides --view).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Camera")]
     pub eye: Option<DVec3>,
@@ -76,10 +110,58 @@ pub struct CameraArgs {
 }
 
 impl CameraArgs {
-    /// The library's camera options.
-    pub fn options(&self) -> CameraOptions {
+    /// The views asked for, each with its name for `{view}` in output names: the
+    /// preset's (`front`, …), `eye` for an explicit eye, `turntable-K` (from 1) for the
+    /// frames of a turntable. An error (a usage error) for lists that contradict
+    /// themselves.
+    pub fn views(&self) -> Result<Vec<(String, CameraOptions)>, String> {
+        if self.eye.is_some() && self.view.len() > 1 {
+            return Err(
+                "--eye gives one view: leave out either --eye or the list of --view".into(),
+            );
+        }
+        if let Some(n) = self.turntable {
+            if self.view.len() > 1 {
+                return Err(
+                    "--turntable starts from one view: give --view at most one preset".into(),
+                );
+            }
+            let base = self.options(self.view[0]);
+            return Ok(base
+                .turntable(n as usize)
+                .into_iter()
+                .enumerate()
+                .map(|(k, o)| (format!("turntable-{}", k + 1), o))
+                .collect());
+        }
+        Ok(self
+            .view
+            .iter()
+            .map(|&v| {
+                let o = self.options(v);
+                let name = if self.eye.is_some() {
+                    "eye"
+                } else {
+                    o.view.name()
+                };
+                (name.to_owned(), o)
+            })
+            .collect())
+    }
+
+    /// The one view asked for (for commands that draw a single view).
+    pub fn single(&self) -> Result<CameraOptions, String> {
+        let mut views = self.views()?;
+        if views.len() != 1 {
+            return Err("this command draws one view: give one --view and no --turntable".into());
+        }
+        Ok(views.remove(0).1)
+    }
+
+    /// The library's camera options for `view`.
+    fn options(&self, view: ViewArg) -> CameraOptions {
         CameraOptions {
-            view: match self.view {
+            view: match view {
                 ViewArg::Iso => ViewPreset::Iso,
                 ViewArg::Front => ViewPreset::Front,
                 ViewArg::Back => ViewPreset::Back,
@@ -94,6 +176,11 @@ impl CameraArgs {
             perspective_fov_deg: self.perspective.then_some(self.fov),
             size: self.size,
             margin: self.margin,
+            orbit_deg: self.orbit,
+            fit: match self.fit {
+                FitArg::Bounds => Fit::Bounds,
+                FitArg::Sphere => Fit::Sphere,
+            },
         }
     }
 }

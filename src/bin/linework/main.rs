@@ -164,7 +164,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("linework: {}", one_line(&e));
-            ExitCode::from(1)
+            ExitCode::from(if e.is::<Usage>() { 2 } else { 1 })
         }
     }
 }
@@ -184,9 +184,11 @@ fn one_line(e: &anyhow::Error) -> String {
 
 fn draw(args: DrawArgs) -> anyhow::Result<()> {
     let started = Instant::now();
-    let output = args.output.clone().unwrap_or_else(|| PathBuf::from("-"));
+    let views = args.camera.views().map_err(Usage)?;
+    let template = args.output.clone().unwrap_or_else(|| PathBuf::from("-"));
+    let outputs = output_paths(&template, &views)?;
     let format = args.format.unwrap_or_else(|| {
-        match output
+        match template
             .extension()
             .and_then(|e| e.to_str())
             .map(|e| e.to_ascii_lowercase())
@@ -195,35 +197,152 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
             _ => Format::Svg,
         }
     });
-    check_output_dir(&output)?;
+    for out in &outputs {
+        check_output_dir(out)?;
+    }
     let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
-    let mut drawing = model.draw(&args.camera.options(), &args.lines.options())?;
-
+    let lines = args.lines.options();
+    let svg_options = args.lines.svg_options(args.mesh.mesh.display().to_string());
     let underlay = match args.underlay {
         Underlay::None => None,
-        Underlay::Tone => Some(tone_underlay(&args, &model)?),
+        Underlay::Tone => Some(ToneUnderlay::new(&args)?),
     };
-    let t = Instant::now();
-    let title = args.mesh.mesh.display().to_string();
-    let bytes = match format {
-        Format::Svg => to_svg_with_underlay(
-            &drawing,
-            &args.lines.svg_options(title),
-            underlay.as_deref(),
-        )
-        .into_bytes(),
-        Format::Json => to_json_timed(&mut drawing).into_bytes(),
+    let progress = Progress::new(views.len());
+    let draw_one = |(_, camera): &(String, linework::CameraOptions), out: &PathBuf| {
+        let camera = model.camera(camera)?;
+        let mut drawing = model.draw_with(&camera, &lines);
+        let tone = match &underlay {
+            Some(u) => Some(u.png_data_url(&model, &camera)?),
+            None => None,
+        };
+        let t = Instant::now();
+        let bytes = match format {
+            Format::Svg => {
+                to_svg_with_underlay(&drawing, &svg_options, tone.as_deref()).into_bytes()
+            }
+            Format::Json => to_json_timed(&mut drawing).into_bytes(),
+        };
+        write_output(out, &bytes)?;
+        drawing.stats.timings_ms.write = elapsed_ms(t);
+        progress.inc();
+        anyhow::Ok((drawing.stats, drawing.polylines.len()))
     };
-    write_output(&output, &bytes)?;
-    drawing.stats.timings_ms.write = elapsed_ms(t);
+    // Views are drawn in parallel, except over the GPU fill, one view at a time.
+    let pairs: Vec<_> = views.iter().zip(&outputs).collect();
+    let results: Vec<_> = if underlay.is_some() {
+        pairs.into_iter().map(|(v, o)| draw_one(v, o)).collect()
+    } else {
+        use rayon::prelude::*;
+        pairs.into_par_iter().map(|(v, o)| draw_one(v, o)).collect()
+    };
+    progress.finish();
+    let results = results.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
     if args.timings {
-        print_timings(&drawing.stats, drawing.polylines.len(), started);
+        print_view_timings(&views, &results, started);
     }
     Ok(())
 }
 
+/// A usage error found after parsing: exit code 2, as clap's.
+#[derive(Debug)]
+struct Usage(String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+/// The output file of each view: `template` with `{view}` (the view's name) and `{n}`
+/// (its 1-based index) replaced. Several views need one of them, and files, not stdout.
+fn output_paths(
+    template: &Path,
+    views: &[(String, linework::CameraOptions)],
+) -> anyhow::Result<Vec<PathBuf>> {
+    let text = template.to_string_lossy();
+    let placeholder = text.contains("{view}") || text.contains("{n}");
+    if !placeholder {
+        if views.len() > 1 {
+            return Err(Usage(format!(
+                "{} views need an output name with {{view}} or {{n}}, e.g. -o out-{{view}}.svg",
+                views.len()
+            ))
+            .into());
+        }
+        return Ok(vec![template.to_path_buf()]);
+    }
+    let paths: Vec<PathBuf> = views
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _))| {
+            PathBuf::from(
+                text.replace("{view}", name)
+                    .replace("{n}", &(k + 1).to_string()),
+            )
+        })
+        .collect();
+    let mut sorted = paths.clone();
+    sorted.sort();
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        return Err(Usage(format!(
+            "two views would write {}: use {{n}} in the output name",
+            w[0].display()
+        ))
+        .into());
+    }
+    Ok(paths)
+}
+
+/// Views done out of all, on stderr when it is a terminal and the work takes more than a
+/// second; nothing otherwise.
+struct Progress {
+    bar: indicatif::ProgressBar,
+    started: Instant,
+    shown: std::sync::atomic::AtomicBool,
+}
+
+impl Progress {
+    fn new(total: usize) -> Progress {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(total as u64),
+            indicatif::ProgressDrawTarget::hidden(),
+        );
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} views, {elapsed} ({eta} left)",
+        ) {
+            bar.set_style(style);
+        }
+        Progress {
+            bar,
+            started: Instant::now(),
+            shown: false.into(),
+        }
+    }
+
+    fn inc(&self) {
+        use std::io::IsTerminal;
+        use std::sync::atomic::Ordering::Relaxed;
+        if !self.shown.load(Relaxed)
+            && self.started.elapsed().as_secs_f64() > 1.0
+            && std::io::stderr().is_terminal()
+            && !self.shown.swap(true, Relaxed)
+        {
+            self.bar
+                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
+        }
+        self.bar.inc(1);
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
 fn inspect(args: InspectArgs) -> anyhow::Result<()> {
     let started = Instant::now();
+    let camera_options = args.camera.single().map_err(Usage)?;
     for out in [&args.svg, &args.png].into_iter().flatten() {
         check_output_dir(out)?;
     }
@@ -247,7 +366,7 @@ fn inspect(args: InspectArgs) -> anyhow::Result<()> {
             weld.relative_tolerance,
             crease,
         );
-        let camera = model.camera(&args.camera.options())?;
+        let camera = model.camera(&camera_options)?;
         let svg = linework::inspect::picture_svg(&model, &camera, &report);
         (report, Some(svg))
     } else {
@@ -291,31 +410,59 @@ fn png_bytes(out: &Path, _svg: &str) -> anyhow::Result<Vec<u8>> {
     )
 }
 
-/// The tone fill of `draw --underlay tone` as a PNG `data:` URL.
+/// The tone fill of `draw --underlay tone`: one GPU for every view.
 #[cfg(feature = "gpu")]
-fn tone_underlay(args: &DrawArgs, model: &Model) -> anyhow::Result<String> {
-    use linework::render::{Gpu, RenderOptions};
-    let camera = model.camera(&args.camera.options())?;
-    let options = RenderOptions {
-        tone: args.tone.options(args.lines.crease.crease_angle),
-        lines: false,
-        background: None,
-        ..RenderOptions::default()
-    };
-    let (image, _) = Gpu::with_pipelines(options.msaa)?.render(model, &camera, None, &options)?;
-    Ok(linework::output::png_data_url(&image.to_png()))
+struct ToneUnderlay {
+    gpu: linework::render::Gpu,
+    options: linework::render::RenderOptions,
+}
+
+#[cfg(feature = "gpu")]
+impl ToneUnderlay {
+    fn new(args: &DrawArgs) -> anyhow::Result<ToneUnderlay> {
+        use linework::render::{Gpu, RenderOptions};
+        let options = RenderOptions {
+            tone: args.tone.options(args.lines.crease.crease_angle),
+            lines: false,
+            background: None,
+            ..RenderOptions::default()
+        };
+        Ok(ToneUnderlay {
+            gpu: Gpu::with_pipelines(options.msaa)?,
+            options,
+        })
+    }
+
+    /// The fill of `model` seen by `camera` as a PNG `data:` URL.
+    fn png_data_url(&self, model: &Model, camera: &linework::Camera) -> anyhow::Result<String> {
+        let (image, _) = self.gpu.render(model, camera, None, &self.options)?;
+        Ok(linework::output::png_data_url(&image.to_png()))
+    }
 }
 
 #[cfg(not(feature = "gpu"))]
-fn tone_underlay(_args: &DrawArgs, _model: &Model) -> anyhow::Result<String> {
-    anyhow::bail!("--underlay tone needs the GPU: linework was built without the `gpu` feature")
+struct ToneUnderlay;
+
+#[cfg(not(feature = "gpu"))]
+impl ToneUnderlay {
+    fn new(_args: &DrawArgs) -> anyhow::Result<ToneUnderlay> {
+        anyhow::bail!("--underlay tone needs the GPU: linework was built without the `gpu` feature")
+    }
+
+    fn png_data_url(&self, _: &Model, _: &linework::Camera) -> anyhow::Result<String> {
+        unreachable!("ToneUnderlay::new fails without the `gpu` feature")
+    }
 }
 
 #[cfg(feature = "gpu")]
 fn render(args: RenderArgs) -> anyhow::Result<()> {
     use linework::render::{Gpu, RenderOptions};
     let started = Instant::now();
-    check_output_dir(&args.output)?;
+    let views = args.camera.views().map_err(Usage)?;
+    let outputs = output_paths(&args.output, &views)?;
+    for out in &outputs {
+        check_output_dir(out)?;
+    }
     // Open the GPU and compile the pipelines while the mesh is prepared and drawn.
     let msaa = args.msaa;
     let gpu_thread = std::thread::spawn(move || {
@@ -323,9 +470,14 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         Gpu::with_pipelines(msaa).map(|g| (g, elapsed_ms(t)))
     });
     let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
-    let camera = model.camera(&args.camera.options())?;
     let draw_lines = args.draw_lines == OnOff::On;
-    let drawing = draw_lines.then(|| model.draw_with(&camera, &args.lines.options()));
+    let lines = args.lines.options();
+    let draw = |camera: &linework::CameraOptions| -> anyhow::Result<_> {
+        let camera = model.camera(camera)?;
+        let drawing = draw_lines.then(|| model.draw_with(&camera, &lines));
+        Ok((camera, drawing))
+    };
+    let mut first = Some(draw(&views[0].1)?);
     let (gpu, gpu_ms) = gpu_thread
         .join()
         .map_err(|_| anyhow::anyhow!("the GPU thread panicked"))??;
@@ -337,18 +489,27 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         background: args.background.0,
         svg: args.lines.svg_options(String::new()),
     };
-    let (image, rt) = gpu.render(&model, &camera, drawing.as_ref(), &options)?;
-    let t = Instant::now();
-    write_output(&args.output, &image.to_png())?;
-    let write_ms = elapsed_ms(t);
-    if args.timings {
+    let progress = Progress::new(views.len());
+    let mut results = Vec::new();
+    let mut last_render = Default::default();
+    for ((_, view), out) in views.iter().zip(&outputs) {
+        let (camera, drawing) = match first.take() {
+            Some(done) => done,
+            None => draw(view)?,
+        };
+        let (image, rt) = gpu.render(&model, &camera, drawing.as_ref(), &options)?;
+        let t = Instant::now();
+        write_output(out, &image.to_png())?;
         let mut stats = drawing.as_ref().map_or(model.stats, |d| d.stats);
-        stats.timings_ms.write = write_ms;
-        print_timings(
-            &stats,
-            drawing.as_ref().map_or(0, |d| d.polylines.len()),
-            started,
-        );
+        stats.timings_ms.write = elapsed_ms(t);
+        results.push((stats, drawing.as_ref().map_or(0, |d| d.polylines.len())));
+        last_render = rt;
+        progress.inc();
+    }
+    progress.finish();
+    if args.timings {
+        print_view_timings(&views, &results, started);
+        let rt: linework::render::RenderTimings = last_render;
         eprintln!("  gpu: {} (* in parallel with load → chain)", gpu.adapter());
         for (name, ms) in [
             ("gpu init*", gpu_ms),
@@ -385,6 +546,47 @@ fn check_output_dir(output: &Path) -> anyhow::Result<()> {
 
 fn elapsed_ms(t: Instant) -> f64 {
     (t.elapsed().as_secs_f64() * 1e6).round() / 1e3
+}
+
+/// [`print_timings`] for one view; for several, the shared stages once and a line per view.
+fn print_view_timings(
+    views: &[(String, linework::CameraOptions)],
+    results: &[(Stats, usize)],
+    started: Instant,
+) {
+    if let [(stats, polylines)] = results {
+        return print_timings(stats, *polylines, started);
+    }
+    let Some((first, _)) = results.first() else {
+        return;
+    };
+    let t = &first.timings_ms;
+    eprintln!(
+        "linework: {} triangles, {} welded vertices, {} views",
+        first.triangles,
+        first.welded_vertices,
+        results.len()
+    );
+    for (name, ms) in [
+        ("load", t.load),
+        ("weld", t.weld),
+        ("adjacency", t.adjacency),
+        ("bvh", t.bvh),
+    ] {
+        eprintln!("  {name:<11}{ms:>9.1} ms");
+    }
+    for ((name, _), (s, polylines)) in views.iter().zip(results) {
+        let t = &s.timings_ms;
+        eprintln!(
+            "  {name:<14}{:>8.1} ms per view (classify → chain), write {:.1} ms: {} candidate edges, {} rays, {} proven hidden, {polylines} polylines",
+            t.classify + t.visibility + t.chain,
+            t.write,
+            s.candidate_edges,
+            s.rays,
+            s.proven_hidden
+        );
+    }
+    eprintln!("  {:<11}{:>9.1} ms", "total", elapsed_ms(started));
 }
 
 fn print_timings(s: &Stats, polylines: usize, started: Instant) {
