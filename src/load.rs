@@ -87,58 +87,118 @@ pub(crate) fn is_degenerate(a: DVec3, b: DVec3, c: DVec3) -> bool {
 /// Errors name the file and, where it can be located, the line: unreadable file,
 /// malformed numbers, face indices out of range, non-finite coordinates, and a file with
 /// no triangles (or only zero-area ones).
+///
+/// The lines are parsed in parallel, in chunks of about a megabyte, with tobj's rules:
+/// an object starts at `o` or `g`, or where `usemtl` changes the material, once the
+/// current object has faces; each object's vertices are its own, in the order its faces
+/// first use them; polygons are fans from their first corner. Points and `l` polylines
+/// are not faces and are left out. MTL libraries are read with tobj.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
-    // Read the bytes ourselves so that an unreadable file is an I/O error with its cause
-    // (tobj only says "open failed").
     let text = std::fs::read(path).map_err(|source| Error::Read {
         path: path.to_owned(),
         source,
     })?;
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: false,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let dir = path.parent().map(Path::to_owned).unwrap_or_default();
-    let parsed = tobj::load_obj_buf(&mut text.as_slice(), &options, |mtl| {
-        tobj::load_mtl(dir.join(mtl))
-    });
-    let (models, materials) = match parsed {
-        Ok(ok) => ok,
-        Err(err) => return Err(locate_error(path, &text, err)),
-    };
-    let materials: Vec<String> = materials
-        .map(|m| m.into_iter().map(|m| m.name).collect())
-        .unwrap_or_default();
+    parse_obj(path, &text)
+}
 
-    let mut mesh = Mesh {
-        materials,
-        ..Mesh::default()
-    };
-    for (object, model) in models.iter().enumerate() {
-        let m = &model.mesh;
-        let base = mesh.positions.len() as u32;
-        for p in m.positions.chunks_exact(3) {
-            let p = DVec3::new(p[0], p[1], p[2]);
-            if !p.is_finite() {
-                return Err(non_finite_error(path, &text));
-            }
-            mesh.positions.push(p);
-        }
-        mesh.objects.push(model.name.clone());
-        let material = match m.material_id {
-            Some(id) if id < mesh.materials.len() => id as u32,
-            _ => NO_MATERIAL,
-        };
-        for t in m.indices.chunks_exact(3) {
-            mesh.push_triangle(
-                [base + t[0], base + t[1], base + t[2]],
-                object as u32,
-                material,
-            );
+/// Parses the bytes of an OBJ file (`path` names it in errors and locates its MTL files).
+pub fn parse_obj(path: &Path, text: &[u8]) -> Result<Mesh> {
+    use rayon::prelude::*;
+    let bad = |err: tobj::LoadError| locate_error(path, text, err);
+    if std::str::from_utf8(text).is_err() {
+        return Err(bad(tobj::LoadError::ReadError));
+    }
+    // Chunks of whole lines.
+    let target = (text.len() / (1 << 20)).clamp(1, 1024);
+    let mut bounds = vec![0];
+    for k in 1..target {
+        let at = (text.len() * k / target).max(*bounds.last().unwrap());
+        match text[at..].iter().position(|&b| b == b'\n') {
+            Some(nl) => bounds.push(at + nl + 1),
+            None => break,
         }
     }
+    bounds.push(text.len());
+    bounds.dedup();
+    let chunks: Vec<&[u8]> = bounds.windows(2).map(|w| &text[w[0]..w[1]]).collect();
+    // Vertices before each chunk, for relative indices and bounds.
+    let counts: Vec<usize> = chunks.par_iter().map(|c| count_vertices(c)).collect();
+    let mut first = Vec::with_capacity(chunks.len());
+    let mut total = 0;
+    for c in &counts {
+        first.push(total);
+        total += c;
+    }
+    let parsed: Vec<Chunk> = chunks
+        .par_iter()
+        .zip(&first)
+        .map(|(c, &first)| Chunk::parse(c, first, total))
+        .collect();
+    if let Some(e) = parsed.iter().find_map(|c| c.bad) {
+        return Err(bad(e));
+    }
+    let positions: Vec<DVec3> = parsed.iter().flat_map(|c| &c.positions).copied().collect();
+
+    // Objects, materials and each object's own vertices, in file order.
+    let mut objects = Objects {
+        mesh: Mesh::default(),
+        dir: path.parent().map(Path::to_owned).unwrap_or_default(),
+        name: "unnamed_object".to_owned(),
+        material: None,
+        faces: 0,
+        materials: Vec::new(),
+        material_ids: Default::default(),
+    };
+    // Per file vertex: the object (+ 1) that last took it, and its index there.
+    let mut taken = vec![0u32; positions.len()];
+    let mut local = vec![0u32; positions.len()];
+    for chunk in &parsed {
+        let mut events = chunk.events.iter().peekable();
+        let mut corner = 0;
+        for (f, &n) in chunk.faces.iter().enumerate() {
+            while let Some((_, event)) = events.next_if(|(at, _)| *at <= f) {
+                objects.event(event);
+            }
+            let face = &chunk.corners[corner..corner + n as usize];
+            corner += n as usize;
+            let object = objects.mesh.objects.len() as u32;
+            let material = objects.material_id();
+            let mesh = &mut objects.mesh;
+            let mut ids = [0u32; 3];
+            for (k, &v) in face.iter().enumerate() {
+                let v = v as usize;
+                if taken[v] != object + 1 {
+                    taken[v] = object + 1;
+                    local[v] = mesh.positions.len() as u32;
+                    if !positions[v].is_finite() {
+                        return Err(non_finite_error(path, text));
+                    }
+                    mesh.positions.push(positions[v]);
+                }
+                // A fan: (0, k − 1, k).
+                if k < 2 {
+                    ids[k] = local[v];
+                } else {
+                    ids[2] = local[v];
+                    mesh.push_triangle(ids, object, material);
+                    ids[1] = ids[2];
+                }
+            }
+            objects.faces += 1;
+        }
+        for (_, event) in events {
+            objects.event(event);
+        }
+    }
+    let Objects {
+        mut mesh,
+        name,
+        materials,
+        ..
+    } = objects;
+    // The last object always counts, as in tobj.
+    mesh.objects.push(name);
+    mesh.materials = materials;
     if mesh.triangles.is_empty() {
         let message = if mesh.degenerate_triangles > 0 {
             format!("all {} faces have zero area", mesh.degenerate_triangles)
@@ -151,6 +211,203 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
         });
     }
     Ok(mesh)
+}
+
+/// The object and material state while the chunks' faces and events are replayed in
+/// file order. `mesh.objects` holds the objects closed so far.
+struct Objects {
+    mesh: Mesh,
+    dir: std::path::PathBuf,
+    name: String,
+    material: Option<usize>,
+    /// Faces of the current object so far.
+    faces: usize,
+    materials: Vec<String>,
+    material_ids: std::collections::HashMap<String, usize>,
+}
+
+impl Objects {
+    fn event(&mut self, event: &Event) {
+        match event {
+            Event::Name(name) => {
+                self.close_if_used();
+                self.name.clone_from(name);
+            }
+            Event::UseMtl(m) => {
+                let new = self.material_ids.get(m).copied();
+                if new != self.material {
+                    self.close_if_used();
+                }
+                self.material = new;
+            }
+            Event::MtlLib(lib) => {
+                // A missing or unreadable library means no materials, not an error.
+                if let Ok((mats, _)) = tobj::load_mtl(self.dir.join(lib)) {
+                    for m in mats {
+                        self.material_ids
+                            .insert(m.name.clone(), self.materials.len());
+                        self.materials.push(m.name);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Ends the current object if it has faces (a name or material change alone does
+    /// not make a new object).
+    fn close_if_used(&mut self) {
+        if self.faces > 0 {
+            self.mesh.objects.push(self.name.clone());
+            self.faces = 0;
+        }
+    }
+
+    fn material_id(&self) -> u32 {
+        match self.material {
+            Some(id) if id < self.materials.len() => id as u32,
+            _ => NO_MATERIAL,
+        }
+    }
+}
+
+/// Lines whose first word is `v`.
+fn count_vertices(text: &[u8]) -> usize {
+    text.split(|&b| b == b'\n')
+        .filter(|line| {
+            let line = line.trim_ascii_start();
+            line.first() == Some(&b'v') && line.get(1).is_some_and(|b| b.is_ascii_whitespace())
+        })
+        .count()
+}
+
+/// Whether the next `n` words are numbers.
+fn floats(words: std::str::SplitWhitespace, n: usize) -> bool {
+    words.take(n).filter(|w| w.parse::<f64>().is_ok()).count() == n
+}
+
+/// An `o`/`g`, `usemtl` or `mtllib` line.
+enum Event {
+    Name(String),
+    UseMtl(String),
+    MtlLib(String),
+}
+
+/// The lines of one chunk.
+#[derive(Default)]
+struct Chunk {
+    positions: Vec<DVec3>,
+    /// File vertex index (from 0) of every corner of every face, face after face.
+    corners: Vec<u32>,
+    /// Corners per face (three or more).
+    faces: Vec<u32>,
+    /// Events, each with the number of this chunk's faces before it.
+    events: Vec<(usize, Event)>,
+    /// The first thing tobj would reject (found again, with its line, by
+    /// `find_bad_line`).
+    bad: Option<tobj::LoadError>,
+}
+
+impl Chunk {
+    /// Parses `text`, whose first vertex is the file's `first`-th of `total`.
+    fn parse(text: &[u8], first: usize, total: usize) -> Chunk {
+        let mut c = Chunk::default();
+        // The whole file is UTF-8 and chunks end at line ends.
+        let text = std::str::from_utf8(text).unwrap_or_default();
+        for line in text.split('\n') {
+            if let Err(e) = c.line(line, first, total) {
+                c.bad = Some(e);
+                break;
+            }
+        }
+        c
+    }
+
+    fn line(
+        &mut self,
+        line: &str,
+        first: usize,
+        total: usize,
+    ) -> std::result::Result<(), tobj::LoadError> {
+        use tobj::LoadError as E;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let mut xyz = [0.0; 3];
+                for x in &mut xyz {
+                    *x = words
+                        .next()
+                        .and_then(|w| w.parse().ok())
+                        .ok_or(E::PositionParseError)?;
+                }
+                let mut p = DVec3::from(xyz);
+                match (words.next(), words.next(), words.next(), words.next()) {
+                    (None, ..) => {}
+                    (Some(w), None, ..) => {
+                        let w: f64 = w.parse().map_err(|_| E::PositionParseError)?;
+                        if w == 0.0 {
+                            return Err(E::ScalingByZeroError);
+                        }
+                        p /= w;
+                    }
+                    (Some(_), Some(_), Some(_), None) => {} // a vertex colour
+                    _ => return Err(E::ColorParseError),
+                }
+                self.positions.push(p);
+            }
+            Some("vt") if !floats(words.clone(), 2) => return Err(E::TexcoordParseError),
+            Some("vn") if !floats(words.clone(), 3) => return Err(E::NormalParseError),
+            Some("f") => {
+                let start = self.corners.len();
+                let seen = first + self.positions.len();
+                for w in words {
+                    let mut parts = w.split('/');
+                    let v = parts.next().unwrap_or_default();
+                    let v: isize = v.parse().map_err(|_| E::FaceParseError)?;
+                    let v = if v < 0 { seen as isize + v } else { v - 1 };
+                    if v < 0 || v as usize >= total {
+                        return Err(E::FaceVertexOutOfBounds);
+                    }
+                    for (k, part) in parts.enumerate() {
+                        if k >= 2 || (!part.is_empty() && part.parse::<isize>().is_err()) {
+                            return Err(E::FaceParseError);
+                        }
+                    }
+                    self.corners.push(v as u32);
+                }
+                match self.corners.len() - start {
+                    n if n >= 3 => self.faces.push(n as u32),
+                    // Points and lines are not faces.
+                    _ => self.corners.truncate(start),
+                }
+            }
+            Some("o") | Some("g") => {
+                let rest = line.trim_start();
+                let name = rest[1..].trim();
+                let name = if name.is_empty() {
+                    "unnamed_object"
+                } else {
+                    name
+                };
+                self.events
+                    .push((self.faces.len(), Event::Name(name.to_owned())));
+            }
+            Some("mtllib") => {
+                let lib = line.split_once(' ').unwrap_or_default().1.trim();
+                self.events
+                    .push((self.faces.len(), Event::MtlLib(lib.to_owned())));
+            }
+            Some("usemtl") => {
+                let m = line.split_once(' ').unwrap_or_default().1.trim();
+                if m.is_empty() {
+                    return Err(E::MaterialParseError);
+                }
+                self.events
+                    .push((self.faces.len(), Event::UseMtl(m.to_owned())));
+            }
+            _ => {}
+        }
+        Ok(())
+    }
 }
 
 /// tobj reports what went wrong but not where: find the first offending line ourselves.
@@ -289,6 +546,19 @@ mod tests {
         assert_eq!(m.triangles.len(), 3);
         assert_eq!(m.objects.len(), 2);
         assert_eq!(m.triangle_objects, vec![0, 0, 1]);
+    }
+
+    #[test]
+    fn relative_indices_w_fans_and_crlf() {
+        let m = load_str(
+            "v 0 0 0\r\nv 2 0 0 2\r\nv 1 1 0\r\nv 0 1 0\r\nv -1 0.5 0\r\n\
+             f -5 -4 -3 -2 -1\r\nl 1 2 3\r\nf 1/1 2//3 3/4/5\r\n",
+        )
+        .unwrap();
+        // The pentagon as a fan from its first corner, then the triangle; `l` is a line.
+        assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 1, 2]]);
+        assert_eq!(m.positions[1], DVec3::new(1.0, 0.0, 0.0), "divided by w");
+        assert_eq!(m.objects, vec!["unnamed_object"]);
     }
 
     #[test]

@@ -72,21 +72,38 @@ pub struct Model {
 
 impl Model {
     /// Loads and preprocesses an OBJ file.
-    pub fn open(path: &Path, weld: &WeldOptions) -> Result<Model> {
+    pub fn open(path: &Path, weld_options: &WeldOptions) -> Result<Model> {
         let t = Instant::now();
         let mesh = load_obj(path)?;
         let load = ms(t.elapsed());
-        let mut model = Model::new(&mesh, weld)?;
+        let t = Instant::now();
+        let welded = weld(&mesh, weld_options)?;
+        let weld_ms = ms(t.elapsed());
+        let input = (mesh.positions.len(), mesh.degenerate_triangles);
+        // The file's own triangle soup is not needed past welding: free it before the
+        // edge table and the BVH take their memory.
+        drop(mesh);
+        let mut model = Model::from_welded(welded, input)?;
         model.stats.timings_ms.load = load;
+        model.stats.timings_ms.weld = weld_ms;
         Ok(model)
     }
 
     /// Preprocesses a loaded mesh: weld, adjacency, BVH.
     pub fn new(mesh: &Mesh, weld_options: &WeldOptions) -> Result<Model> {
-        let mut timings = Timings::default();
         let t = Instant::now();
         let welded = weld(mesh, weld_options)?;
-        timings.weld = ms(t.elapsed());
+        let weld_ms = ms(t.elapsed());
+        let mut model =
+            Model::from_welded(welded, (mesh.positions.len(), mesh.degenerate_triangles))?;
+        model.stats.timings_ms.weld = weld_ms;
+        Ok(model)
+    }
+
+    /// Edge table and BVH of a welded mesh; `input` is the (vertex, zero-area triangle)
+    /// counts of the mesh it was welded from, for the stats.
+    fn from_welded(welded: WeldedMesh, input: (usize, usize)) -> Result<Model> {
+        let mut timings = Timings::default();
 
         // The BVH only needs the welded triangles (winding does not matter to it), so it
         // is built while the edge table is sorted and the winding repaired.
@@ -129,10 +146,10 @@ impl Model {
 
         let [boundary, _, inconsistent, nonmanifold] = topology.edge_counts();
         let stats = Stats {
-            input_vertices: mesh.positions.len(),
+            input_vertices: input.0,
             welded_vertices: welded.positions.len(),
             triangles: topology.triangles.len(),
-            degenerate_triangles: mesh.degenerate_triangles + welded.collapsed_triangles,
+            degenerate_triangles: input.1 + welded.collapsed_triangles,
             edges: topology.edges.len(),
             boundary_edges: boundary,
             nonmanifold_edges: nonmanifold + inconsistent,

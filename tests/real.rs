@@ -357,3 +357,72 @@ fn model_draws_from_many_threads() {
         assert_eq!(one.polylines, p.polylines);
     }
 }
+
+/// The old way of loading: tobj, each object's vertices its own.
+fn load_with_tobj(path: &std::path::Path) -> linework::Mesh {
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, materials) = tobj::load_obj(path, &options).unwrap();
+    let materials: Vec<String> = materials
+        .map(|m| m.into_iter().map(|m| m.name).collect())
+        .unwrap_or_default();
+    let mut mesh = linework::Mesh {
+        materials,
+        ..Default::default()
+    };
+    for (object, model) in models.iter().enumerate() {
+        let m = &model.mesh;
+        let base = mesh.positions.len() as u32;
+        for p in m.positions.chunks_exact(3) {
+            mesh.positions.push(DVec3::new(p[0], p[1], p[2]));
+        }
+        mesh.objects.push(model.name.clone());
+        let material = match m.material_id {
+            Some(id) if id < mesh.materials.len() => id as u32,
+            _ => linework::load::NO_MATERIAL,
+        };
+        for t in m.indices.chunks_exact(3) {
+            mesh.push_triangle(
+                [base + t[0], base + t[1], base + t[2]],
+                object as u32,
+                material,
+            );
+        }
+    }
+    mesh
+}
+
+/// The parallel loader reads every mesh exactly as tobj does: the same vertices (in the
+/// same order), triangles, objects, materials and dropped triangles.
+#[test]
+fn loader_matches_tobj() {
+    let mut paths: Vec<std::path::PathBuf> = std::fs::read_dir(shared_mesh(""))
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    for a in ["bricks.obj", "bracket.obj", "cube-unwelded.obj"] {
+        paths.push(asset(a));
+    }
+    paths.sort();
+    assert!(paths.len() > 15);
+    for path in &paths {
+        let name = path.display();
+        let ours = load_obj(path).unwrap();
+        let theirs = load_with_tobj(path);
+        assert_eq!(ours.objects, theirs.objects, "{name}: objects");
+        assert_eq!(ours.materials, theirs.materials, "{name}: materials");
+        assert_eq!(ours.positions, theirs.positions, "{name}: positions");
+        assert_eq!(ours.triangles, theirs.triangles, "{name}: triangles");
+        assert_eq!(ours.triangle_objects, theirs.triangle_objects, "{name}");
+        assert_eq!(ours.triangle_materials, theirs.triangle_materials, "{name}");
+        assert_eq!(
+            ours.degenerate_triangles, theirs.degenerate_triangles,
+            "{name}"
+        );
+    }
+}
