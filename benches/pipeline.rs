@@ -2,7 +2,10 @@
 //! `cargo bench --bench pipeline`. Throughput is in triangles.
 //!
 //! Groups: `load`, `weld`, `adjacency`, `prepare` (weld + adjacency + BVH), `view`
-//! (classify → visibility → chain for the default iso view), `inspect` (the inspection
+//! (classify → visibility → chain for the default iso view, drawn again: the steady
+//! state of a turntable or the viewer, piercings kept from the view before),
+//! `view-first` (the same, as a fresh model's first view), `view-no-occlusion` (`view`
+//! with the occlusion buffer off: what it saves), `inspect` (the inspection
 //! report from a loaded mesh: weld, edge table, histogram; no BVH), and `whole` (load →
 //! SVG string, what `linework draw` does minus the file write).
 
@@ -14,7 +17,12 @@ use linework::output::{to_svg, SvgOptions};
 use linework::weld::weld;
 use linework::{load_obj, CameraOptions, LineOptions, Model, Topology, WeldOptions};
 
-const MESHES: [&str; 3] = ["stanford-bunny.obj", "stanford-dragon.obj", "ldraw-car.obj"];
+const MESHES: [&str; 4] = [
+    "stanford-bunny.obj",
+    "stanford-dragon.obj",
+    "ldraw-car.obj",
+    "ldraw-10174-at-st.obj",
+];
 
 fn path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -53,6 +61,25 @@ fn stages(c: &mut Criterion) {
         });
         g.bench_function(BenchmarkId::new("view", n), |b| {
             b.iter(|| model.draw_with(&cam, &lines))
+        });
+        g.bench_function(BenchmarkId::new("view-first", n), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    model.forget_piercings();
+                    let t = std::time::Instant::now();
+                    criterion::black_box(model.draw_with(&cam, &lines));
+                    total += t.elapsed();
+                }
+                total
+            })
+        });
+        let no_occlusion = LineOptions {
+            occlusion: linework::Occlusion::Off,
+            ..lines
+        };
+        g.bench_function(BenchmarkId::new("view-no-occlusion", n), |b| {
+            b.iter(|| model.draw_with(&cam, &no_occlusion))
         });
         g.bench_function(BenchmarkId::new("inspect", n), |b| {
             b.iter(|| linework::inspect::Report::analyze(&p, &mesh, &weld_opts, 40.0).unwrap())

@@ -1,23 +1,34 @@
-//! Draws one mesh from N views (for profiling the per-view stage):
-//! `cargo run --release --example profile_views MESH N`.
+//! Draws one mesh N times (for profiling the per-view stage), with the occlusion buffer
+//! `auto`, `on` or `off`: `cargo run --release --example profile_views MESH N [auto|on|off]`.
 use linework::{CameraOptions, LineOptions, Model, WeldOptions};
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let model = Model::open(args[1].as_ref(), &WeldOptions::default()).unwrap();
     let n: usize = args.get(2).map_or(20, |s| s.parse().unwrap());
+    let occlusion = match args.get(3).map(String::as_str) {
+        Some("on") => linework::Occlusion::On,
+        Some("off") => linework::Occlusion::Off,
+        _ => linework::Occlusion::Auto,
+    };
+    let lines = LineOptions {
+        occlusion,
+        ..Default::default()
+    };
     let t = std::time::Instant::now();
     let mut ms = Vec::new();
     for _ in 0..n {
-        let d = model
-            .draw(&CameraOptions::default(), &LineOptions::default())
-            .unwrap();
+        let d = model.draw(&CameraOptions::default(), &lines).unwrap();
         let s = d.stats.timings_ms;
         ms.push(s.classify + s.visibility + s.chain);
     }
     ms.sort_by(f64::total_cmp);
+    let d = model.draw(&CameraOptions::default(), &lines).unwrap();
     eprintln!(
-        "median per view {:.2} ms over {n} ({:?} total)",
+        "median per view {:.2} ms over {n} ({:?} total); {} triangles, {} candidates, {} rays",
         ms[n / 2],
-        t.elapsed()
+        t.elapsed(),
+        d.stats.triangles,
+        d.stats.candidate_edges,
+        d.stats.rays
     );
 }

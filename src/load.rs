@@ -556,7 +556,10 @@ mod tests {
         )
         .unwrap();
         // The pentagon as a fan from its first corner, then the triangle; `l` is a line.
-        assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 1, 2]]);
+        assert_eq!(
+            m.triangles,
+            vec![[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 1, 2]]
+        );
         assert_eq!(m.positions[1], DVec3::new(1.0, 0.0, 0.0), "divided by w");
         assert_eq!(m.objects, vec!["unnamed_object"]);
     }

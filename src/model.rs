@@ -259,6 +259,17 @@ impl Model {
 }
 
 impl Model {
+    /// Forgets the piercings kept from earlier views (their memory, and the work they
+    /// save the next view): the next view draws as a fresh model's first one.
+    pub fn forget_piercings(&self) {
+        use std::sync::atomic::Ordering::Relaxed;
+        let mut lists = self.piercings.lists();
+        for slot in &self.piercings.slots {
+            slot.store(PiercingCache::UNKNOWN, Relaxed);
+        }
+        lists.clear();
+    }
+
     /// Calls `f` with the parameters `t ∈ [0, 1]` along edge `edge` where it pierces a
     /// triangle that shares no vertex with it (a BVH segment query, made once per edge
     /// and kept).

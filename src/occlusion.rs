@@ -19,6 +19,9 @@ use rayon::prelude::*;
 use crate::camera::{Camera, NEAR_REL};
 use crate::visibility::RAY_OFFSET_REL;
 
+/// The smallest buffer worth building, in cells along the longer image side.
+const MIN_SIDE: f32 = 128.0;
+
 /// Corners closer than this to a triangle's edge (in cells) do not count as inside it.
 const INSIDE_MARGIN: f32 = 1e-3;
 
@@ -39,8 +42,14 @@ pub struct OcclusionBuffer {
 
 impl OcclusionBuffer {
     /// Rasterises the `triangles` (vertex ids into `positions`, centred frame) for which
-    /// `occluder(index)` holds, as seen by `camera`, into at most `max_side` cells along
-    /// the longer image side. Leaving triangles out only makes the buffer prove less.
+    /// `occluder(index)` holds, as seen by `camera`. Leaving triangles out only makes the
+    /// buffer prove less.
+    ///
+    /// The raster costs about the triangles' projected area in cells, so the cells are
+    /// made as large as needed to keep that area within `budget` (and at least one pixel,
+    /// at most `max_side` along the longer image side): coarser cells prove less, but
+    /// large occluders still cover them. `None` when the budget allows no buffer of
+    /// 128 cells along the longer side: the rays are cheaper then.
     pub fn new(
         positions: &[Vec3],
         triangles: &[[u32; 3]],
@@ -48,25 +57,60 @@ impl OcclusionBuffer {
         camera: &Camera,
         diagonal: f32,
         max_side: u32,
-    ) -> OcclusionBuffer {
+        budget: f64,
+    ) -> Option<OcclusionBuffer> {
         let (w, h) = (camera.width as f32, camera.height as f32);
-        let cells_per_px = (max_side as f32 / w.max(h)).min(1.0);
-        let nx = (w * cells_per_px).ceil() as usize;
-        let ny = (h * cells_per_px).ceil() as usize;
         let near = NEAR_REL * diagonal;
         let perspective = camera.is_perspective();
-        // Vertices in cell coordinates, with their depth (NaN: before the near plane).
-        let projected: Vec<[f32; 3]> = positions
+        // Vertices in pixels, with their depth (NaN: before the near plane).
+        let mut projected: Vec<[f32; 3]> = positions
             .par_iter()
             .map(|&p| {
                 let d = camera.depth(p);
                 if perspective && d < near {
                     return [f32::NAN; 3];
                 }
-                let q = camera.project(p).0 * cells_per_px;
+                let q = camera.project(p).0;
                 [q.x, q.y, d]
             })
             .collect();
+        // Projected bounding-box area of the occluders, each clipped to the image.
+        let area: f64 = triangles
+            .par_iter()
+            .enumerate()
+            .filter(|&(f, _)| occluder(f))
+            .map(|(_, t)| {
+                let [a, b, c] = t.map(|v| projected[v as usize]);
+                let lo = (
+                    a[0].min(b[0]).min(c[0]).max(0.0),
+                    a[1].min(b[1]).min(c[1]).max(0.0),
+                );
+                let hi = (
+                    a[0].max(b[0]).max(c[0]).min(w),
+                    a[1].max(b[1]).max(c[1]).min(h),
+                );
+                let r = (hi.0 - lo.0).max(0.0) as f64 * (hi.1 - lo.1).max(0.0) as f64;
+                if r.is_finite() {
+                    r
+                } else {
+                    0.0
+                }
+            })
+            .sum();
+        let cells_per_px = (max_side as f32 / w.max(h))
+            .min((budget / area.max(1.0)).sqrt() as f32)
+            .min(1.0);
+        if cells_per_px < 1.0 && w.max(h) * cells_per_px < MIN_SIDE {
+            return None;
+        }
+        let nx = (w * cells_per_px).ceil() as usize;
+        let ny = (h * cells_per_px).ceil() as usize;
+        if cells_per_px < 1.0 {
+            projected.par_iter_mut().for_each(|p| {
+                p[0] *= cells_per_px;
+                p[1] *= cells_per_px;
+            });
+        }
         // One buffer per thread over its share of the triangles, then the least of them.
         let threads = rayon::current_num_threads().max(1);
         let chunk = triangles.len().div_ceil(threads).max(1);
@@ -92,14 +136,14 @@ impl OcclusionBuffer {
                 .zip(other.par_iter())
                 .for_each(|(a, &b)| *a = a.min(b));
         }
-        OcclusionBuffer {
+        Some(OcclusionBuffer {
             nx,
             ny,
             cells_per_px,
             depth,
             margin: 2.0 * RAY_OFFSET_REL * diagonal,
             perspective,
-        }
+        })
     }
 
     /// Whether a point at image position `px` with view depth `depth` is certainly
@@ -318,7 +362,8 @@ mod tests {
             // Points that fit the camera: the square and something behind it.
             pos.push(Vec3::new(0.0, 0.0, -1.0));
             let cam = camera(&pos, perspective);
-            let buf = OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096);
+            let buf = OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096, f64::INFINITY)
+                .unwrap();
             let behind = Vec3::new(0.3, -0.2, -1.0);
             let front = Vec3::new(0.3, -0.2, 1.0);
             let on = Vec3::new(0.3, -0.2, 0.0);

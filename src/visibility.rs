@@ -48,6 +48,9 @@ pub const RAY_OFFSET_REL: f32 = 1e-5;
 pub const MIN_PIECE_PX: f32 = 0.02;
 /// Cells of the occlusion buffer along the longer image side (at most one per pixel).
 const OCCLUSION_SIDE: u32 = 1024;
+/// Raster work (cells of projected triangle area) the occlusion buffer may spend per
+/// candidate edge.
+const OCCLUSION_CELLS_PER_CANDIDATE: f64 = 64.0;
 /// The occlusion buffer is built when candidates × this ≥ triangles.
 const OCCLUSION_MIN_RATIO: usize = 4;
 /// Split points closer than this (in edge parameter) are merged.
@@ -161,20 +164,27 @@ pub fn resolve(
         Occlusion::On => true,
         Occlusion::Off => false,
     };
-    let occlusion = use_occlusion.then(|| {
-        let eye_outside = model.eye_outside(camera);
-        OcclusionBuffer::new(
-            &mesh.positions,
-            &topo.triangles,
-            |f| {
-                let c = topo.component[f] as usize;
-                cls.front[f] || !(topo.component_closed[c] && eye_outside[c])
-            },
-            camera,
-            diag,
-            OCCLUSION_SIDE,
-        )
-    });
+    let budget = match occlusion {
+        Occlusion::On => f64::INFINITY,
+        _ => cls.candidates.len() as f64 * OCCLUSION_CELLS_PER_CANDIDATE,
+    };
+    let occlusion = use_occlusion
+        .then(|| {
+            let eye_outside = model.eye_outside(camera);
+            OcclusionBuffer::new(
+                &mesh.positions,
+                &topo.triangles,
+                |f| {
+                    let c = topo.component[f] as usize;
+                    cls.front[f] || !(topo.component_closed[c] && eye_outside[c])
+                },
+                camera,
+                diag,
+                OCCLUSION_SIDE,
+                budget,
+            )
+        })
+        .flatten();
 
     let segments: Vec<Segment> = cls
         .contours

@@ -315,17 +315,22 @@ fn occlusion_buffer_changes_nothing() {
                     };
                     m.draw(&view, &lines).unwrap()
                 };
-                let (on, off) = (draw(Occlusion::On), draw(Occlusion::Off));
+                let off = draw(Occlusion::Off);
                 assert_eq!(off.stats.proven_hidden, 0);
-                assert!(on.stats.rays <= off.stats.rays);
-                proven += on.stats.proven_hidden;
-                assert_eq!(
-                    on.polylines.len(),
-                    off.polylines.len(),
-                    "{name}, view {k}, {hidden:?}"
-                );
-                for (a, b) in on.polylines.iter().zip(&off.polylines) {
-                    assert_eq!(a, b, "{name}, view {k}, {hidden:?}");
+                // On: a buffer of one cell per pixel; Auto: as coarse as its budget
+                // needs (or none).
+                for mode in [Occlusion::On, Occlusion::Auto] {
+                    let on = draw(mode);
+                    assert!(on.stats.rays <= off.stats.rays);
+                    proven += on.stats.proven_hidden;
+                    assert_eq!(
+                        on.polylines.len(),
+                        off.polylines.len(),
+                        "{name}, view {k}, {hidden:?}, {mode:?}"
+                    );
+                    for (a, b) in on.polylines.iter().zip(&off.polylines) {
+                        assert_eq!(a, b, "{name}, view {k}, {hidden:?}, {mode:?}");
+                    }
                 }
             }
         }
