@@ -9,7 +9,7 @@
 //! pixels. The pipeline, one module per stage:
 //!
 //! 1. [`load`]: the OBJ file → a [`Mesh`] triangle soup (`f64`, objects and materials
-//!    kept, zero-area triangles dropped).
+//!    kept, zero-area triangles dropped), parsed in parallel chunks of lines.
 //! 2. [`weld`]: vertices within a tolerance (default 1e-5 of the bounding-box diagonal)
 //!    are merged across submeshes with a spatial hash → a centred [`WeldedMesh`].
 //! 3. [`adjacency`]: half-edges sorted by vertex pair → the edge table, winding repaired
@@ -19,7 +19,10 @@
 //! 4. [`classify`]: per view, front/back faces and the feature edges: silhouette, boundary,
 //!    crease (dihedral angle ≥ 40° by default).
 //! 5. [`visibility`]: each feature edge is split where its image crosses a silhouette or
-//!    boundary edge and where it pierces a triangle; one BVH ray per piece decides it.
+//!    boundary edge and where it pierces a triangle (kept per edge in the model, for
+//!    every later view); one BVH ray per piece decides it — unless an [`occlusion`]
+//!    buffer, built per view where there are many candidate edges, proves the piece or
+//!    the whole edge hidden without one (the same answer, sooner).
 //! 6. [`chain`]: pieces of the same kind and visibility join into long polylines → a
 //!    [`Drawing`].
 //! 7. [`output`]: the drawing as layered SVG or JSON; `render` (feature `gpu`) draws it
