@@ -197,6 +197,13 @@ impl Image {
     }
 }
 
+/// A rendered image on the GPU: `Rgba8Unorm`, one sample, usable as a copy source and a
+/// sampled texture.
+pub struct Frame {
+    /// The image.
+    pub texture: wgpu::Texture,
+}
+
 /// Per-stage times of one render, in milliseconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RenderTimings {
@@ -229,6 +236,19 @@ pub struct Gpu {
     /// Compiled (fill, lines) pipelines per sample count: compiling is the slow part on a
     /// software driver, so it happens once.
     pipelines: std::sync::Mutex<Vec<(u32, Arc<Pipelines>)>>,
+    adapter: wgpu::Adapter,
+}
+
+/// One display handle shared by the instances tried in turn.
+#[derive(Debug)]
+struct SharedDisplay(std::sync::Arc<dyn wgpu::wgt::WgpuHasDisplayHandle>);
+
+impl wgpu::rwh::HasDisplayHandle for SharedDisplay {
+    fn display_handle(
+        &self,
+    ) -> std::result::Result<wgpu::rwh::DisplayHandle<'_>, wgpu::rwh::HandleError> {
+        self.0.display_handle()
+    }
 }
 
 /// The message for "no adapter", with what to install.
@@ -245,36 +265,65 @@ impl Gpu {
     /// (e.g. `vulkan`, `gl`), else all: Vulkan (lavapipe on machines without a GPU),
     /// Metal, DX12, then OpenGL as the fallback.
     pub fn new() -> Result<Gpu> {
-        pollster::block_on(Self::new_async())
+        pollster::block_on(Self::open(None, &|_| Ok(None))).map(|(gpu, _)| gpu)
     }
 
-    async fn new_async() -> Result<Gpu> {
-        let options = wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            ..Default::default()
-        };
+    /// Opens an adapter that can present to a window: `display` is the windowing
+    /// system's display (winit's `OwnedDisplayHandle`), `surface` makes the window's
+    /// surface on a candidate instance. Backends are tried as in [`Gpu::new`].
+    pub fn for_window(
+        display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+        surface: &dyn Fn(&wgpu::Instance) -> Result<wgpu::Surface<'static>>,
+    ) -> Result<(Gpu, wgpu::Surface<'static>)> {
+        let (gpu, surface) =
+            pollster::block_on(Self::open(Some(display), &|i| surface(i).map(Some)))?;
+        let surface = surface.ok_or_else(|| Error::Gpu("no window surface".into()))?;
+        Ok((gpu, surface))
+    }
+
+    async fn open(
+        display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>,
+        make_surface: &dyn Fn(&wgpu::Instance) -> Result<Option<wgpu::Surface<'static>>>,
+    ) -> Result<(Gpu, Option<wgpu::Surface<'static>>)> {
+        let display: Option<std::sync::Arc<dyn wgpu::wgt::WgpuHasDisplayHandle>> =
+            display.map(Into::into);
         let instance = |backends: Option<wgpu::Backends>| {
-            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            let mut desc = match &display {
+                Some(d) => wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
+                    SharedDisplay(d.clone()),
+                )),
+                None => wgpu::InstanceDescriptor::new_without_display_handle_from_env(),
+            };
             if let Some(b) = backends {
                 desc.backends = b;
             }
             wgpu::Instance::new(desc)
         };
-        let adapter = if std::env::var_os("WGPU_BACKEND").is_some() {
-            instance(None).request_adapter(&options).await.ok()
+        // An adapter on one instance, with the window's surface made on it.
+        let try_instance = |backends: Option<wgpu::Backends>| async move {
+            let instance = instance(backends);
+            let surface = make_surface(&instance).ok().flatten();
+            let options = wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                compatible_surface: surface.as_ref(),
+                ..Default::default()
+            };
+            let adapter = instance.request_adapter(&options).await.ok()?;
+            Some((adapter, surface))
+        };
+        let found = if std::env::var_os("WGPU_BACKEND").is_some() {
+            try_instance(None).await
         } else {
             // Vulkan, Metal or DX12 first; OpenGL only when none of them has an adapter
             // (probing GL is slow and noisy on headless machines).
-            match instance(Some(wgpu::Backends::PRIMARY))
-                .request_adapter(&options)
-                .await
-            {
-                Ok(a) => Some(a),
-                Err(_) => instance(Some(wgpu::Backends::GL))
-                    .request_adapter(&options)
-                    .await
-                    .ok(),
+            match try_instance(Some(wgpu::Backends::PRIMARY)).await {
+                Some(a) => Some(a),
+                None => try_instance(Some(wgpu::Backends::GL)).await,
             }
+        };
+        let (adapter, surface) = match found {
+            Some((a, s)) => (Some(a), s),
+            None => (None, None),
         };
         let adapter = adapter.ok_or_else(|| Error::Gpu(NO_ADAPTER.to_owned()))?;
         let info = adapter.get_info();
@@ -316,16 +365,20 @@ impl Gpu {
                 count: None,
             }],
         });
-        Ok(Gpu {
-            device,
-            queue,
-            info,
-            msaa4,
-            uniform_layout,
-            fill_shader,
-            line_shader,
-            pipelines: Default::default(),
-        })
+        Ok((
+            Gpu {
+                device,
+                queue,
+                info,
+                msaa4,
+                uniform_layout,
+                fill_shader,
+                line_shader,
+                pipelines: Default::default(),
+                adapter,
+            },
+            surface,
+        ))
     }
 
     /// Opens the adapter and compiles the pipelines for `msaa` samples ahead of the first
@@ -420,6 +473,21 @@ impl Gpu {
         p
     }
 
+    /// The device, for callers that draw more with it (the viewer's window).
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The queue of [`Gpu::device`].
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// The wgpu adapter (e.g. to ask a window surface for its formats).
+    pub fn wgpu_adapter(&self) -> &wgpu::Adapter {
+        &self.adapter
+    }
+
     /// The adapter's name and backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
     pub fn adapter(&self) -> String {
         format!("{} ({:?})", self.info.name, self.info.backend)
@@ -434,6 +502,22 @@ impl Gpu {
         drawing: Option<&Drawing>,
         options: &RenderOptions,
     ) -> Result<(Image, RenderTimings)> {
+        let (frame, mut timings) = self.render_frame(model, camera, drawing, options)?;
+        let t = Instant::now();
+        let image = self.read_back(&frame)?;
+        timings.readback = ms(t.elapsed());
+        Ok((image, timings))
+    }
+
+    /// [`Gpu::render`] without the read-back: the image stays on the GPU (to be shown in
+    /// a window, or read back later).
+    pub fn render_frame(
+        &self,
+        model: &Model,
+        camera: &Camera,
+        drawing: Option<&Drawing>,
+        options: &RenderOptions,
+    ) -> Result<(Frame, RenderTimings)> {
         let mut timings = RenderTimings::default();
         let (w, h) = (camera.width, camera.height);
         let samples = match options.msaa {
@@ -479,7 +563,9 @@ impl Gpu {
             "image",
             FORMAT,
             1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let resolved_view = resolved.create_view(&Default::default());
         let msaa = (samples > 1).then(|| {
@@ -637,8 +723,15 @@ impl Gpu {
         self.wait()?;
         timings.lines = ms(t.elapsed());
 
-        // Read back, rows padded to 256 bytes.
-        let t = Instant::now();
+        Ok((Frame { texture: resolved }, timings))
+    }
+
+    /// Copies a frame back to the CPU, rows padded to 256 bytes on the way.
+    pub fn read_back(&self, frame: &Frame) -> Result<Image> {
+        let resolved = &frame.texture;
+        let (w, h) = (resolved.width(), resolved.height());
+        let extent = resolved.size();
+        let device = &self.device;
         let row = w * 4;
         let padded =
             row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -651,7 +744,7 @@ impl Gpu {
         let mut encoder = device.create_command_encoder(&Default::default());
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &resolved,
+                texture: resolved,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
@@ -688,15 +781,11 @@ impl Gpu {
             }
         }
         readback.unmap();
-        timings.readback = ms(t.elapsed());
-        Ok((
-            Image {
-                width: w,
-                height: h,
-                rgba,
-            },
-            timings,
-        ))
+        Ok(Image {
+            width: w,
+            height: h,
+            rgba,
+        })
     }
 
     fn buffer(&self, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
