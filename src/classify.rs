@@ -66,6 +66,11 @@ impl KindSet {
     pub fn with(self, k: LineKind) -> KindSet {
         KindSet(self.0 | (1 << k as u8))
     }
+
+    /// The set with `k` added if it was not in it, removed if it was.
+    pub fn toggled(self, k: LineKind) -> KindSet {
+        KindSet(self.0 ^ (1 << k as u8))
+    }
 }
 
 impl Default for KindSet {

@@ -42,6 +42,10 @@ pub enum Error {
     /// No GPU adapter could be opened, or the GPU failed (feature `gpu`).
     #[error("{0}")]
     Gpu(String),
+    /// The viewer could not open a window (no display), or a script line is wrong
+    /// (feature `viewer`).
+    #[error("{0}")]
+    View(String),
     /// The output file could not be written; nothing was left at its path.
     #[error("{}: cannot write: {source}", path.display())]
     Write {

@@ -56,6 +56,8 @@ pub mod output;
 #[cfg(feature = "gpu")]
 pub mod render;
 pub mod shapes;
+#[cfg(feature = "viewer")]
+pub mod view;
 pub mod visibility;
 pub mod weld;
 

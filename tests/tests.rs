@@ -9,3 +9,5 @@ mod inspect;
 mod real;
 #[cfg(feature = "gpu")]
 mod render;
+#[cfg(feature = "viewer")]
+mod view;

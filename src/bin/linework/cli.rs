@@ -442,6 +442,58 @@ impl ToneArgs {
     }
 }
 
+/// `--lines on|off`.
+#[cfg(feature = "gpu")]
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum OnOff {
+    On,
+    Off,
+}
+
+/// Raster flags of `render` and `view`.
+#[cfg(feature = "gpu")]
+#[derive(Clone, Debug, Args)]
+pub struct RasterArgs {
+    /// Draw the vector lines over the fill.
+    #[arg(
+        long = "lines",
+        value_enum,
+        default_value = "on",
+        help_heading = "Raster"
+    )]
+    pub draw_lines: OnOff,
+    /// Colour of the lines.
+    #[arg(long, default_value = "#000000", value_parser = parse_color, help_heading = "Raster")]
+    pub line_color: [f32; 3],
+    /// Samples per pixel (lavapipe supports 1 and 4).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4), help_heading = "Raster")]
+    pub msaa: u32,
+    /// Background: #RRGGBB or `transparent`.
+    #[arg(long, default_value = "#ffffff", value_parser = parse_background, help_heading = "Raster")]
+    pub background: Background,
+}
+
+#[cfg(feature = "gpu")]
+impl RasterArgs {
+    /// Whether the lines are drawn.
+    pub fn lines_on(&self) -> bool {
+        self.draw_lines == OnOff::On
+    }
+
+    /// The library's render options for these flags and the tone and line flags.
+    pub fn options(&self, tone: &ToneArgs, lines: &LineArgs) -> linework::render::RenderOptions {
+        linework::render::RenderOptions {
+            tone: tone.options(lines.crease.crease_angle),
+            lines: self.lines_on(),
+            line_color: self.line_color,
+            msaa: self.msaa,
+            background: self.background.0,
+            svg: lines.svg_options(String::new()),
+        }
+    }
+}
+
 /// `#RRGGBB` → 0–1 per channel.
 #[cfg(feature = "gpu")]
 pub fn parse_color(s: &str) -> Result<[f32; 3], String> {

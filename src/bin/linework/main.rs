@@ -34,13 +34,36 @@ enum Command {
     /// Render the lines of `draw` over a GPU Gooch tone fill, as PNG.
     #[cfg(feature = "gpu")]
     Render(RenderArgs),
+    /// Open a window: orbit the model, its exact lines live over the tone fill.
+    #[cfg(feature = "viewer")]
+    View(ViewArgs),
 }
 
-#[cfg(feature = "gpu")]
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-enum OnOff {
-    On,
-    Off,
+#[cfg(feature = "viewer")]
+#[derive(clap::Args)]
+struct ViewArgs {
+    #[command(flatten)]
+    mesh: MeshArg,
+    #[command(flatten)]
+    camera: CameraArgs,
+    #[command(flatten)]
+    lines: LineArgs,
+    #[command(flatten)]
+    weld: WeldArgs,
+    #[command(flatten)]
+    tone: cli::ToneArgs,
+    #[command(flatten)]
+    raster: cli::RasterArgs,
+    /// Run the commands of FILE (key, drag, pan, wheel, wait, screenshot, quit) as window
+    /// events.
+    #[arg(long, value_name = "FILE", conflicts_with = "screenshot")]
+    script: Option<PathBuf>,
+    /// Wait for the exact lines, save the window's picture as PNG, and quit.
+    #[arg(long, value_name = "PATH")]
+    screenshot: Option<PathBuf>,
+    /// Print frame times and line latencies at exit.
+    #[arg(long)]
+    timings: bool,
 }
 
 #[cfg(feature = "gpu")]
@@ -59,23 +82,8 @@ struct RenderArgs {
     weld: WeldArgs,
     #[command(flatten)]
     tone: cli::ToneArgs,
-    /// Draw the vector lines over the fill.
-    #[arg(
-        long = "lines",
-        value_enum,
-        default_value = "on",
-        help_heading = "Raster"
-    )]
-    draw_lines: OnOff,
-    /// Colour of the lines.
-    #[arg(long, default_value = "#000000", value_parser = cli::parse_color, help_heading = "Raster")]
-    line_color: [f32; 3],
-    /// Samples per pixel (lavapipe supports 1 and 4).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4), help_heading = "Raster")]
-    msaa: u32,
-    /// Background: #RRGGBB or `transparent`.
-    #[arg(long, default_value = "#ffffff", value_parser = cli::parse_background, help_heading = "Raster")]
-    background: cli::Background,
+    #[command(flatten)]
+    raster: cli::RasterArgs,
     /// Print per-stage times (and the GPU adapter) on stderr.
     #[arg(long)]
     timings: bool,
@@ -153,8 +161,20 @@ fn main() -> ExitCode {
     if std::env::var_os("NODEVICE_SELECT").is_none() {
         std::env::set_var("NODEVICE_SELECT", "1");
     }
-    let cli = Cli::parse();
+    let matches = <Cli as clap::CommandFactory>::command().get_matches();
+    // `view` opens a window of 1280x800 unless --size says otherwise.
+    #[cfg_attr(not(feature = "viewer"), allow(unused_variables))]
+    let view_size_given = matches
+        .subcommand_matches("view")
+        .and_then(|m| m.value_source("size"))
+        .is_some_and(|s| s == clap::parser::ValueSource::CommandLine);
+    let cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
+        #[cfg(feature = "viewer")]
+        Command::View(args) => view(args, view_size_given),
         Command::Draw(args) => draw(args),
         Command::Inspect(args) => inspect(args),
         #[cfg(feature = "gpu")]
@@ -456,7 +476,7 @@ impl ToneUnderlay {
 
 #[cfg(feature = "gpu")]
 fn render(args: RenderArgs) -> anyhow::Result<()> {
-    use linework::render::{Gpu, RenderOptions};
+    use linework::render::Gpu;
     let started = Instant::now();
     let views = args.camera.views().map_err(Usage)?;
     let outputs = output_paths(&args.output, &views)?;
@@ -464,13 +484,13 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         check_output_dir(out)?;
     }
     // Open the GPU and compile the pipelines while the mesh is prepared and drawn.
-    let msaa = args.msaa;
+    let msaa = args.raster.msaa;
     let gpu_thread = std::thread::spawn(move || {
         let t = Instant::now();
         Gpu::with_pipelines(msaa).map(|g| (g, elapsed_ms(t)))
     });
     let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
-    let draw_lines = args.draw_lines == OnOff::On;
+    let draw_lines = args.raster.lines_on();
     let lines = args.lines.options();
     let draw = |camera: &linework::CameraOptions| -> anyhow::Result<_> {
         let camera = model.camera(camera)?;
@@ -481,14 +501,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let (gpu, gpu_ms) = gpu_thread
         .join()
         .map_err(|_| anyhow::anyhow!("the GPU thread panicked"))??;
-    let options = RenderOptions {
-        tone: args.tone.options(args.lines.crease.crease_angle),
-        lines: draw_lines,
-        line_color: args.line_color,
-        msaa: args.msaa,
-        background: args.background.0,
-        svg: args.lines.svg_options(String::new()),
-    };
+    let options = args.raster.options(&args.tone, &args.lines);
     let progress = Progress::new(views.len());
     let mut results = Vec::new();
     let mut last_render = Default::default();
@@ -521,6 +534,42 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
             eprintln!("  {name:<11}{ms:>9.1} ms");
         }
     }
+    Ok(())
+}
+
+#[cfg(feature = "viewer")]
+fn view(args: ViewArgs, size_given: bool) -> anyhow::Result<()> {
+    use linework::view::script::{self, Command as Step};
+    let mut camera = args.camera.single().map_err(Usage)?;
+    if !size_given {
+        camera.size = (1280, 800);
+    }
+    let steps = match (&args.script, &args.screenshot) {
+        (Some(file), _) => Some((file.clone(), script::read(file)?)),
+        (None, Some(path)) => Some((
+            PathBuf::from("--screenshot"),
+            vec![
+                (1, Step::Wait),
+                (1, Step::Screenshot(path.clone())),
+                (1, Step::Quit),
+            ],
+        )),
+        (None, None) => None,
+    };
+    for (_, step) in steps.iter().flat_map(|(_, s)| s) {
+        if let Step::Screenshot(path) = step {
+            check_output_dir(path)?;
+        }
+    }
+    let options = linework::view::ViewOptions {
+        camera,
+        lines: args.lines.options(),
+        weld: args.weld.options(),
+        render: args.raster.options(&args.tone, &args.lines),
+        script: steps,
+        timings: args.timings,
+    };
+    linework::view::run(&args.mesh.mesh, options)?;
     Ok(())
 }
 

@@ -1,0 +1,766 @@
+//! `linework view` (feature `viewer`): a window that orbits a model and keeps its exact
+//! lines over the tone fill while the camera moves.
+//!
+//! * **Frames** are drawn by [`Gpu::render_frame`], the very code of `render`, into an
+//!   offscreen image that is copied to the window pixel for pixel; a screenshot is that
+//!   image read back, so it matches `linework render` with the same flags and size.
+//! * **Lines** are computed on a worker thread from the prepared [`Model`] whenever the
+//!   camera or a line option changes; the window never waits for them. Requests carry a
+//!   number, the worker takes only the latest, and lines of another camera are never
+//!   drawn as if they were exact: while the camera moves, the last lines are shown
+//!   *reprojected* from their 3D points through the current camera, in grey, and with
+//!   one sample per pixel; once the exact lines of the resting camera arrive, they replace
+//!   them, in black, with the full sample count.
+//! * **Start-up**: the window opens at once, the mesh is loaded and prepared on a thread
+//!   (the title says so), the fill appears when the model is ready, the lines after.
+
+mod orbit;
+pub mod script;
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
+use winit::keyboard::{Key, ModifiersState, NamedKey};
+use winit::window::{Window, WindowId};
+
+use crate::camera::{Camera, CameraOptions, ViewPreset};
+use crate::classify::LineKind;
+use crate::drawing::Drawing;
+use crate::error::{Error, Result};
+use crate::model::{LineOptions, Model};
+use crate::output::HiddenLines;
+use crate::render::{Fill, Gpu, RenderOptions};
+use crate::weld::WeldOptions;
+pub use orbit::Orbit;
+use script::Command;
+
+/// Everything `linework view` is started with.
+#[derive(Clone, Debug)]
+pub struct ViewOptions {
+    /// The starting camera; its size is the window's inner size.
+    pub camera: CameraOptions,
+    /// Lines.
+    pub lines: LineOptions,
+    /// Welding.
+    pub weld: WeldOptions,
+    /// Tone fill and raster options.
+    pub render: RenderOptions,
+    /// Commands to run as window events, with their lines, and the file they came from.
+    pub script: Option<(PathBuf, Vec<(usize, Command)>)>,
+    /// Print frame and line-latency statistics at exit.
+    pub timings: bool,
+}
+
+/// Opens the window on `mesh` and runs until it is closed (or the script quits).
+pub fn run(mesh: &Path, options: ViewOptions) -> Result<()> {
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        return Err(Error::View(
+            "no display: neither DISPLAY nor WAYLAND_DISPLAY is set (on a machine without \
+             a screen, run it under `xvfb-run -a`)"
+                .into(),
+        ));
+    }
+    let event_loop = EventLoop::<UserEvent>::with_user_event()
+        .build()
+        .map_err(|e| Error::View(format!("cannot open a window: {e}")))?;
+    let proxy = event_loop.create_proxy();
+    {
+        let (proxy, path, weld) = (proxy.clone(), mesh.to_owned(), options.weld);
+        std::thread::spawn(move || {
+            let model = Model::open(&path, &weld).map(Arc::new);
+            let _ = proxy.send_event(UserEvent::Model(model));
+        });
+    }
+    let mut app = App::new(mesh, options, proxy);
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| Error::View(format!("the window failed: {e}")))?;
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    if app.options.timings {
+        app.stats.print();
+    }
+    Ok(())
+}
+
+/// What the threads tell the window.
+enum UserEvent {
+    /// The model is ready (or failed to load).
+    Model(Result<Arc<Model>>),
+    /// Lines for request `id`, and how long they took.
+    Lines(u64, Box<Drawing>, Duration),
+}
+
+/// A request to the line worker.
+struct Request {
+    id: u64,
+    camera: Camera,
+    lines: LineOptions,
+}
+
+/// The window, its GPU and what it shows.
+struct Screen {
+    window: Arc<Window>,
+    gpu: Gpu,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    blit: wgpu::RenderPipeline,
+    blit_layout: wgpu::BindGroupLayout,
+}
+
+struct App {
+    title: String,
+    options: ViewOptions,
+    proxy: EventLoopProxy<UserEvent>,
+    screen: Option<Screen>,
+    model: Option<Arc<Model>>,
+    orbit: Orbit,
+    worker: Option<mpsc::Sender<Request>>,
+    /// The latest request, and when the camera last changed.
+    latest: u64,
+    changed: Instant,
+    /// The newest lines received: their request and the drawing.
+    lines: Option<(u64, Drawing)>,
+    /// Draw the lines at all (E).
+    show_lines: bool,
+    drag: Option<(MouseButton, winit::dpi::PhysicalPosition<f64>)>,
+    cursor: winit::dpi::PhysicalPosition<f64>,
+    modifiers: ModifiersState,
+    script: Vec<(usize, Command)>,
+    script_file: Option<PathBuf>,
+    /// A script command changed the picture: the next one waits for it to be shown, as
+    /// real input arrives between frames.
+    script_frame_pending: bool,
+    error: Option<Error>,
+    stats: Stats,
+}
+
+/// Frame and line timings for `--timings`.
+#[derive(Default)]
+struct Stats {
+    frames_ms: Vec<f64>,
+    /// From the camera's last change to its exact lines on screen.
+    latencies_ms: Vec<f64>,
+    /// The per-view time of each exact drawing.
+    lines_ms: Vec<f64>,
+}
+
+impl Stats {
+    fn print(&mut self) {
+        let summary = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            match (v.get(v.len() / 2), v.last()) {
+                (Some(m), Some(w)) => format!("median {m:.1} ms, worst {w:.1} ms"),
+                _ => "none".to_owned(),
+            }
+        };
+        eprintln!(
+            "linework view: {} frames ({}); lines exact after the camera rests: {}; per view: {}",
+            self.frames_ms.len(),
+            summary(&mut self.frames_ms),
+            summary(&mut self.latencies_ms),
+            summary(&mut self.lines_ms)
+        );
+    }
+}
+
+impl App {
+    fn new(mesh: &Path, options: ViewOptions, proxy: EventLoopProxy<UserEvent>) -> App {
+        let (script_file, script) = match &options.script {
+            Some((f, s)) => (Some(f.clone()), s.clone()),
+            None => (None, Vec::new()),
+        };
+        App {
+            title: format!(
+                "{} — linework",
+                mesh.file_name().unwrap_or_default().to_string_lossy()
+            ),
+            orbit: Orbit::new(options.camera.clone()),
+            show_lines: options.render.lines,
+            options,
+            proxy,
+            screen: None,
+            model: None,
+            worker: None,
+            latest: 0,
+            changed: Instant::now(),
+            lines: None,
+            drag: None,
+            cursor: Default::default(),
+            modifiers: ModifiersState::empty(),
+            script,
+            script_file,
+            script_frame_pending: false,
+            error: None,
+            stats: Stats::default(),
+        }
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: Error) {
+        if self.error.is_none() {
+            self.error = Some(e);
+        }
+        event_loop.exit();
+    }
+
+    /// The camera as the window shows it now (the window's size).
+    fn camera(&self) -> Option<Result<Camera>> {
+        let model = self.model.as_ref()?;
+        Some(self.orbit.camera(model))
+    }
+
+    /// Asks the worker for the lines of the current camera and line options.
+    fn request_lines(&mut self) {
+        self.changed = Instant::now();
+        let (Some(worker), Some(Ok(camera))) = (&self.worker, self.camera()) else {
+            return;
+        };
+        self.latest += 1;
+        let _ = worker.send(Request {
+            id: self.latest,
+            camera,
+            lines: self.options.lines,
+        });
+        if let Some(s) = &self.screen {
+            s.window.request_redraw();
+        }
+    }
+
+    /// Whether the lines on screen are the exact lines of the current camera.
+    fn exact(&self) -> bool {
+        self.model.is_some()
+            && self
+                .lines
+                .as_ref()
+                .is_some_and(|(id, _)| *id == self.latest)
+    }
+
+    fn redraw(&self) {
+        if let Some(s) = &self.screen {
+            s.window.request_redraw();
+        }
+    }
+
+    /// Renders the current frame offscreen: `render`'s own pipeline and options, with the
+    /// exact lines when they are there, else the last lines reprojected and grey.
+    fn frame(&self, full_quality: bool) -> Option<Result<crate::render::Frame>> {
+        let screen = self.screen.as_ref()?;
+        let model = self.model.as_ref()?;
+        let camera = match self.orbit.camera(model) {
+            Ok(c) => c,
+            Err(e) => return Some(Err(e)),
+        };
+        let mut options = self.options.render.clone();
+        options.lines = self.show_lines;
+        options.svg.hidden = self.options.lines.hidden;
+        let exact = self.exact();
+        let reprojected;
+        let drawing = match &self.lines {
+            Some((_, d)) if exact => Some(d),
+            Some((_, d)) => {
+                reprojected = reproject(d, model, &camera);
+                options.line_color = [0.6; 3];
+                Some(&reprojected)
+            }
+            None => None,
+        };
+        if !exact && !full_quality {
+            options.msaa = 1;
+        }
+        Some(
+            screen
+                .gpu
+                .render_frame(model, &camera, drawing, &options)
+                .map(|(f, _)| f),
+        )
+    }
+
+    fn present(&mut self) -> Result<()> {
+        let t = Instant::now();
+        let Some(frame) = self.frame(false).transpose()? else {
+            return Ok(());
+        };
+        let Some(screen) = &self.screen else {
+            return Ok(());
+        };
+        let target = match screen.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            _ => {
+                screen
+                    .surface
+                    .configure(screen.gpu.device(), &screen.config);
+                return Ok(());
+            }
+        };
+        let device = screen.gpu.device();
+        let source = frame.texture.create_view(&Default::default());
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("blit"),
+            layout: &screen.blit_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&source),
+            }],
+        });
+        let view = target.texture.create_view(&Default::default());
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("blit"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&screen.blit);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        screen.gpu.queue().submit([encoder.finish()]);
+        screen.window.pre_present_notify();
+        screen.gpu.queue().present(target);
+        self.stats.frames_ms.push(crate::model::ms(t.elapsed()));
+        self.script_frame_pending = false;
+        Ok(())
+    }
+
+    /// A key, named as in the key table (`G`, `shift+]`, `ctrl+1`, `ArrowLeft`).
+    fn key(&mut self, event_loop: &ActiveEventLoop, name: &str) -> Result<()> {
+        let lower = name.to_ascii_lowercase();
+        let (mods, key) = match lower.rsplit_once('+') {
+            Some((m, k)) if !k.is_empty() => (m.to_owned(), k.to_owned()),
+            _ => (String::new(), lower.clone()),
+        };
+        let (shift, ctrl) = (mods.contains("shift"), mods.contains("ctrl"));
+        let tone = &mut self.options.render.tone;
+        let mut lines_changed = false;
+        match key.as_str() {
+            "g" => tone.fill = Fill::Gooch,
+            "f" => tone.fill = Fill::Diffuse,
+            "u" => tone.fill = Fill::Normals,
+            "i" => tone.fill = Fill::Depth,
+            "n" => tone.fill = Fill::None,
+            "e" => self.show_lines = !self.show_lines,
+            "h" => {
+                self.options.lines.kinds = self.options.lines.kinds.toggled(LineKind::Crease);
+                lines_changed = true;
+            }
+            "j" => {
+                let k = self.options.lines.kinds;
+                self.options.lines.kinds =
+                    k.toggled(LineKind::Silhouette).toggled(LineKind::Boundary);
+                lines_changed = true;
+            }
+            "arrowleft" => tone.alpha -= 0.05,
+            "arrowright" => tone.alpha += 0.05,
+            "arrowup" => tone.beta += 0.05,
+            "arrowdown" => tone.beta -= 0.05,
+            "[" | "]" => {
+                let step = if shift { 5.0 } else { 1.0 } * if key == "[" { -1.0 } else { 1.0 };
+                let a = (self.options.lines.crease_angle_deg + step).clamp(0.0, 180.0);
+                self.options.lines.crease_angle_deg = a;
+                self.options.render.tone.crease_angle_deg = a;
+                lines_changed = true;
+            }
+            "{" | "}" => {
+                // Shift+[ arrives as `{` on most layouts.
+                let step = if key == "{" { -5.0 } else { 5.0 };
+                let a = (self.options.lines.crease_angle_deg + step).clamp(0.0, 180.0);
+                self.options.lines.crease_angle_deg = a;
+                self.options.render.tone.crease_angle_deg = a;
+                lines_changed = true;
+            }
+            "d" => {
+                self.options.lines.hidden = match self.options.lines.hidden {
+                    HiddenLines::Hide => HiddenLines::Dashed,
+                    HiddenLines::Dashed => HiddenLines::Show,
+                    HiddenLines::Show => HiddenLines::Hide,
+                };
+                lines_changed = true;
+            }
+            "1" | "3" | "7" | "0" => {
+                let view = match (key.as_str(), ctrl) {
+                    ("1", false) => ViewPreset::Front,
+                    ("1", true) => ViewPreset::Back,
+                    ("3", false) => ViewPreset::Right,
+                    ("3", true) => ViewPreset::Left,
+                    ("7", false) => ViewPreset::Top,
+                    ("7", true) => ViewPreset::Bottom,
+                    _ => ViewPreset::Iso,
+                };
+                self.orbit.preset(view);
+                lines_changed = true;
+            }
+            "5" => {
+                if let Some(model) = self.model.clone() {
+                    self.orbit.toggle_perspective(&model, 35.0)?;
+                    lines_changed = true;
+                }
+            }
+            "home" => {
+                self.orbit.home();
+                lines_changed = true;
+            }
+            "escape" | "q" => event_loop.exit(),
+            _ => {}
+        }
+        if lines_changed {
+            self.request_lines();
+        }
+        self.redraw();
+        Ok(())
+    }
+
+    /// Runs script commands until one has to wait for the lines.
+    fn run_script(&mut self, event_loop: &ActiveEventLoop) {
+        while let Some((line, command)) = self.script.first().cloned() {
+            if self.script_frame_pending {
+                return;
+            }
+            let needs_exact = matches!(command, Command::Wait | Command::Screenshot(_));
+            if needs_exact && !(self.exact() || (!self.show_lines && self.model.is_some())) {
+                return;
+            }
+            if self.model.is_none() {
+                return;
+            }
+            self.script.remove(0);
+            let file = self.script_file.clone().unwrap_or_default();
+            let at = |e: Error| Error::View(format!("{}:{line}: {e}", file.display()));
+            let result = match command {
+                Command::Key(k) => self.key(event_loop, &k),
+                Command::Drag(dx, dy) => self.drag_by(dx, dy),
+                Command::Pan(dx, dy) => {
+                    self.orbit.pan_by(dx, dy);
+                    self.request_lines();
+                    Ok(())
+                }
+                Command::Wheel(n) => {
+                    self.orbit.wheel(n);
+                    self.request_lines();
+                    Ok(())
+                }
+                Command::Wait => Ok(()),
+                Command::Screenshot(path) => self.screenshot(&path),
+                Command::Quit => {
+                    event_loop.exit();
+                    return;
+                }
+            };
+            if let Err(e) = result {
+                let e = at(e);
+                self.fail(event_loop, e);
+                return;
+            }
+            if !needs_exact {
+                self.script_frame_pending = true;
+                self.redraw();
+            }
+        }
+    }
+
+    fn drag_by(&mut self, dx: f64, dy: f64) -> Result<()> {
+        if let Some(model) = self.model.clone() {
+            self.orbit.drag(&model, dx, dy)?;
+            self.request_lines();
+        }
+        Ok(())
+    }
+
+    /// The window's picture, at full quality, as PNG.
+    fn screenshot(&self, path: &Path) -> Result<()> {
+        let (Some(screen), Some(frame)) = (&self.screen, self.frame(true).transpose()?) else {
+            return Ok(());
+        };
+        let image = screen.gpu.read_back(&frame)?;
+        crate::output::write_output(path, &image.to_png())
+    }
+
+    fn open_screen(&mut self, event_loop: &ActiveEventLoop) -> Result<Screen> {
+        let (w, h) = self.options.camera.size;
+        let attributes = Window::default_attributes()
+            .with_title(format!("{} (loading…)", self.title))
+            .with_inner_size(winit::dpi::PhysicalSize::new(w, h))
+            .with_resizable(true);
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| Error::View(format!("cannot open a window: {e}")))?,
+        );
+        let (gpu, surface) = Gpu::for_window(Box::new(event_loop.owned_display_handle()), &|i| {
+            i.create_surface(window.clone())
+                .map_err(|e| Error::Gpu(format!("cannot draw in the window: {e}")))
+        })?;
+        let caps = surface.get_capabilities(gpu.wgpu_adapter());
+        // The frame's values must reach the screen unchanged: a non-sRGB format.
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .or(caps.formats.first().copied())
+            .ok_or_else(|| Error::Gpu("the window offers no surface format".into()))?;
+        let size = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoNoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes.first().copied().unwrap_or_default(),
+            view_formats: vec![],
+            color_space: Default::default(),
+        };
+        surface.configure(gpu.device(), &config);
+        let (blit, blit_layout) = blit_pipeline(&gpu, format);
+        Ok(Screen {
+            window,
+            gpu,
+            surface,
+            config,
+            blit,
+            blit_layout,
+        })
+    }
+
+    fn resize(&mut self, size: winit::dpi::PhysicalSize<u32>) {
+        let Some(screen) = &mut self.screen else {
+            return;
+        };
+        if size.width == 0 || size.height == 0 {
+            return;
+        }
+        screen.config.width = size.width;
+        screen.config.height = size.height;
+        screen
+            .surface
+            .configure(screen.gpu.device(), &screen.config);
+        self.orbit.options.size = (size.width, size.height);
+        self.request_lines();
+    }
+}
+
+impl ApplicationHandler<UserEvent> for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.screen.is_some() {
+            return;
+        }
+        match self.open_screen(event_loop) {
+            Ok(s) => {
+                self.screen = Some(s);
+                self.redraw();
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn user_event(&mut self, event_loop: &ActiveEventLoop, event: UserEvent) {
+        match event {
+            UserEvent::Model(Err(e)) => self.fail(event_loop, e),
+            UserEvent::Model(Ok(model)) => {
+                let (tx, rx) = mpsc::channel::<Request>();
+                let (worker_model, proxy) = (model.clone(), self.proxy.clone());
+                std::thread::spawn(move || {
+                    while let Ok(mut request) = rx.recv() {
+                        // Only the latest request counts.
+                        while let Ok(newer) = rx.try_recv() {
+                            request = newer;
+                        }
+                        let t = Instant::now();
+                        let drawing = worker_model.draw_with(&request.camera, &request.lines);
+                        if proxy
+                            .send_event(UserEvent::Lines(
+                                request.id,
+                                Box::new(drawing),
+                                t.elapsed(),
+                            ))
+                            .is_err()
+                        {
+                            break;
+                        }
+                    }
+                });
+                self.model = Some(model);
+                self.worker = Some(tx);
+                if let Some(s) = &self.screen {
+                    s.window.set_title(&self.title);
+                }
+                self.request_lines();
+            }
+            UserEvent::Lines(id, drawing, took) => {
+                if id == self.latest {
+                    self.stats.lines_ms.push(crate::model::ms(took));
+                    self.stats
+                        .latencies_ms
+                        .push(crate::model::ms(self.changed.elapsed()));
+                }
+                if self.lines.as_ref().is_none_or(|(old, _)| id > *old) {
+                    self.lines = Some((id, *drawing));
+                }
+                self.redraw();
+            }
+        }
+        self.run_script(event_loop);
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => self.resize(size),
+            WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
+            WindowEvent::KeyboardInput {
+                event:
+                    KeyEvent {
+                        logical_key,
+                        state: ElementState::Pressed,
+                        ..
+                    },
+                ..
+            } => {
+                let base = match &logical_key {
+                    Key::Character(c) => c.to_string(),
+                    Key::Named(NamedKey::ArrowLeft) => "ArrowLeft".into(),
+                    Key::Named(NamedKey::ArrowRight) => "ArrowRight".into(),
+                    Key::Named(NamedKey::ArrowUp) => "ArrowUp".into(),
+                    Key::Named(NamedKey::ArrowDown) => "ArrowDown".into(),
+                    Key::Named(NamedKey::Home) => "Home".into(),
+                    Key::Named(NamedKey::Escape) => "Escape".into(),
+                    _ => return,
+                };
+                let mut name = base;
+                if self.modifiers.shift_key() {
+                    name = format!("shift+{name}");
+                }
+                if self.modifiers.control_key() {
+                    name = format!("ctrl+{name}");
+                }
+                if let Err(e) = self.key(event_loop, &name) {
+                    self.fail(event_loop, e);
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                self.drag = (state == ElementState::Pressed).then_some((button, self.cursor));
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                self.cursor = position;
+                if let Some((button, last)) = self.drag {
+                    let (dx, dy) = (position.x - last.x, position.y - last.y);
+                    self.drag = Some((button, position));
+                    let pan = button != MouseButton::Left || self.modifiers.shift_key();
+                    if pan {
+                        self.orbit.pan_by(dx as f32, dy as f32);
+                        self.request_lines();
+                    } else if let Err(e) = self.drag_by(dx, dy) {
+                        self.fail(event_loop, e);
+                    }
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.orbit.wheel(steps);
+                self.request_lines();
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.present() {
+                    self.fail(event_loop, e);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        self.run_script(event_loop);
+        // Once the camera rests, draw again at full quality when the exact lines arrive
+        // (they wake the loop); until then nothing to do.
+        event_loop.set_control_flow(ControlFlow::Wait);
+    }
+}
+
+/// `drawing`'s polylines moved to where `camera` sees their 3D points.
+fn reproject(drawing: &Drawing, model: &Model, camera: &Camera) -> Drawing {
+    let mut d = drawing.clone();
+    let centre = model.mesh.center;
+    for p in &mut d.polylines {
+        for (q2, q3) in p.points.iter_mut().zip(&p.points3d) {
+            let local = (glam::DVec3::from(*q3) - centre).as_vec3();
+            *q2 = camera.project(local).0.to_array();
+        }
+    }
+    d
+}
+
+fn blit_pipeline(
+    gpu: &Gpu,
+    format: wgpu::TextureFormat,
+) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout) {
+    let device = gpu.device();
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("blit"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/blit.wgsl").into()),
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("blit"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        }],
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("blit"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("blit"),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    (pipeline, layout)
+}

@@ -1,0 +1,206 @@
+//! The viewer's camera: the camera options it started from, turned about the target by
+//! mouse drags, magnified by the wheel and shifted by panning.
+//!
+//! Untouched, it is exactly the camera `draw` and `render` build from the same options,
+//! so the first frame matches `render`. Turning keeps the target and the up vector:
+//! 0.25° per pixel; dragging right turns the model's front toward the right (360 px from
+//! the front view is the left view), dragging down raises the eye.
+
+use glam::{DQuat, DVec3, Vec2};
+
+use crate::camera::{Camera, CameraOptions, ViewPreset};
+use crate::error::Result;
+use crate::model::Model;
+
+/// Degrees of turn per pixel of drag.
+pub const DEGREES_PER_PIXEL: f64 = 0.25;
+
+/// The viewer's camera state.
+#[derive(Clone, Debug)]
+pub struct Orbit {
+    /// The options the view starts from (a preset, or an eye), in file coordinates.
+    pub options: CameraOptions,
+    /// Once turned: target, unit direction to the eye and distance, in file
+    /// coordinates.
+    turned: Option<(DVec3, DVec3, f64)>,
+    /// Magnification of the fitted view. 1: as fitted.
+    pub zoom: f32,
+    /// Image shift in pixels.
+    pub pan: Vec2,
+}
+
+impl Orbit {
+    /// Starts from `options`.
+    pub fn new(options: CameraOptions) -> Orbit {
+        Orbit {
+            options,
+            turned: None,
+            zoom: 1.0,
+            pan: Vec2::ZERO,
+        }
+    }
+
+    /// The options for the unzoomed, unpanned view (an explicit eye once turned, or the
+    /// standard view itself when a turn lands exactly on one: the same camera, not one
+    /// rounding away from it, which matters for axis-aligned geometry seen edge-on).
+    pub fn camera_options(&self) -> CameraOptions {
+        let mut o = self.options.clone();
+        if let Some((target, dir, dist)) = self.turned {
+            let up = o.up.unwrap_or(o.view.direction_and_up().1);
+            let preset = ViewPreset::ALL.into_iter().find(|v| {
+                let (d, u) = v.direction_and_up();
+                *v != ViewPreset::Iso && d == dir && u == up
+            });
+            match preset {
+                Some(view) if o.perspective_fov_deg.is_none() && o.target.is_none() => {
+                    o.view = view;
+                    o.eye = None;
+                }
+                _ => {
+                    o.target = Some(target);
+                    o.eye = Some(target + dir * dist);
+                }
+            }
+        }
+        o
+    }
+
+    /// The concrete camera for `model`.
+    pub fn camera(&self, model: &Model) -> Result<Camera> {
+        let mut cam = model.camera(&self.camera_options())?;
+        if self.zoom != 1.0 || self.pan != Vec2::ZERO {
+            let c = Vec2::new(cam.width as f32, cam.height as f32) * 0.5;
+            cam.scale *= self.zoom;
+            cam.center_px = c + (cam.center_px - c) * self.zoom + self.pan;
+        }
+        Ok(cam)
+    }
+
+    /// Turns the eye about the target by a drag of (dx, dy) pixels.
+    pub fn drag(&mut self, model: &Model, dx: f64, dy: f64) -> Result<()> {
+        let (target, mut dir, dist) = match self.turned {
+            Some(t) => t,
+            None => {
+                let cam = model.camera(&self.options)?;
+                let target = model.mesh.to_file_coords(cam.target);
+                let eye = model.mesh.to_file_coords(cam.eye);
+                (target, (eye - target).normalize(), eye.distance(target))
+            }
+        };
+        let up = self
+            .options
+            .up
+            .unwrap_or(self.options.view.direction_and_up().1)
+            .normalize_or(DVec3::Y);
+        dir = DQuat::from_axis_angle(up, (-DEGREES_PER_PIXEL * dx).to_radians()) * dir;
+        // Raise or lower the eye, never over the pole.
+        let toward_up = (up - dir * dir.dot(up)).normalize_or_zero();
+        if toward_up != DVec3::ZERO && dy != 0.0 {
+            let a = (DEGREES_PER_PIXEL * dy).to_radians();
+            let turned = (dir * a.cos() + toward_up * a.sin()).normalize();
+            if turned.dot(up).abs() < 0.5f64.to_radians().cos() {
+                dir = turned;
+            }
+        }
+        // Whole quarter turns land exactly on the axes, so that 360 px from the front
+        // view is the left view itself, not one rounding away from it (axis-aligned
+        // geometry has lines exactly edge-on there).
+        let dir = DVec3::from_array(dir.to_array().map(|c| if c.abs() < 1e-9 { 0.0 } else { c }))
+            .normalize();
+        self.turned = Some((target, dir, dist));
+        Ok(())
+    }
+
+    /// Shifts the image by (dx, dy) pixels.
+    pub fn pan_by(&mut self, dx: f32, dy: f32) {
+        self.pan += Vec2::new(dx, dy);
+    }
+
+    /// Magnifies by 1.1 per wheel step (negative steps shrink).
+    pub fn wheel(&mut self, steps: f32) {
+        self.zoom = (self.zoom * 1.1f32.powf(steps)).clamp(1e-3, 1e4);
+    }
+
+    /// A standard view, fitted afresh.
+    pub fn preset(&mut self, view: ViewPreset) {
+        self.options.view = view;
+        self.options.eye = None;
+        self.turned = None;
+        self.home();
+    }
+
+    /// Perspective ↔ orthographic, keeping the direction; a perspective eye sits where
+    /// the bounding sphere fits the field of view, as in `draw --perspective`.
+    pub fn toggle_perspective(&mut self, model: &Model, fov_deg: f64) -> Result<()> {
+        self.options.perspective_fov_deg = match self.options.perspective_fov_deg {
+            Some(_) => None,
+            None => Some(fov_deg),
+        };
+        if let Some((target, dir, _)) = self.turned {
+            let fitted = CameraOptions {
+                eye: None,
+                target: Some(target),
+                ..self.options.clone()
+            };
+            let cam = model.camera(&fitted)?;
+            let dist = model
+                .mesh
+                .to_file_coords(cam.eye)
+                .distance(model.mesh.to_file_coords(cam.target));
+            self.turned = Some((target, dir, dist));
+        }
+        self.home();
+        Ok(())
+    }
+
+    /// The whole model, fitted: no zoom, no pan.
+    pub fn home(&mut self) {
+        self.zoom = 1.0;
+        self.pan = Vec2::ZERO;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::{cuboid, to_mesh};
+
+    fn model() -> Model {
+        let p = cuboid(
+            "box",
+            glam::DVec3::new(-1.0, -0.5, -2.0),
+            glam::DVec3::new(3.0, 1.5, 0.5),
+        );
+        Model::new(&to_mesh(&[p]), &Default::default()).unwrap()
+    }
+
+    #[test]
+    fn a_quarter_turn_from_front_is_the_left_view_and_untouched_is_the_options() {
+        let m = model();
+        let front = CameraOptions {
+            view: ViewPreset::Front,
+            ..Default::default()
+        };
+        let mut orbit = Orbit::new(front.clone());
+        let a = orbit.camera(&m).unwrap();
+        let b = m.camera(&front).unwrap();
+        assert_eq!(
+            (a.forward, a.right, a.scale, a.center_px),
+            (b.forward, b.right, b.scale, b.center_px)
+        );
+        orbit.drag(&m, 360.0, 0.0).unwrap();
+        let a = orbit.camera(&m).unwrap();
+        let left = m
+            .camera(&CameraOptions {
+                view: ViewPreset::Left,
+                ..Default::default()
+            })
+            .unwrap();
+        assert_eq!(a.forward, left.forward);
+        assert_eq!(a.right, left.right);
+        assert_eq!(a.true_up, left.true_up);
+        assert_eq!(a.eye, left.eye);
+        assert_eq!(a.target, left.target);
+        assert_eq!((a.scale, a.center_px), (left.scale, left.center_px));
+    }
+}

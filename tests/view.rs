@@ -1,0 +1,205 @@
+//! `view`: scripted runs under Xvfb (`xvfb-run`) against `render` with the same flags and
+//! size, and its errors. Needs Xvfb and a GPU adapter (lavapipe in CI).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use crate::util::{asset, require, require_program, shared_mesh};
+
+/// `linework view ARGS` under a virtual display.
+fn view(args: &[&str]) -> Output {
+    Command::new("xvfb-run")
+        .arg("-a")
+        .arg(env!("CARGO_BIN_EXE_linework"))
+        .arg("view")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn render(args: &[&str]) {
+    let o = crate::util::linework(&[&["render"], args].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn can_run(test: &str) -> bool {
+    if !require_program(test, "xvfb-run", "xvfb xauth") {
+        return false;
+    }
+    let gpu = linework::render::Gpu::new().is_ok();
+    require(test, gpu, "a GPU adapter", "mesa-vulkan-drivers libvulkan1")
+}
+
+/// Pixels whose channels differ by more than 2 between two PNGs of one size.
+fn differing(a: &Path, b: &Path) -> usize {
+    let decode =
+        |p: &Path| resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(p).unwrap()).unwrap();
+    let (a, b) = (decode(a), decode(b));
+    assert_eq!((a.width(), a.height()), (b.width(), b.height()));
+    a.pixels()
+        .iter()
+        .zip(b.pixels())
+        .filter(|(p, q)| {
+            let (p, q) = (p.demultiply(), q.demultiply());
+            [
+                (p.red(), q.red()),
+                (p.green(), q.green()),
+                (p.blue(), q.blue()),
+            ]
+            .iter()
+            .any(|(x, y)| (*x as i32 - *y as i32).abs() > 2)
+        })
+        .count()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The starting picture, each fill key, the tone's arrow keys and a 360 px drag, each
+/// against `render` with the flags they stand for.
+#[test]
+fn scripted_views_match_render() {
+    if !can_run("scripted_views_match_render") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bricks = asset("bricks.obj");
+    let b = s(&bricks);
+    let size = ["--size", "300x200", "--view", "front"];
+    // --screenshot alone: wait, screenshot, quit.
+    let start = d.join("start.png");
+    let o = view(&[&[b, "--screenshot", s(&start)], &size[..]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut script = String::new();
+    let shots = [
+        ("F", "diffuse"),
+        ("U", "normals"),
+        ("I", "depth"),
+        ("N", "none"),
+        ("G", "gooch"),
+    ];
+    for (key, name) in shots {
+        script += &format!(
+            "key {key}\nwait\nscreenshot {}\n",
+            s(&d.join(format!("{name}.png")))
+        );
+    }
+    script += &format!(
+        "key ArrowRight\nkey ArrowRight\nkey ArrowUp\nwait\nscreenshot {}\n",
+        s(&d.join("tone.png"))
+    );
+    script += &format!(
+        "key ArrowLeft\nkey ArrowLeft\nkey ArrowDown\ndrag 360 0\nwait\nscreenshot {}\nquit\n",
+        s(&d.join("left.png"))
+    );
+    std::fs::write(d.join("script.txt"), script).unwrap();
+    let o = view(&[&[b, "--script", s(&d.join("script.txt"))], &size[..]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let reference = |name: &str, extra: &[&str]| {
+        let out = d.join(format!("render-{name}.png"));
+        render(&[&[b, "-o", s(&out)], &size[..], extra].concat());
+        out
+    };
+    let cases: Vec<(&str, Vec<&str>)> = vec![
+        ("start", vec![]),
+        ("diffuse", vec!["--fill", "diffuse"]),
+        ("normals", vec!["--fill", "normals"]),
+        ("depth", vec!["--fill", "depth"]),
+        ("none", vec!["--fill", "none"]),
+        ("gooch", vec![]),
+        ("tone", vec!["--alpha", "0.3", "--beta", "0.65"]),
+    ];
+    for (name, extra) in &cases {
+        let r = reference(name, extra);
+        let n = differing(&d.join(format!("{name}.png")), &r);
+        assert_eq!(n, 0, "{name}: {n} pixels differ from render {extra:?}");
+    }
+    // The drag: from the front view, 360 px to the right is the left view.
+    let out = d.join("render-left.png");
+    render(&[b, "-o", s(&out), "--size", "300x200", "--view", "left"]);
+    let n = differing(&d.join("left.png"), &out);
+    assert_eq!(
+        n, 0,
+        "drag 360 0: {n} pixels differ from render --view left"
+    );
+    // The pictures are not all alike (each key did something).
+    assert!(differing(&d.join("normals.png"), &d.join("gooch.png")) > 1000);
+    assert!(differing(&d.join("tone.png"), &d.join("gooch.png")) > 1000);
+}
+
+/// `]` five times is `--crease-angle 45`, on a mesh where 40° and 45° draw differently.
+#[test]
+fn crease_keys_match_render_crease_angle() {
+    if !can_run("crease_keys_match_render_crease_angle") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // 394 creases at 40°, 223 at 45°.
+    let arm = shared_mesh("rocker-arm.obj");
+    let c = s(&arm);
+    let size = ["--size", "320x240", "--fill", "none"];
+    let shot = d.join("crease.png");
+    std::fs::write(
+        d.join("script.txt"),
+        format!(
+            "key ]\nkey ]\nkey ]\nkey ]\nkey ]\nwait\nscreenshot {}\nquit\n",
+            s(&shot)
+        ),
+    )
+    .unwrap();
+    let o = view(&[&[c, "--script", s(&d.join("script.txt"))], &size[..]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (r40, r45) = (d.join("40.png"), d.join("45.png"));
+    render(&[&[c, "-o", s(&r40), "--crease-angle", "40"], &size[..]].concat());
+    render(&[&[c, "-o", s(&r45), "--crease-angle", "45"], &size[..]].concat());
+    assert!(differing(&r40, &r45) > 20, "the mesh tells 40° from 45°");
+    let n = differing(&shot, &r45);
+    assert_eq!(n, 0, "{n} pixels differ from render --crease-angle 45");
+}
+
+/// No display, a bad script line, a bad mesh: one line each, exit 1, no panic.
+#[test]
+fn view_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = asset("cube-unwelded.obj");
+    let o = Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args(["view", s(&cube)])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no display") && err.contains("xvfb-run"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+
+    let script = dir.path().join("bad.txt");
+    std::fs::write(&script, "key G\nwait\ntwirl 3\n").unwrap();
+    let o = crate::util::linework(&["view", s(&cube), "--script", s(&script)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("bad.txt:3: unknown command `twirl`"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+
+    if can_run("view_errors_are_one_line") {
+        let o = view(&[
+            s(&dir.path().join("none.obj")),
+            "--screenshot",
+            s(&dir.path().join("x.png")),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("none.obj") && err.contains("cannot read"),
+            "{err}"
+        );
+        assert!(!dir.path().join("x.png").exists());
+    }
+}
