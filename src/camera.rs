@@ -105,6 +105,10 @@ pub struct CameraOptions {
     /// Framing of orthographic views. Default: [`Fit::Bounds`]. (Perspective views
     /// without an eye always fit the bounding sphere.)
     pub fit: Fit,
+    /// Magnification about the image centre, after framing. Default: 1.
+    pub zoom: f64,
+    /// Image shift in pixels (x right, y down), after framing and zoom. Default: 0, 0.
+    pub pan: (f64, f64),
 }
 
 impl Default for CameraOptions {
@@ -119,6 +123,8 @@ impl Default for CameraOptions {
             margin: 16.0,
             orbit_deg: 0.0,
             fit: Fit::Bounds,
+            zoom: 1.0,
+            pan: (0.0, 0.0),
         }
     }
 }
@@ -207,6 +213,13 @@ impl Camera {
             return Err(Error::Option(format!(
                 "margin {} leaves no room in a {w}x{h} image",
                 options.margin
+            )));
+        }
+        let zoom_ok = options.zoom.is_finite() && options.zoom > 0.0;
+        if !(zoom_ok && options.pan.0.is_finite() && options.pan.1.is_finite()) {
+            return Err(Error::Option(format!(
+                "zoom {} must be positive and pan {:?} finite",
+                options.zoom, options.pan
             )));
         }
         let local = |p: DVec3| (p - center).as_vec3();
@@ -317,6 +330,14 @@ impl Camera {
                     cam.eye = target - forward * (r / alpha.sin());
                 }
             }
+        }
+        if options.zoom != 1.0 || options.pan != (0.0, 0.0) {
+            let c = Vec2::new(w as f32, h as f32) * 0.5;
+            let zoom = options.zoom as f32;
+            cam.scale *= zoom;
+            cam.center_px = c
+                + (cam.center_px - c) * zoom
+                + Vec2::new(options.pan.0 as f32, options.pan.1 as f32);
         }
         Ok(cam)
     }

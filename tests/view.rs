@@ -203,3 +203,64 @@ fn view_errors_are_one_line() {
         assert!(!dir.path().join("x.png").exists());
     }
 }
+
+/// `export` (Ctrl+S) writes STEM-N.svg and STEM-N.png and prints the `draw` and `render`
+/// command lines that write the same files, after turning, zooming, panning and changing
+/// line and tone options.
+#[test]
+fn export_prints_commands_that_reproduce_its_files() {
+    if !can_run("export_prints_commands_that_reproduce_its_files") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (out, again) = (dir.path().join("out"), dir.path().join("again"));
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::create_dir_all(&again).unwrap();
+    let bricks = asset("bricks.obj");
+    std::fs::write(
+        dir.path().join("script.txt"),
+        format!(
+            "drag 50 -20\nwheel 2\npan 10 5\nkey ]\nkey D\nkey ArrowRight\nkey U\nexport {}\nexport {}\nquit\n",
+            s(&out),
+            s(&out)
+        ),
+    )
+    .unwrap();
+    let o = view(&[
+        s(&bricks),
+        "--size",
+        "320x240",
+        "--script",
+        s(&dir.path().join("script.txt")),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 4, "two exports, two commands each: {stdout}");
+    // The second export takes the next number.
+    assert!(out.join("bricks-2.svg").exists() && out.join("bricks-2.png").exists());
+    for (line, file) in [(lines[0], "bricks-1.svg"), (lines[1], "bricks-1.png")] {
+        let mut words: Vec<String> = line.split_whitespace().map(str::to_owned).collect();
+        assert_eq!(words[0], "linework");
+        let o_at = words.iter().position(|w| w == "-o").unwrap();
+        assert_eq!(words[o_at + 1], s(&out.join(file)));
+        words[o_at + 1] = s(&again.join(file)).to_owned();
+        let args: Vec<&str> = words[1..].iter().map(String::as_str).collect();
+        let r = crate::util::linework(&args);
+        assert!(
+            r.status.success(),
+            "{line}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        if file.ends_with(".svg") {
+            assert!(
+                std::fs::read(out.join(file)).unwrap() == std::fs::read(again.join(file)).unwrap(),
+                "{line}: the SVG differs from the export"
+            );
+        } else {
+            assert_eq!(differing(&out.join(file), &again.join(file)), 0, "{line}");
+        }
+    }
+    assert!(lines[0].contains("--hidden dashed") && lines[0].contains("--crease-angle 41"));
+    assert!(lines[1].contains("--fill normals") && lines[1].contains("--zoom"));
+}

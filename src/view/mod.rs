@@ -14,6 +14,7 @@
 //! * **Start-up**: the window opens at once, the mesh is loaded and prepared on a thread
 //!   (the title says so), the fill appears when the model is ready, the lines after.
 
+mod export;
 mod orbit;
 pub mod script;
 
@@ -54,6 +55,8 @@ pub struct ViewOptions {
     pub script: Option<(PathBuf, Vec<(usize, Command)>)>,
     /// Print frame and line-latency statistics at exit.
     pub timings: bool,
+    /// Where `Ctrl+S` writes (default: beside the model).
+    pub out_dir: Option<PathBuf>,
 }
 
 /// Opens the window on `mesh` and runs until it is closed (or the script quits).
@@ -115,6 +118,7 @@ struct Screen {
 }
 
 struct App {
+    mesh: PathBuf,
     title: String,
     options: ViewOptions,
     proxy: EventLoopProxy<UserEvent>,
@@ -177,6 +181,7 @@ impl App {
             None => (None, Vec::new()),
         };
         App {
+            mesh: mesh.to_owned(),
             title: format!(
                 "{} — linework",
                 mesh.file_name().unwrap_or_default().to_string_lossy()
@@ -417,6 +422,7 @@ impl App {
                 self.orbit.home();
                 lines_changed = true;
             }
+            "s" if ctrl => self.export(None)?,
             "escape" | "q" => event_loop.exit(),
             _ => {}
         }
@@ -433,7 +439,10 @@ impl App {
             if self.script_frame_pending {
                 return;
             }
-            let needs_exact = matches!(command, Command::Wait | Command::Screenshot(_));
+            let needs_exact = matches!(
+                command,
+                Command::Wait | Command::Screenshot(_) | Command::Export(_)
+            );
             if needs_exact && !(self.exact() || (!self.show_lines && self.model.is_some())) {
                 return;
             }
@@ -458,6 +467,7 @@ impl App {
                 }
                 Command::Wait => Ok(()),
                 Command::Screenshot(path) => self.screenshot(&path),
+                Command::Export(dir) => self.export(dir.as_deref()),
                 Command::Quit => {
                     event_loop.exit();
                     return;
@@ -490,6 +500,41 @@ impl App {
         };
         let image = screen.gpu.read_back(&frame)?;
         crate::output::write_output(path, &image.to_png())
+    }
+
+    /// `Ctrl+S`: the view as `STEM-N.svg` and `STEM-N.png` (the exact lines of this
+    /// camera, computed now), and on stdout the `draw` and `render` commands that
+    /// write the same files.
+    fn export(&self, dir: Option<&Path>) -> Result<()> {
+        let (Some(screen), Some(model)) = (&self.screen, &self.model) else {
+            return Ok(());
+        };
+        let camera_options = self.orbit.camera_options();
+        let camera = model.camera(&camera_options)?;
+        let drawing = model.draw_with(&camera, &self.options.lines);
+        let mut render = self.options.render.clone();
+        render.lines = self.show_lines;
+        render.svg.hidden = self.options.lines.hidden;
+        let (svg_path, png_path) =
+            export::next_paths(&self.mesh, dir.or(self.options.out_dir.as_deref()));
+        let svg_options = crate::output::SvgOptions {
+            title: self.mesh.display().to_string(),
+            ..render.svg.clone()
+        };
+        let svg = crate::output::to_svg(&drawing, &svg_options);
+        let (image, _) = screen.gpu.render(model, &camera, Some(&drawing), &render)?;
+        crate::output::write_output(&svg_path, svg.as_bytes())?;
+        crate::output::write_output(&png_path, &image.to_png())?;
+        let flags = export::Flags {
+            mesh: &self.mesh,
+            camera: &camera_options,
+            lines: &self.options.lines,
+            weld: &self.options.weld,
+            render: &render,
+        };
+        println!("{}", flags.draw(&svg_path));
+        println!("{}", flags.render(&png_path));
+        Ok(())
     }
 
     fn open_screen(&mut self, event_loop: &ActiveEventLoop) -> Result<Screen> {

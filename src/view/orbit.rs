@@ -6,7 +6,7 @@
 //! 0.25° per pixel; dragging right turns the model's front toward the right (360 px from
 //! the front view is the left view), dragging down raises the eye.
 
-use glam::{DQuat, DVec3, Vec2};
+use glam::{DQuat, DVec3};
 
 use crate::camera::{Camera, CameraOptions, ViewPreset};
 use crate::error::Result;
@@ -23,10 +23,6 @@ pub struct Orbit {
     /// Once turned: target, unit direction to the eye and distance, in file
     /// coordinates.
     turned: Option<(DVec3, DVec3, f64)>,
-    /// Magnification of the fitted view. 1: as fitted.
-    pub zoom: f32,
-    /// Image shift in pixels.
-    pub pan: Vec2,
 }
 
 impl Orbit {
@@ -35,12 +31,10 @@ impl Orbit {
         Orbit {
             options,
             turned: None,
-            zoom: 1.0,
-            pan: Vec2::ZERO,
         }
     }
 
-    /// The options for the unzoomed, unpanned view (an explicit eye once turned, or the
+    /// The options of the view (an explicit eye once turned, or the
     /// standard view itself when a turn lands exactly on one: the same camera, not one
     /// rounding away from it, which matters for axis-aligned geometry seen edge-on).
     pub fn camera_options(&self) -> CameraOptions {
@@ -67,13 +61,7 @@ impl Orbit {
 
     /// The concrete camera for `model`.
     pub fn camera(&self, model: &Model) -> Result<Camera> {
-        let mut cam = model.camera(&self.camera_options())?;
-        if self.zoom != 1.0 || self.pan != Vec2::ZERO {
-            let c = Vec2::new(cam.width as f32, cam.height as f32) * 0.5;
-            cam.scale *= self.zoom;
-            cam.center_px = c + (cam.center_px - c) * self.zoom + self.pan;
-        }
-        Ok(cam)
+        model.camera(&self.camera_options())
     }
 
     /// Turns the eye about the target by a drag of (dx, dy) pixels.
@@ -81,7 +69,11 @@ impl Orbit {
         let (target, mut dir, dist) = match self.turned {
             Some(t) => t,
             None => {
-                let cam = model.camera(&self.options)?;
+                let cam = model.camera(&CameraOptions {
+                    zoom: 1.0,
+                    pan: (0.0, 0.0),
+                    ..self.options.clone()
+                })?;
                 let target = model.mesh.to_file_coords(cam.target);
                 let eye = model.mesh.to_file_coords(cam.eye);
                 (target, (eye - target).normalize(), eye.distance(target))
@@ -113,12 +105,17 @@ impl Orbit {
 
     /// Shifts the image by (dx, dy) pixels.
     pub fn pan_by(&mut self, dx: f32, dy: f32) {
-        self.pan += Vec2::new(dx, dy);
+        self.options.pan.0 += dx as f64;
+        self.options.pan.1 += dy as f64;
     }
 
-    /// Magnifies by 1.1 per wheel step (negative steps shrink).
+    /// Magnifies by 1.1 per wheel step (negative steps shrink), about the image centre.
     pub fn wheel(&mut self, steps: f32) {
-        self.zoom = (self.zoom * 1.1f32.powf(steps)).clamp(1e-3, 1e4);
+        let f = 1.1f64.powf(steps as f64);
+        let zoom = (self.options.zoom * f).clamp(1e-3, 1e4);
+        let f = zoom / self.options.zoom;
+        self.options.zoom = zoom;
+        self.options.pan = (self.options.pan.0 * f, self.options.pan.1 * f);
     }
 
     /// A standard view, fitted afresh.
@@ -140,6 +137,8 @@ impl Orbit {
             let fitted = CameraOptions {
                 eye: None,
                 target: Some(target),
+                zoom: 1.0,
+                pan: (0.0, 0.0),
                 ..self.options.clone()
             };
             let cam = model.camera(&fitted)?;
@@ -155,8 +154,8 @@ impl Orbit {
 
     /// The whole model, fitted: no zoom, no pan.
     pub fn home(&mut self) {
-        self.zoom = 1.0;
-        self.pan = Vec2::ZERO;
+        self.options.zoom = 1.0;
+        self.options.pan = (0.0, 0.0);
     }
 }
 

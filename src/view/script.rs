@@ -8,6 +8,7 @@
 //! wheel N          N wheel steps (negative: away)
 //! wait             until the lines of the current camera are exact and drawn
 //! screenshot PATH  the window's picture as PNG (after a wait)
+//! export [DIR]     Ctrl+S: STEM-N.svg and STEM-N.png, and the commands that make them
 //! quit
 //! ```
 //!
@@ -32,6 +33,8 @@ pub enum Command {
     Wait,
     /// The window's picture as PNG.
     Screenshot(PathBuf),
+    /// Ctrl+S, into this folder (default: `--out-dir`, else the model's).
+    Export(Option<PathBuf>),
     /// Close the window.
     Quit,
 }
@@ -74,8 +77,10 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<(usize, Command)>> {
             ("wheel", 1) => Command::Wheel(num(0)? as f32),
             ("wait", 0) => Command::Wait,
             ("screenshot", 1) => Command::Screenshot(PathBuf::from(rest[0])),
+            ("export", 0) => Command::Export(None),
+            ("export", 1) => Command::Export(Some(PathBuf::from(rest[0]))),
             ("quit", 0) => Command::Quit,
-            ("key" | "drag" | "pan" | "wheel" | "wait" | "screenshot" | "quit", _) => {
+            ("key" | "drag" | "pan" | "wheel" | "wait" | "screenshot" | "export" | "quit", _) => {
                 return Err(bad(&format!(
                     "`{head}` takes {} argument{}",
                     count(head),

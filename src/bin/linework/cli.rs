@@ -76,6 +76,12 @@ pub struct CameraArgs {
     /// Framing of orthographic views.
     #[arg(long, value_enum, default_value = "bounds", help_heading = "Camera")]
     pub fit: FitArg,
+    /// Magnify the framed view Z times about the image centre.
+    #[arg(long, value_name = "Z", default_value_t = 1.0, value_parser = parse_zoom, help_heading = "Camera")]
+    pub zoom: f64,
+    /// Shift the image by X,Y pixels (y down), after --zoom.
+    #[arg(long, value_name = "X,Y", value_parser = parse_pan, allow_hyphen_values = true, help_heading = "Camera")]
+    pub pan: Option<(f64, f64)>,
     /// Eye position X,Y,Z (overrides --view).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Camera")]
     pub eye: Option<DVec3>,
@@ -181,6 +187,8 @@ impl CameraArgs {
                 FitArg::Bounds => Fit::Bounds,
                 FitArg::Sphere => Fit::Sphere,
             },
+            zoom: self.zoom,
+            pan: self.pan.unwrap_or((0.0, 0.0)),
         }
     }
 }
@@ -298,6 +306,22 @@ fn parse_vec3(s: &str) -> Result<DVec3, String> {
     match v[..] {
         [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(DVec3::new(x, y, z)),
         _ => Err(format!("`{s}` is not X,Y,Z (three finite numbers)")),
+    }
+}
+
+fn parse_zoom(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(z) if z.is_finite() && z > 0.0 => Ok(z),
+        _ => Err(format!("`{s}` is not a positive magnification")),
+    }
+}
+
+fn parse_pan(s: &str) -> Result<(f64, f64), String> {
+    let bad = || format!("`{s}` is not X,Y (two finite numbers)");
+    let (x, y) = s.split_once(',').ok_or_else(bad)?;
+    match (x.trim().parse::<f64>(), y.trim().parse::<f64>()) {
+        (Ok(x), Ok(y)) if x.is_finite() && y.is_finite() => Ok((x, y)),
+        _ => Err(bad()),
     }
 }
 

@@ -64,6 +64,9 @@ struct ViewArgs {
     /// Print frame times and line latencies at exit.
     #[arg(long)]
     timings: bool,
+    /// Folder for Ctrl+S exports [default: the model's].
+    #[arg(long, value_name = "DIR")]
+    out_dir: Option<PathBuf>,
 }
 
 #[cfg(feature = "gpu")]
@@ -568,6 +571,7 @@ fn view(args: ViewArgs, size_given: bool) -> anyhow::Result<()> {
         render: args.raster.options(&args.tone, &args.lines),
         script: steps,
         timings: args.timings,
+        out_dir: args.out_dir,
     };
     linework::view::run(&args.mesh.mesh, options)?;
     Ok(())

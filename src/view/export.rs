@@ -1,0 +1,219 @@
+//! `Ctrl+S` in the viewer: the view on screen as `STEM-N.svg` and `STEM-N.png`, and the
+//! `linework draw` and `linework render` command lines that write exactly those files.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::camera::{CameraOptions, Fit};
+use crate::classify::LineKind;
+use crate::model::LineOptions;
+use crate::output::{HiddenLines, SvgOptions};
+use crate::render::{Fill, Light, RenderOptions, Shading, ToneOptions};
+use crate::weld::WeldOptions;
+
+/// The first `DIR/STEM-N.svg` (N from 1) for which neither it nor its `.png` exists.
+pub fn next_paths(mesh: &Path, dir: Option<&Path>) -> (PathBuf, PathBuf) {
+    let dir = dir
+        .map(Path::to_owned)
+        .or_else(|| mesh.parent().map(Path::to_owned))
+        .unwrap_or_default();
+    let stem = mesh.file_stem().unwrap_or_default().to_string_lossy();
+    (1..)
+        .map(|n| {
+            (
+                dir.join(format!("{stem}-{n}.svg")),
+                dir.join(format!("{stem}-{n}.png")),
+            )
+        })
+        .find(|(s, p)| !s.exists() && !p.exists())
+        .expect("some index is free")
+}
+
+/// Everything a command line must say about a view.
+pub struct Flags<'a> {
+    /// The mesh as given.
+    pub mesh: &'a Path,
+    /// The camera.
+    pub camera: &'a CameraOptions,
+    /// The lines.
+    pub lines: &'a LineOptions,
+    /// Welding.
+    pub weld: &'a WeldOptions,
+    /// Fill and raster options (with the SVG's stroke widths).
+    pub render: &'a RenderOptions,
+}
+
+impl Flags<'_> {
+    /// `linework draw …` writing `svg`.
+    pub fn draw(&self, svg: &Path) -> String {
+        let mut s = format!("linework draw {} -o {}", quote(self.mesh), quote(svg));
+        self.camera_flags(&mut s);
+        self.line_flags(&mut s);
+        s
+    }
+
+    /// `linework render …` writing `png`.
+    pub fn render(&self, png: &Path) -> String {
+        let mut s = format!("linework render {} -o {}", quote(self.mesh), quote(png));
+        self.camera_flags(&mut s);
+        self.line_flags(&mut s);
+        let (r, d) = (self.render, RenderOptions::default());
+        tone_flags(&mut s, &r.tone, &d.tone);
+        if !r.lines {
+            s += " --lines off";
+        }
+        if r.line_color != d.line_color {
+            let _ = write!(s, " --line-color {}", hex(r.line_color));
+        }
+        if r.msaa != d.msaa {
+            let _ = write!(s, " --msaa {}", r.msaa);
+        }
+        match r.background {
+            None => s += " --background transparent",
+            Some(c) if Some(c) != d.background => {
+                let _ = write!(s, " --background {}", hex(c));
+            }
+            _ => {}
+        }
+        s
+    }
+
+    fn camera_flags(&self, s: &mut String) {
+        let c = self.camera;
+        let d = CameraOptions::default();
+        let v3 = |v: glam::DVec3| format!("{},{},{}", v.x, v.y, v.z);
+        match c.eye {
+            Some(eye) => {
+                let up = c.up.unwrap_or(c.view.direction_and_up().1);
+                let _ = write!(s, " --eye {} --up {}", v3(eye), v3(up));
+            }
+            None => {
+                let _ = write!(s, " --view {}", c.view.name());
+                if let Some(up) = c.up {
+                    let _ = write!(s, " --up {}", v3(up));
+                }
+            }
+        }
+        if let Some(t) = c.target {
+            let _ = write!(s, " --target {}", v3(t));
+        }
+        if let Some(fov) = c.perspective_fov_deg {
+            let _ = write!(s, " --perspective --fov {fov}");
+        }
+        let _ = write!(s, " --size {}x{}", c.size.0, c.size.1);
+        if c.margin != d.margin {
+            let _ = write!(s, " --margin {}", c.margin);
+        }
+        if c.orbit_deg != 0.0 {
+            let _ = write!(s, " --orbit {}", c.orbit_deg);
+        }
+        if c.fit == Fit::Sphere {
+            *s += " --fit sphere";
+        }
+        if c.zoom != 1.0 {
+            let _ = write!(s, " --zoom {}", c.zoom);
+        }
+        if c.pan != (0.0, 0.0) {
+            let _ = write!(s, " --pan {},{}", c.pan.0, c.pan.1);
+        }
+    }
+
+    fn line_flags(&self, s: &mut String) {
+        let (l, d) = (self.lines, LineOptions::default());
+        if l.crease_angle_deg != d.crease_angle_deg {
+            let _ = write!(s, " --crease-angle {}", l.crease_angle_deg);
+        }
+        if l.hidden != d.hidden {
+            let _ = write!(
+                s,
+                " --hidden {}",
+                match l.hidden {
+                    HiddenLines::Hide => "hide",
+                    HiddenLines::Dashed => "dashed",
+                    HiddenLines::Show => "show",
+                }
+            );
+        }
+        if l.kinds != d.kinds {
+            let names: Vec<&str> = LineKind::ALL
+                .into_iter()
+                .filter(|k| l.kinds.contains(*k))
+                .map(LineKind::name)
+                .collect();
+            let _ = write!(s, " --kinds {}", names.join(","));
+        }
+        if l.min_length_px != d.min_length_px {
+            let _ = write!(s, " --min-length {}", l.min_length_px);
+        }
+        let (w, dw) = (&self.render.svg, SvgOptions::default());
+        for (name, a, b) in [
+            ("silhouette", w.silhouette_width, dw.silhouette_width),
+            ("boundary", w.boundary_width, dw.boundary_width),
+            ("crease", w.crease_width, dw.crease_width),
+            ("hidden", w.hidden_width, dw.hidden_width),
+        ] {
+            if a != b {
+                let _ = write!(s, " --stroke-width {name}={a}");
+            }
+        }
+        match self.weld.relative_tolerance {
+            None => *s += " --no-weld",
+            Some(t) if Some(t) != WeldOptions::default().relative_tolerance => {
+                let _ = write!(s, " --weld-tolerance {t}");
+            }
+            _ => {}
+        }
+    }
+}
+
+fn tone_flags(s: &mut String, t: &ToneOptions, d: &ToneOptions) {
+    if t.fill != d.fill {
+        let name = match t.fill {
+            Fill::Gooch => "gooch",
+            Fill::Diffuse => "diffuse",
+            Fill::Normals => "normals",
+            Fill::Depth => "depth",
+            Fill::None => "none",
+        };
+        let _ = write!(s, " --fill {name}");
+    }
+    for (flag, a, b) in [
+        ("cool", t.cool, d.cool),
+        ("warm", t.warm, d.warm),
+        ("base", t.base, d.base),
+    ] {
+        if a != b {
+            let _ = write!(s, " --{flag} {}", hex(a));
+        }
+    }
+    if t.alpha != d.alpha {
+        let _ = write!(s, " --alpha {}", t.alpha);
+    }
+    if t.beta != d.beta {
+        let _ = write!(s, " --beta {}", t.beta);
+    }
+    if let Light::Direction(v) = t.light {
+        let _ = write!(s, " --light {},{},{}", v.x, v.y, v.z);
+    }
+    if t.shading == Shading::Smooth {
+        *s += " --shading smooth";
+    }
+}
+
+/// `#rrggbb` of a colour read from one (exact for those).
+fn hex(c: [f32; 3]) -> String {
+    let b = c.map(|x| (x * 255.0).round().clamp(0.0, 255.0) as u8);
+    format!("#{:02x}{:02x}{:02x}", b[0], b[1], b[2])
+}
+
+/// A path for a POSIX shell.
+fn quote(p: &Path) -> String {
+    let s = p.to_string_lossy();
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-+,=:@".contains(c))
+    {
+        s.into_owned()
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
