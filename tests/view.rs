@@ -220,7 +220,9 @@ fn export_prints_commands_that_reproduce_its_files() {
     std::fs::write(
         dir.path().join("script.txt"),
         format!(
-            "drag 50 -20\nwheel 2\npan 10 5\nkey ]\nkey D\nkey ArrowRight\nkey U\nexport {}\nexport {}\nquit\n",
+            "drag 50 -20\nwheel 2\npan 10 5\nkey ]\nkey D\nkey ArrowRight\nkey U\nexport {}\nexport {}\n\
+             key Tab\nkey W\nkey W\ndrag 30 0\nexport {}\nquit\n",
+            s(&out),
             s(&out),
             s(&out)
         ),
@@ -236,10 +238,17 @@ fn export_prints_commands_that_reproduce_its_files() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines.len(), 4, "two exports, two commands each: {stdout}");
+    assert_eq!(lines.len(), 6, "three exports, two commands each: {stdout}");
     // The second export takes the next number.
     assert!(out.join("bricks-2.svg").exists() && out.join("bricks-2.png").exists());
-    for (line, file) in [(lines[0], "bricks-1.svg"), (lines[1], "bricks-1.png")] {
+    // The first export, and the third, made in FPS mode (Tab: perspective, walked, looked).
+    assert!(lines[4].contains("--perspective"), "{}", lines[4]);
+    for (line, file) in [
+        (lines[0], "bricks-1.svg"),
+        (lines[1], "bricks-1.png"),
+        (lines[4], "bricks-3.svg"),
+        (lines[5], "bricks-3.png"),
+    ] {
         let mut words: Vec<String> = line.split_whitespace().map(str::to_owned).collect();
         assert_eq!(words[0], "linework");
         let o_at = words.iter().position(|w| w == "-o").unwrap();

@@ -133,6 +133,8 @@ struct App {
     lines: Option<(u64, Drawing)>,
     /// Draw the lines at all (E).
     show_lines: bool,
+    /// FPS mode (Tab): the mouse looks about the eye, W A S D Space Ctrl move it.
+    fps: bool,
     drag: Option<(MouseButton, winit::dpi::PhysicalPosition<f64>)>,
     cursor: winit::dpi::PhysicalPosition<f64>,
     modifiers: ModifiersState,
@@ -188,6 +190,7 @@ impl App {
             ),
             orbit: Orbit::new(options.camera.clone()),
             show_lines: options.render.lines,
+            fps: false,
             options,
             proxy,
             screen: None,
@@ -353,6 +356,23 @@ impl App {
             _ => (String::new(), lower.clone()),
         };
         let (shift, ctrl) = (mods.contains("shift"), mods.contains("ctrl"));
+        if self.fps {
+            let fast = if shift { 4.0 } else { 1.0 };
+            let step = match key.as_str() {
+                "w" => Some((1.0, 0.0, 0.0)),
+                "s" if !ctrl => Some((-1.0, 0.0, 0.0)),
+                "a" => Some((0.0, -1.0, 0.0)),
+                "d" => Some((0.0, 1.0, 0.0)),
+                "space" | " " => Some((0.0, 0.0, 1.0)),
+                "control" => Some((0.0, 0.0, -1.0)),
+                _ => None,
+            };
+            if let (Some((f, r, u)), Some(model)) = (step, self.model.clone()) {
+                self.orbit.walk(&model, f * fast, r * fast, u * fast)?;
+                self.request_lines();
+                return Ok(());
+            }
+        }
         let tone = &mut self.options.render.tone;
         let mut lines_changed = false;
         match key.as_str() {
@@ -422,6 +442,15 @@ impl App {
                 self.orbit.home();
                 lines_changed = true;
             }
+            "tab" => {
+                self.fps = !self.fps;
+                if self.fps && !self.orbit.is_perspective() {
+                    if let Some(model) = self.model.clone() {
+                        self.orbit.toggle_perspective(&model, 35.0)?;
+                        lines_changed = true;
+                    }
+                }
+            }
             "s" if ctrl => self.export(None)?,
             "escape" | "q" => event_loop.exit(),
             _ => {}
@@ -485,9 +514,14 @@ impl App {
         }
     }
 
+    /// A left drag: orbit about the target, or in FPS mode look about the eye.
     fn drag_by(&mut self, dx: f64, dy: f64) -> Result<()> {
         if let Some(model) = self.model.clone() {
-            self.orbit.drag(&model, dx, dy)?;
+            if self.fps {
+                self.orbit.look(&model, dx, dy)?;
+            } else {
+                self.orbit.drag(&model, dx, dy)?;
+            }
             self.request_lines();
         }
         Ok(())
@@ -687,6 +721,10 @@ impl ApplicationHandler<UserEvent> for App {
                     Key::Named(NamedKey::ArrowDown) => "ArrowDown".into(),
                     Key::Named(NamedKey::Home) => "Home".into(),
                     Key::Named(NamedKey::Escape) => "Escape".into(),
+                    Key::Named(NamedKey::Tab) => "Tab".into(),
+                    Key::Named(NamedKey::Space) => "Space".into(),
+                    // Left Ctrl alone moves down in FPS mode.
+                    Key::Named(NamedKey::Control) if self.fps => "Control".into(),
                     _ => return,
                 };
                 let mut name = base;

@@ -66,24 +66,8 @@ impl Orbit {
 
     /// Turns the eye about the target by a drag of (dx, dy) pixels.
     pub fn drag(&mut self, model: &Model, dx: f64, dy: f64) -> Result<()> {
-        let (target, mut dir, dist) = match self.turned {
-            Some(t) => t,
-            None => {
-                let cam = model.camera(&CameraOptions {
-                    zoom: 1.0,
-                    pan: (0.0, 0.0),
-                    ..self.options.clone()
-                })?;
-                let target = model.mesh.to_file_coords(cam.target);
-                let eye = model.mesh.to_file_coords(cam.eye);
-                (target, (eye - target).normalize(), eye.distance(target))
-            }
-        };
-        let up = self
-            .options
-            .up
-            .unwrap_or(self.options.view.direction_and_up().1)
-            .normalize_or(DVec3::Y);
+        let (target, mut dir, dist) = self.turned_or_current(model)?;
+        let up = self.up();
         dir = DQuat::from_axis_angle(up, (-DEGREES_PER_PIXEL * dx).to_radians()) * dir;
         // Raise or lower the eye, never over the pole.
         let toward_up = (up - dir * dir.dot(up)).normalize_or_zero();
@@ -100,6 +84,61 @@ impl Orbit {
         let dir = DVec3::from_array(dir.to_array().map(|c| if c.abs() < 1e-9 { 0.0 } else { c }))
             .normalize();
         self.turned = Some((target, dir, dist));
+        Ok(())
+    }
+
+    /// The turned state (target, direction to the eye, distance), set up from the
+    /// current camera when the view has not been turned yet.
+    fn turned_or_current(&self, model: &Model) -> Result<(DVec3, DVec3, f64)> {
+        if let Some(t) = self.turned {
+            return Ok(t);
+        }
+        let cam = model.camera(&CameraOptions {
+            zoom: 1.0,
+            pan: (0.0, 0.0),
+            ..self.options.clone()
+        })?;
+        let target = model.mesh.to_file_coords(cam.target);
+        let eye = model.mesh.to_file_coords(cam.eye);
+        Ok((target, (eye - target).normalize(), eye.distance(target)))
+    }
+
+    fn up(&self) -> DVec3 {
+        self.options
+            .up
+            .unwrap_or(self.options.view.direction_and_up().1)
+            .normalize_or(DVec3::Y)
+    }
+
+    /// FPS look: turns the view direction about the eye by a drag of (dx, dy) pixels
+    /// (right looks right, up looks up).
+    pub fn look(&mut self, model: &Model, dx: f64, dy: f64) -> Result<()> {
+        let (target, dir, dist) = self.turned_or_current(model)?;
+        let eye = target + dir * dist;
+        let up = self.up();
+        let mut forward = DQuat::from_axis_angle(up, (-DEGREES_PER_PIXEL * dx).to_radians()) * -dir;
+        let toward_up = (up - forward * forward.dot(up)).normalize_or_zero();
+        if toward_up != DVec3::ZERO {
+            let a = (-DEGREES_PER_PIXEL * dy).to_radians();
+            let turned = (forward * a.cos() + toward_up * a.sin()).normalize();
+            if turned.dot(up).abs() < 0.5f64.to_radians().cos() {
+                forward = turned;
+            }
+        }
+        self.turned = Some((eye + forward * dist, -forward, dist));
+        Ok(())
+    }
+
+    /// FPS move: the eye (and what it looks at) moves by `forward`, `right` and `up`
+    /// steps of 2 % of the model's diagonal.
+    pub fn walk(&mut self, model: &Model, forward: f64, right: f64, up: f64) -> Result<()> {
+        let (target, dir, dist) = self.turned_or_current(model)?;
+        let step = 0.02 * model.mesh.diagonal;
+        let f = -dir;
+        let world_up = self.up();
+        let r = f.cross(world_up).normalize_or_zero();
+        let by = (f * forward + r * right + world_up * up) * step;
+        self.turned = Some((target + by, dir, dist));
         Ok(())
     }
 
@@ -124,6 +163,11 @@ impl Orbit {
         self.options.eye = None;
         self.turned = None;
         self.home();
+    }
+
+    /// Whether the view is in perspective.
+    pub fn is_perspective(&self) -> bool {
+        self.options.perspective_fov_deg.is_some()
     }
 
     /// Perspective ↔ orthographic, keeping the direction; a perspective eye sits where
@@ -201,5 +245,34 @@ mod tests {
         assert_eq!(a.eye, left.eye);
         assert_eq!(a.target, left.target);
         assert_eq!((a.scale, a.center_px), (left.scale, left.center_px));
+    }
+
+    #[test]
+    fn fps_look_keeps_the_eye_and_walk_moves_it_along_the_view() {
+        let m = model();
+        let persp = CameraOptions {
+            view: ViewPreset::Front,
+            perspective_fov_deg: Some(35.0),
+            ..Default::default()
+        };
+        let mut orbit = Orbit::new(persp);
+        let before = orbit.camera(&m).unwrap();
+        orbit.look(&m, 360.0, 0.0).unwrap();
+        let after = orbit.camera(&m).unwrap();
+        assert!((after.eye - before.eye).length() < 1e-4, "the eye stays");
+        // Looking right by 90°: from looking down −Z to looking down +X.
+        assert!(
+            (after.forward - glam::Vec3::X).length() < 1e-5,
+            "{}",
+            after.forward
+        );
+        orbit.walk(&m, 5.0, 0.0, 0.0).unwrap();
+        let walked = orbit.camera(&m).unwrap();
+        let step = 0.02 * m.mesh.diagonal as f32 * 5.0;
+        assert!((walked.eye - (after.eye + glam::Vec3::X * step)).length() < 1e-4);
+        assert_eq!(walked.forward, after.forward);
+        orbit.walk(&m, 0.0, 0.0, -1.0).unwrap();
+        let down = orbit.camera(&m).unwrap();
+        assert!((down.eye.y - (walked.eye.y - 0.02 * m.mesh.diagonal as f32)).abs() < 1e-4);
     }
 }
