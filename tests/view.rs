@@ -72,7 +72,9 @@ fn scripted_views_match_render() {
     let start = d.join("start.png");
     let o = view(&[&[b, "--screenshot", s(&start)], &size[..]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let mut script = String::new();
+    // The panel and the key overlay are drawn on the window only: the screenshots stay
+    // the frame.
+    let mut script = String::from("key P\nkey F1\n");
     let shots = [
         ("F", "diffuse"),
         ("U", "normals"),

@@ -16,6 +16,7 @@
 
 mod export;
 mod orbit;
+mod panel;
 pub mod script;
 
 use std::path::{Path, PathBuf};
@@ -115,6 +116,7 @@ struct Screen {
     config: wgpu::SurfaceConfiguration,
     blit: wgpu::RenderPipeline,
     blit_layout: wgpu::BindGroupLayout,
+    panel: panel::Panel,
 }
 
 struct App {
@@ -135,6 +137,8 @@ struct App {
     show_lines: bool,
     /// FPS mode (Tab): the mouse looks about the eye, W A S D Space Ctrl move it.
     fps: bool,
+    /// The model's dihedral histogram and suggested crease angle, for the panel.
+    histogram: (Vec<usize>, Option<f32>),
     drag: Option<(MouseButton, winit::dpi::PhysicalPosition<f64>)>,
     cursor: winit::dpi::PhysicalPosition<f64>,
     modifiers: ModifiersState,
@@ -191,6 +195,7 @@ impl App {
             orbit: Orbit::new(options.camera.clone()),
             show_lines: options.render.lines,
             fps: false,
+            histogram: (Vec::new(), None),
             options,
             proxy,
             screen: None,
@@ -341,10 +346,34 @@ impl App {
             pass.draw(0..3, 0..1);
         }
         screen.gpu.queue().submit([encoder.finish()]);
+        let numbers = panel::Numbers {
+            stats: self.lines.as_ref().map(|(_, d)| d.stats),
+            frame_ms: self.stats.frames_ms.last().copied().unwrap_or(0.0),
+            histogram: self.histogram.0.clone(),
+            suggestion: self.histogram.1,
+        };
+        let Some(screen) = self.screen.as_mut() else {
+            return Ok(());
+        };
+        let (lines_changed, again) = screen.panel.draw(
+            &screen.window,
+            &screen.gpu,
+            &view,
+            &mut self.options.lines,
+            &mut self.options.render,
+            &mut self.show_lines,
+            &numbers,
+        );
         screen.window.pre_present_notify();
         screen.gpu.queue().present(target);
+        if again {
+            screen.window.request_redraw();
+        }
         self.stats.frames_ms.push(crate::model::ms(t.elapsed()));
         self.script_frame_pending = false;
+        if lines_changed {
+            self.request_lines();
+        }
         Ok(())
     }
 
@@ -452,6 +481,16 @@ impl App {
                 }
             }
             "s" if ctrl => self.export(None)?,
+            "p" => {
+                if let Some(s) = &mut self.screen {
+                    s.panel.shown = !s.panel.shown;
+                }
+            }
+            "f1" | "?" => {
+                if let Some(s) = &mut self.screen {
+                    s.panel.help = !s.panel.help;
+                }
+            }
             "escape" | "q" => event_loop.exit(),
             _ => {}
         }
@@ -609,6 +648,7 @@ impl App {
         };
         surface.configure(gpu.device(), &config);
         let (blit, blit_layout) = blit_pipeline(&gpu, format);
+        let panel = panel::Panel::new(&window, &gpu, format);
         Ok(Screen {
             window,
             gpu,
@@ -616,6 +656,7 @@ impl App {
             config,
             blit,
             blit_layout,
+            panel,
         })
     }
 
@@ -676,6 +717,9 @@ impl ApplicationHandler<UserEvent> for App {
                         }
                     }
                 });
+                let histogram = crate::inspect::dihedral_histogram(&model.topology);
+                let suggestion = crate::inspect::suggest_crease_angle(&histogram).0;
+                self.histogram = (histogram, suggestion);
                 self.model = Some(model);
                 self.worker = Some(tx);
                 if let Some(s) = &self.screen {
@@ -700,6 +744,22 @@ impl ApplicationHandler<UserEvent> for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        // The panel takes the clicks and keys that land on it.
+        let input = matches!(
+            event,
+            WindowEvent::KeyboardInput { .. }
+                | WindowEvent::MouseInput { .. }
+                | WindowEvent::CursorMoved { .. }
+                | WindowEvent::MouseWheel { .. }
+        );
+        if let Some(screen) = &mut self.screen {
+            if screen.panel.on_event(&screen.window, &event) {
+                screen.window.request_redraw();
+                if input && !matches!(event, WindowEvent::CursorMoved { .. }) {
+                    return;
+                }
+            }
+        }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => self.resize(size),
@@ -722,6 +782,7 @@ impl ApplicationHandler<UserEvent> for App {
                     Key::Named(NamedKey::Home) => "Home".into(),
                     Key::Named(NamedKey::Escape) => "Escape".into(),
                     Key::Named(NamedKey::Tab) => "Tab".into(),
+                    Key::Named(NamedKey::F1) => "F1".into(),
                     Key::Named(NamedKey::Space) => "Space".into(),
                     // Left Ctrl alone moves down in FPS mode.
                     Key::Named(NamedKey::Control) if self.fps => "Control".into(),
