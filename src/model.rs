@@ -66,6 +66,9 @@ pub struct Model {
     /// Where each edge pierces other triangles: view-independent, computed the first
     /// time a view asks for the edge and kept for all later views.
     piercings: PiercingCache,
+    /// Unique in the process: what caches of this model's data (the GPU's fill
+    /// buffers) are keyed by.
+    id: u64,
     /// Mesh counts (the per-view ones are filled in by [`Model::draw`]).
     pub stats: Stats,
 }
@@ -165,8 +168,17 @@ impl Model {
             tris,
             component_bounds,
             piercings,
+            id: {
+                static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+                NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+            },
             stats,
         })
+    }
+
+    /// A number no other model of this process has.
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// The concrete camera for `options`.

@@ -237,6 +237,17 @@ pub struct Gpu {
     /// software driver, so it happens once.
     pipelines: std::sync::Mutex<Vec<(u32, Arc<Pipelines>)>>,
     adapter: wgpu::Adapter,
+    /// The last model's fill buffers.
+    fill_cache: std::sync::Mutex<Option<FillBuffers>>,
+}
+
+/// A model's fill on the GPU, with what it was made for (model id, flat, crease bits).
+#[derive(Clone)]
+struct FillBuffers {
+    key: (u64, bool, u32),
+    vertices: wgpu::Buffer,
+    indices: Option<wgpu::Buffer>,
+    count: u32,
 }
 
 /// One display handle shared by the instances tried in turn.
@@ -376,6 +387,7 @@ impl Gpu {
                 line_shader,
                 pipelines: Default::default(),
                 adapter,
+                fill_cache: Default::default(),
             },
             surface,
         ))
@@ -394,7 +406,7 @@ impl Gpu {
     /// Compiles the pipelines and draws one triangle with each into an 8×8 image: software
     /// drivers (lavapipe) finish compiling shaders at the first draw, which this moves
     /// out of the first real render.
-    fn warm_up(&self, samples: u32) -> Result<()> {
+    pub(crate) fn warm_up(&self, samples: u32) -> Result<()> {
         let mesh = crate::load::Mesh::from_triangles(
             vec![glam::DVec3::ZERO, glam::DVec3::X, glam::DVec3::Y],
             vec![[0, 1, 2]],
@@ -471,6 +483,11 @@ impl Gpu {
         let p = Arc::new((fill, lines, flat));
         cache.push((samples, p.clone()));
         p
+    }
+
+    /// Whether 4× MSAA is available.
+    pub fn supports_msaa4(&self) -> bool {
+        self.msaa4
     }
 
     /// The device, for callers that draw more with it (the viewer's window).
@@ -602,32 +619,11 @@ impl Gpu {
         {
             let fill = options.tone.fill != Fill::None;
             let flat = options.tone.shading == Shading::Flat;
-            // Flat: shared positions + indices (normals from derivatives in the shader);
-            // smooth: a (position, normal) vertex per corner.
-            let smooth;
-            let (vertices, indices, count): (&[u8], &[u8], u32) = match (fill, flat) {
-                (false, _) => (&[], &[], 0),
-                (true, true) => (
-                    bytemuck::cast_slice(&model.mesh.positions),
-                    bytemuck::cast_slice(&model.topology.triangles),
-                    model.topology.triangles.len() as u32 * 3,
-                ),
-                (true, false) => {
-                    smooth = smooth_vertices(model, options.tone.crease_angle_deg);
-                    (
-                        bytemuck::cast_slice(&smooth),
-                        &[],
-                        (smooth.len() / 6) as u32,
-                    )
-                }
-            };
             let uniforms = fill_uniforms(model, camera, &options.tone);
             let (_ubuf, bind) = self.uniforms("fill", bytemuck::bytes_of(&uniforms));
             let pipeline = if flat { &pipelines.2 } else { &pipelines.0 };
-            let vbuf = (!vertices.is_empty())
-                .then(|| self.buffer("fill vertices", vertices, wgpu::BufferUsages::VERTEX));
-            let ibuf = (!indices.is_empty())
-                .then(|| self.buffer("fill indices", indices, wgpu::BufferUsages::INDEX));
+            let buffers =
+                fill.then(|| self.fill_buffers(model, flat, options.tone.crease_angle_deg));
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("fill"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -651,16 +647,16 @@ impl Gpu {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if let Some(vbuf) = &vbuf {
+            if let Some(b) = buffers.as_ref().filter(|b| b.count > 0) {
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
-                pass.set_vertex_buffer(0, vbuf.slice(..));
-                match &ibuf {
+                pass.set_vertex_buffer(0, b.vertices.slice(..));
+                match &b.indices {
                     Some(ibuf) => {
                         pass.set_index_buffer(ibuf.slice(..), wgpu::IndexFormat::Uint32);
-                        pass.draw_indexed(0..count, 0, 0..1);
+                        pass.draw_indexed(0..b.count, 0, 0..1);
                     }
-                    None => pass.draw(0..count, 0..1),
+                    None => pass.draw(0..b.count, 0..1),
                 }
             }
         }
@@ -786,6 +782,53 @@ impl Gpu {
             height: h,
             rgba,
         })
+    }
+
+    /// The fill's vertex (and index) buffers for `model`: uploaded once and kept while
+    /// the same model is drawn with the same shading (the viewer draws many frames of
+    /// one model; the dragon's are 15 MB).
+    fn fill_buffers(&self, model: &Model, flat: bool, crease_deg: f32) -> FillBuffers {
+        let key = (
+            model.id(),
+            flat,
+            if flat { 0 } else { crease_deg.to_bits() },
+        );
+        let mut cache = self.fill_cache.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(b) = cache.as_ref().filter(|b| b.key == key) {
+            return b.clone();
+        }
+        // Flat: shared positions + indices (normals from derivatives in the shader);
+        // smooth: a (position, normal) vertex per corner.
+        let b = if flat {
+            FillBuffers {
+                key,
+                vertices: self.buffer(
+                    "fill vertices",
+                    bytemuck::cast_slice(&model.mesh.positions),
+                    wgpu::BufferUsages::VERTEX,
+                ),
+                indices: Some(self.buffer(
+                    "fill indices",
+                    bytemuck::cast_slice(&model.topology.triangles),
+                    wgpu::BufferUsages::INDEX,
+                )),
+                count: model.topology.triangles.len() as u32 * 3,
+            }
+        } else {
+            let smooth = smooth_vertices(model, crease_deg);
+            FillBuffers {
+                key,
+                vertices: self.buffer(
+                    "fill vertices",
+                    bytemuck::cast_slice(&smooth),
+                    wgpu::BufferUsages::VERTEX,
+                ),
+                indices: None,
+                count: (smooth.len() / 6) as u32,
+            }
+        };
+        *cache = Some(b.clone());
+        b
     }
 
     fn buffer(&self, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {

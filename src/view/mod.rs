@@ -647,6 +647,12 @@ impl App {
             color_space: Default::default(),
         };
         surface.configure(gpu.device(), &config);
+        // Compile both sample counts now, while the model loads: the first frame of each
+        // would otherwise stall on it (software drivers finish shaders at the first draw).
+        gpu.warm_up(1)?;
+        if gpu.supports_msaa4() {
+            gpu.warm_up(4)?;
+        }
         let (blit, blit_layout) = blit_pipeline(&gpu, format);
         let panel = panel::Panel::new(&window, &gpu, format);
         Ok(Screen {
