@@ -11,7 +11,7 @@ use linework::render::{Fill, Gpu, Image, RenderOptions, ToneOptions};
 use linework::shapes::{uv_sphere, Part};
 use linework::{CameraOptions, LineOptions, ViewPreset};
 
-use crate::util::{asset, linework, model, require, shared_mesh};
+use crate::util::{asset, linework, model, pixels_differing, require, shared_mesh};
 
 /// The machine's GPU adapter, or `None` (after [`require`]'s one-line notice) when it
 /// has none: the render tests need one (lavapipe on machines without a GPU).
@@ -478,21 +478,7 @@ fn gl_fallback_matches_vulkan() {
         images.push(decode(&out));
     }
     let (a, b) = (&images[0], &images[1]);
-    let close = a
-        .pixels()
-        .iter()
-        .zip(b.pixels())
-        .filter(|(p, q)| {
-            let (p, q) = (p.demultiply(), q.demultiply());
-            [
-                (p.red(), q.red()),
-                (p.green(), q.green()),
-                (p.blue(), q.blue()),
-            ]
-            .iter()
-            .all(|(x, y)| (*x as i32 - *y as i32).abs() <= 8)
-        })
-        .count();
+    let close = a.pixels().len() - pixels_differing(a, b, 8);
     let share = close as f64 / a.pixels().len() as f64;
     assert!(share > 0.98, "only {:.1}% of pixels agree", share * 100.0);
 }
@@ -536,21 +522,7 @@ fn render_several_views_match_single_views() {
             decode(&dir.path().join(format!("r-{view}.png"))),
             decode(&single),
         );
-        let far = a
-            .pixels()
-            .iter()
-            .zip(b.pixels())
-            .filter(|(p, q)| {
-                let (p, q) = (p.demultiply(), q.demultiply());
-                [
-                    (p.red(), q.red()),
-                    (p.green(), q.green()),
-                    (p.blue(), q.blue()),
-                ]
-                .iter()
-                .any(|(x, y)| (*x as i32 - *y as i32).abs() > 2)
-            })
-            .count();
+        let far = pixels_differing(&a, &b, 2);
         assert_eq!(far, 0, "{view}: {far} pixels differ");
     }
     let o = linework(&["render", b, "--view", "front,top", "-o", "x.png"]);

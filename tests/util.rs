@@ -128,3 +128,32 @@ pub fn on_path(program: &str) -> bool {
 pub fn require_program(test: &str, program: &str, package: &str) -> bool {
     require(test, on_path(program), &format!("`{program}`"), package)
 }
+
+/// A PNG file as a pixmap.
+pub fn decode_png(path: &std::path::Path) -> resvg::tiny_skia::Pixmap {
+    resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(path).unwrap()).unwrap()
+}
+
+/// Pixels of two images of one size whose colour channels differ by more than
+/// `tolerance` (0–255).
+pub fn pixels_differing(
+    a: &resvg::tiny_skia::Pixmap,
+    b: &resvg::tiny_skia::Pixmap,
+    tolerance: i32,
+) -> usize {
+    assert_eq!((a.width(), a.height()), (b.width(), b.height()));
+    a.pixels()
+        .iter()
+        .zip(b.pixels())
+        .filter(|(p, q)| {
+            let (p, q) = (p.demultiply(), q.demultiply());
+            [
+                (p.red(), q.red()),
+                (p.green(), q.green()),
+                (p.blue(), q.blue()),
+            ]
+            .iter()
+            .any(|(x, y)| (*x as i32 - *y as i32).abs() > tolerance)
+        })
+        .count()
+}

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use crate::util::{asset, require, require_program, shared_mesh};
+use crate::util::{asset, decode_png, pixels_differing, require, require_program, shared_mesh};
 
 /// `linework view ARGS` under a virtual display.
 fn view(args: &[&str]) -> Output {
@@ -32,24 +32,7 @@ fn can_run(test: &str) -> bool {
 
 /// Pixels whose channels differ by more than 2 between two PNGs of one size.
 fn differing(a: &Path, b: &Path) -> usize {
-    let decode =
-        |p: &Path| resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(p).unwrap()).unwrap();
-    let (a, b) = (decode(a), decode(b));
-    assert_eq!((a.width(), a.height()), (b.width(), b.height()));
-    a.pixels()
-        .iter()
-        .zip(b.pixels())
-        .filter(|(p, q)| {
-            let (p, q) = (p.demultiply(), q.demultiply());
-            [
-                (p.red(), q.red()),
-                (p.green(), q.green()),
-                (p.blue(), q.blue()),
-            ]
-            .iter()
-            .any(|(x, y)| (*x as i32 - *y as i32).abs() > 2)
-        })
-        .count()
+    pixels_differing(&decode_png(a), &decode_png(b), 2)
 }
 
 fn s(p: &Path) -> &str {
