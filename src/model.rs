@@ -250,6 +250,22 @@ impl Model {
             .collect()
     }
 
+    /// The first surface point along the ray from `origin` in direction `dir` (centred
+    /// frame), if any.
+    pub fn first_hit(&self, origin: Vec3, dir: Vec3) -> Option<Vec3> {
+        // + 0 turns −0 into +0: obvhs takes the ray's octant from the sign bits, and a
+        // −0 component sends the traversal the wrong way.
+        let dir = dir.normalize_or_zero() + Vec3::ZERO;
+        let ray = Ray::new(Vec3A::from(origin), Vec3A::from(dir), 0.0, f32::INFINITY);
+        let mut hit = obvhs::ray::RayHit::none();
+        self.bvh
+            .ray_traverse(ray, &mut hit, |ray, id| {
+                let f = self.bvh.primitive_indices[id];
+                crate::visibility::intersect(&self.tris[f as usize], ray)
+            })
+            .then(|| origin + dir * hit.t)
+    }
+
     /// Whether point `p` (centred frame) is seen from the eye, ignoring the faces `own`
     /// (the faces of the edge `p` lies on).
     pub fn is_visible(&self, cam: &Camera, p: Vec3, own: &[u32]) -> bool {

@@ -258,3 +258,55 @@ fn export_prints_commands_that_reproduce_its_files() {
     assert!(lines[0].contains("--hidden dashed") && lines[0].contains("--crease-angle 41"));
     assert!(lines[1].contains("--fill normals") && lines[1].contains("--zoom"));
 }
+
+/// A double click makes the surface point under the cursor the target: it moves to the
+/// image centre at the same scale (what was around it before is around the centre now).
+#[test]
+fn double_click_centres_the_point_under_the_cursor() {
+    if !can_run("double_click_centres_the_point_under_the_cursor") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bricks = asset("bricks.obj");
+    let (before, after) = (d.join("before.png"), d.join("after.png"));
+    std::fs::write(
+        d.join("script.txt"),
+        format!(
+            "wait\nscreenshot {}\ndoubleclick 100 120\nwait\nscreenshot {}\nquit\n",
+            s(&before),
+            s(&after)
+        ),
+    )
+    .unwrap();
+    let o = view(&[
+        s(&bricks),
+        "--view",
+        "front",
+        "--size",
+        "300x200",
+        "--script",
+        s(&d.join("script.txt")),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (a, b) = (decode_png(&before), decode_png(&after));
+    let at = |p: &resvg::tiny_skia::Pixmap, x: u32, y: u32| {
+        let c = p.pixel(x, y).unwrap().demultiply();
+        [c.red() as i32, c.green() as i32, c.blue() as i32]
+    };
+    let (mut same, mut total) = (0, 0);
+    for dy in 0..40 {
+        for dx in 0..40 {
+            let (p, q) = (at(&a, 80 + dx, 100 + dy), at(&b, 130 + dx, 80 + dy));
+            total += 1;
+            if p.iter().zip(&q).all(|(x, y)| (x - y).abs() <= 8) {
+                same += 1;
+            }
+        }
+    }
+    assert!(
+        same * 100 >= total * 97,
+        "{same} of {total} pixels moved with the point"
+    );
+    assert!(differing(&before, &after) > 1000, "the view did change");
+}

@@ -140,6 +140,8 @@ struct App {
     /// The model's dihedral histogram and suggested crease angle, for the panel.
     histogram: (Vec<usize>, Option<f32>),
     drag: Option<(MouseButton, winit::dpi::PhysicalPosition<f64>)>,
+    /// The last left click, for telling double clicks.
+    last_click: Option<(Instant, winit::dpi::PhysicalPosition<f64>)>,
     cursor: winit::dpi::PhysicalPosition<f64>,
     modifiers: ModifiersState,
     script: Vec<(usize, Command)>,
@@ -205,6 +207,7 @@ impl App {
             changed: Instant::now(),
             lines: None,
             drag: None,
+            last_click: None,
             cursor: Default::default(),
             modifiers: ModifiersState::empty(),
             script,
@@ -533,6 +536,7 @@ impl App {
                     self.request_lines();
                     Ok(())
                 }
+                Command::DoubleClick(x, y) => self.double_click(x, y),
                 Command::Wait => Ok(()),
                 Command::Screenshot(path) => self.screenshot(&path),
                 Command::Export(dir) => self.export(dir.as_deref()),
@@ -551,6 +555,16 @@ impl App {
                 self.redraw();
             }
         }
+    }
+
+    /// A double click at a pixel: the surface point there becomes the target.
+    fn double_click(&mut self, x: f32, y: f32) -> Result<()> {
+        if let Some(model) = self.model.clone() {
+            if self.orbit.set_target_at(&model, glam::Vec2::new(x, y))? {
+                self.request_lines();
+            }
+        }
+        Ok(())
     }
 
     /// A left drag: orbit about the target, or in FPS mode look about the eye.
@@ -806,7 +820,21 @@ impl ApplicationHandler<UserEvent> for App {
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
-                self.drag = (state == ElementState::Pressed).then_some((button, self.cursor));
+                let pressed = state == ElementState::Pressed;
+                self.drag = pressed.then_some((button, self.cursor));
+                if pressed && button == MouseButton::Left {
+                    let c = self.cursor;
+                    let double = self.last_click.is_some_and(|(t, p)| {
+                        t.elapsed() < Duration::from_millis(400)
+                            && (p.x - c.x).hypot(p.y - c.y) < 4.0
+                    });
+                    self.last_click = (!double).then_some((Instant::now(), c));
+                    if double {
+                        if let Err(e) = self.double_click(c.x as f32, c.y as f32) {
+                            self.fail(event_loop, e);
+                        }
+                    }
+                }
             }
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor = position;

@@ -23,6 +23,8 @@ pub struct Orbit {
     /// Once turned: target, unit direction to the eye and distance, in file
     /// coordinates.
     turned: Option<(DVec3, DVec3, f64)>,
+    /// The target was set by a double click (so it is not the options' own).
+    picked: bool,
 }
 
 impl Orbit {
@@ -31,6 +33,7 @@ impl Orbit {
         Orbit {
             options,
             turned: None,
+            picked: false,
         }
     }
 
@@ -46,7 +49,9 @@ impl Orbit {
                 *v != ViewPreset::Iso && d == dir && u == up
             });
             match preset {
-                Some(view) if o.perspective_fov_deg.is_none() && o.target.is_none() => {
+                Some(view)
+                    if o.perspective_fov_deg.is_none() && o.target.is_none() && !self.picked =>
+                {
                     o.view = view;
                     o.eye = None;
                 }
@@ -142,6 +147,44 @@ impl Orbit {
         Ok(())
     }
 
+    /// Double click at pixel `px`: the surface point under it (a BVH ray) becomes the
+    /// target, at the image centre, framed by the bounding sphere about it at the scale
+    /// the view had, so that orbiting now turns about that point. `false` when the ray
+    /// meets no surface.
+    pub fn set_target_at(&mut self, model: &Model, px: glam::Vec2) -> Result<bool> {
+        let cam = self.camera(model)?;
+        let d = (px - cam.center_px) / cam.scale;
+        let (origin, dir) = if cam.is_perspective() {
+            (cam.eye, cam.forward + cam.right * d.x - cam.true_up * d.y)
+        } else {
+            let on_plane = cam.target + cam.right * d.x - cam.true_up * d.y;
+            let back = model.mesh.diagonal as f32 * 2.0;
+            (on_plane - cam.forward * back, cam.forward)
+        };
+        let Some(hit) = model.first_hit(origin, dir) else {
+            return Ok(false);
+        };
+        let target = model.mesh.to_file_coords(hit);
+        let eye = model.mesh.to_file_coords(cam.eye);
+        let (dir, dist) = if cam.is_perspective() {
+            ((eye - target).normalize(), eye.distance(target))
+        } else {
+            let (_, dir, dist) = self.turned_or_current(model)?;
+            (dir, dist)
+        };
+        self.turned = Some((target, dir, dist));
+        self.picked = true;
+        self.options.fit = crate::camera::Fit::Sphere;
+        self.options.pan = (0.0, 0.0);
+        if !cam.is_perspective() {
+            // Keep the picture's size: the zoom that gives the scale it had.
+            self.options.zoom = 1.0;
+            let fitted = self.camera(model)?;
+            self.options.zoom = (cam.scale / fitted.scale) as f64;
+        }
+        Ok(true)
+    }
+
     /// Shifts the image by (dx, dy) pixels.
     pub fn pan_by(&mut self, dx: f32, dy: f32) {
         self.options.pan.0 += dx as f64;
@@ -162,6 +205,7 @@ impl Orbit {
         self.options.view = view;
         self.options.eye = None;
         self.turned = None;
+        self.picked = false;
         self.home();
     }
 

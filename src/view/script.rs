@@ -6,6 +6,7 @@
 //! drag DX DY       a left-button drag (orbit) of DX, DY pixels
 //! pan DX DY        a right-button drag (pan)
 //! wheel N          N wheel steps (negative: away)
+//! doubleclick X Y  a double click at pixel (X, Y): the surface point there is the target
 //! wait             until the lines of the current camera are exact and drawn
 //! screenshot PATH  the window's picture as PNG (after a wait)
 //! export [DIR]     Ctrl+S: STEM-N.svg and STEM-N.png, and the commands that make them
@@ -29,6 +30,8 @@ pub enum Command {
     Pan(f32, f32),
     /// Wheel steps.
     Wheel(f32),
+    /// A double click at a pixel.
+    DoubleClick(f32, f32),
     /// Until the lines are exact.
     Wait,
     /// The window's picture as PNG.
@@ -75,12 +78,17 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<(usize, Command)>> {
             ("drag", 2) => Command::Drag(num(0)?, num(1)?),
             ("pan", 2) => Command::Pan(num(0)? as f32, num(1)? as f32),
             ("wheel", 1) => Command::Wheel(num(0)? as f32),
+            ("doubleclick", 2) => Command::DoubleClick(num(0)? as f32, num(1)? as f32),
             ("wait", 0) => Command::Wait,
             ("screenshot", 1) => Command::Screenshot(PathBuf::from(rest[0])),
             ("export", 0) => Command::Export(None),
             ("export", 1) => Command::Export(Some(PathBuf::from(rest[0]))),
             ("quit", 0) => Command::Quit,
-            ("key" | "drag" | "pan" | "wheel" | "wait" | "screenshot" | "export" | "quit", _) => {
+            (
+                "key" | "drag" | "pan" | "wheel" | "doubleclick" | "wait" | "screenshot" | "export"
+                | "quit",
+                _,
+            ) => {
                 return Err(bad(&format!(
                     "`{head}` takes {} argument{}",
                     count(head),
@@ -96,7 +104,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<(usize, Command)>> {
 
 fn count(head: &str) -> usize {
     match head {
-        "drag" | "pan" => 2,
+        "drag" | "pan" | "doubleclick" => 2,
         "key" | "wheel" | "screenshot" => 1,
         _ => 0,
     }
