@@ -29,6 +29,8 @@
 //!    over a GPU Gooch tone fill as PNG.
 //!
 //! [`inspect`] reports a mesh's welding, topology and crease angles, reusing stages 1–5.
+//! `view` (feature `viewer`) is the interactive window: `render`'s frames with the lines of
+//! stages 4–6 recomputed on a worker thread as the camera moves.
 //!
 //! ```no_run
 //! use linework::{CameraOptions, LineOptions, Model, WeldOptions, ViewPreset};
