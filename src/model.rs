@@ -76,6 +76,17 @@ pub struct Model {
 impl Model {
     /// Loads and preprocesses an OBJ file.
     pub fn open(path: &Path, weld_options: &WeldOptions) -> Result<Model> {
+        Model::open_with(path, weld_options, |_| {})
+    }
+
+    /// [`Model::open`], calling `welded` with the welded mesh as soon as it is there,
+    /// before the edge table and the BVH are built (the viewer shows its fill then).
+    pub fn open_with(
+        path: &Path,
+        weld_options: &WeldOptions,
+        welded: impl FnOnce(&WeldedMesh),
+    ) -> Result<Model> {
+        let on_welded = welded;
         let t = Instant::now();
         let mesh = load_obj(path)?;
         let load = ms(t.elapsed());
@@ -86,6 +97,7 @@ impl Model {
         // The file's own triangle soup is not needed past welding: free it before the
         // edge table and the BVH take their memory.
         drop(mesh);
+        on_welded(&welded);
         let mut model = Model::from_welded(welded, input)?;
         model.stats.timings_ms.load = load;
         model.stats.timings_ms.weld = weld_ms;

@@ -197,6 +197,36 @@ impl Image {
     }
 }
 
+/// What the fill draws: a model's triangles, or a welded mesh's while its model is being
+/// prepared.
+#[derive(Clone, Copy)]
+pub struct FillMesh<'a> {
+    /// Identifies the mesh for the GPU's buffer cache: [`Model::id`], or another number
+    /// unique in the process.
+    pub id: u64,
+    /// Vertex positions (the centred frame).
+    pub positions: &'a [Vec3],
+    /// Triangles.
+    pub triangles: &'a [[u32; 3]],
+    /// Bounding-box diagonal (for depth padding).
+    pub diagonal: f64,
+    /// The model, for smooth shading (flat without it).
+    pub model: Option<&'a Model>,
+}
+
+impl<'a> FillMesh<'a> {
+    /// A prepared model's fill.
+    pub fn of(model: &'a Model) -> FillMesh<'a> {
+        FillMesh {
+            id: model.id(),
+            positions: &model.mesh.positions,
+            triangles: &model.topology.triangles,
+            diagonal: model.mesh.diagonal,
+            model: Some(model),
+        }
+    }
+}
+
 /// A rendered image on the GPU: `Rgba8Unorm`, one sample, usable as a copy source and a
 /// sampled texture.
 pub struct Frame {
@@ -535,6 +565,18 @@ impl Gpu {
         drawing: Option<&Drawing>,
         options: &RenderOptions,
     ) -> Result<(Frame, RenderTimings)> {
+        self.render_fill_frame(&FillMesh::of(model), camera, drawing, options)
+    }
+
+    /// [`Gpu::render_frame`] of any [`FillMesh`], e.g. a welded mesh whose edge table and
+    /// BVH are still being built (flat shading until then).
+    pub fn render_fill_frame(
+        &self,
+        mesh: &FillMesh,
+        camera: &Camera,
+        drawing: Option<&Drawing>,
+        options: &RenderOptions,
+    ) -> Result<(Frame, RenderTimings)> {
         let mut timings = RenderTimings::default();
         let (w, h) = (camera.width, camera.height);
         let samples = match options.msaa {
@@ -618,12 +660,12 @@ impl Gpu {
         let mut encoder = device.create_command_encoder(&Default::default());
         {
             let fill = options.tone.fill != Fill::None;
-            let flat = options.tone.shading == Shading::Flat;
-            let uniforms = fill_uniforms(model, camera, &options.tone);
+            let flat = options.tone.shading == Shading::Flat || mesh.model.is_none();
+            let uniforms = fill_uniforms(mesh.positions, mesh.diagonal, camera, &options.tone);
             let (_ubuf, bind) = self.uniforms("fill", bytemuck::bytes_of(&uniforms));
             let pipeline = if flat { &pipelines.2 } else { &pipelines.0 };
             let buffers =
-                fill.then(|| self.fill_buffers(model, flat, options.tone.crease_angle_deg));
+                fill.then(|| self.fill_buffers(mesh, flat, options.tone.crease_angle_deg));
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("fill"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -787,44 +829,41 @@ impl Gpu {
     /// The fill's vertex (and index) buffers for `model`: uploaded once and kept while
     /// the same model is drawn with the same shading (the viewer draws many frames of
     /// one model; the dragon's are 15 MB).
-    fn fill_buffers(&self, model: &Model, flat: bool, crease_deg: f32) -> FillBuffers {
-        let key = (
-            model.id(),
-            flat,
-            if flat { 0 } else { crease_deg.to_bits() },
-        );
+    fn fill_buffers(&self, mesh: &FillMesh, flat: bool, crease_deg: f32) -> FillBuffers {
+        let key = (mesh.id, flat, if flat { 0 } else { crease_deg.to_bits() });
         let mut cache = self.fill_cache.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(b) = cache.as_ref().filter(|b| b.key == key) {
             return b.clone();
         }
         // Flat: shared positions + indices (normals from derivatives in the shader);
         // smooth: a (position, normal) vertex per corner.
-        let b = if flat {
-            FillBuffers {
+        let b = match mesh.model.filter(|_| !flat) {
+            None => FillBuffers {
                 key,
                 vertices: self.buffer(
                     "fill vertices",
-                    bytemuck::cast_slice(&model.mesh.positions),
+                    bytemuck::cast_slice(mesh.positions),
                     wgpu::BufferUsages::VERTEX,
                 ),
                 indices: Some(self.buffer(
                     "fill indices",
-                    bytemuck::cast_slice(&model.topology.triangles),
+                    bytemuck::cast_slice(mesh.triangles),
                     wgpu::BufferUsages::INDEX,
                 )),
-                count: model.topology.triangles.len() as u32 * 3,
-            }
-        } else {
-            let smooth = smooth_vertices(model, crease_deg);
-            FillBuffers {
-                key,
-                vertices: self.buffer(
-                    "fill vertices",
-                    bytemuck::cast_slice(&smooth),
-                    wgpu::BufferUsages::VERTEX,
-                ),
-                indices: None,
-                count: (smooth.len() / 6) as u32,
+                count: mesh.triangles.len() as u32 * 3,
+            },
+            Some(model) => {
+                let smooth = smooth_vertices(model, crease_deg);
+                FillBuffers {
+                    key,
+                    vertices: self.buffer(
+                        "fill vertices",
+                        bytemuck::cast_slice(&smooth),
+                        wgpu::BufferUsages::VERTEX,
+                    ),
+                    indices: None,
+                    count: (smooth.len() / 6) as u32,
+                }
             }
         };
         *cache = Some(b.clone());
@@ -963,21 +1002,24 @@ pub fn clip_matrix(camera: &Camera, near: f32, far: f32) -> Mat4 {
     Mat4::from_cols(rx, ry, rz, rw).transpose()
 }
 
-fn fill_uniforms(model: &Model, camera: &Camera, tone: &ToneOptions) -> FillUniforms {
+fn fill_uniforms(
+    positions: &[Vec3],
+    diagonal: f64,
+    camera: &Camera,
+    tone: &ToneOptions,
+) -> FillUniforms {
     // Depth range of the model along the view direction, padded.
     let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-    for &p in &model.mesh.positions {
+    for &p in positions {
         let d = camera.depth(p);
         lo = lo.min(d);
         hi = hi.max(d);
     }
     // Padded relative to the model size too: a flat model seen face-on has no depth
     // range, and its depth must still sit well inside [near, far] in f32.
-    let pad = (hi - lo) * 0.01 + 1e-3 * model.mesh.diagonal as f32;
+    let pad = (hi - lo) * 0.01 + 1e-3 * diagonal as f32;
     let near = match camera.projection {
-        Projection::Perspective { .. } => {
-            (lo - pad).max(crate::camera::NEAR_REL * model.mesh.diagonal as f32)
-        }
+        Projection::Perspective { .. } => (lo - pad).max(crate::camera::NEAR_REL * diagonal as f32),
         Projection::Orthographic => lo - pad,
     };
     let far = hi + pad;

@@ -37,7 +37,7 @@ use crate::error::{Error, Result};
 use crate::model::{LineOptions, Model};
 use crate::output::HiddenLines;
 use crate::render::{Fill, Gpu, RenderOptions};
-use crate::weld::WeldOptions;
+use crate::weld::{WeldOptions, WeldedMesh};
 pub use orbit::Orbit;
 use script::Command;
 
@@ -76,7 +76,11 @@ pub fn run(mesh: &Path, options: ViewOptions) -> Result<()> {
     {
         let (proxy, path, weld) = (proxy.clone(), mesh.to_owned(), options.weld);
         std::thread::spawn(move || {
-            let model = Model::open(&path, &weld).map(Arc::new);
+            let preview = proxy.clone();
+            let model = Model::open_with(&path, &weld, |welded| {
+                let _ = preview.send_event(UserEvent::Welded(Arc::new(welded.clone())));
+            })
+            .map(Arc::new);
             let _ = proxy.send_event(UserEvent::Model(model));
         });
     }
@@ -95,6 +99,8 @@ pub fn run(mesh: &Path, options: ViewOptions) -> Result<()> {
 
 /// What the threads tell the window.
 enum UserEvent {
+    /// The mesh is loaded and welded: its fill can be shown while the model is prepared.
+    Welded(Arc<WeldedMesh>),
     /// The model is ready (or failed to load).
     Model(Result<Arc<Model>>),
     /// Lines for request `id`, and how long they took.
@@ -120,12 +126,15 @@ struct Screen {
 }
 
 struct App {
+    started: Instant,
     mesh: PathBuf,
     title: String,
     options: ViewOptions,
     proxy: EventLoopProxy<UserEvent>,
     screen: Option<Screen>,
     model: Option<Arc<Model>>,
+    /// The welded mesh, shown (its fill) until the model is ready, with its buffer id.
+    preview: Option<(Arc<WeldedMesh>, u64)>,
     orbit: Orbit,
     worker: Option<mpsc::Sender<Request>>,
     /// The latest request, and when the camera last changed.
@@ -156,6 +165,9 @@ struct App {
 /// Frame and line timings for `--timings`.
 #[derive(Default)]
 struct Stats {
+    /// From the start to the first fill on screen, and to the first exact lines.
+    first_fill_ms: Option<f64>,
+    first_lines_ms: Option<f64>,
     frames_ms: Vec<f64>,
     /// From the camera's last change to its exact lines on screen.
     latencies_ms: Vec<f64>,
@@ -172,8 +184,11 @@ impl Stats {
                 _ => "none".to_owned(),
             }
         };
+        let opt = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.0} ms"));
         eprintln!(
-            "linework view: {} frames ({}); lines exact after the camera rests: {}; per view: {}",
+            "linework view: fill shown after {}, exact lines after {}; {} frames ({}); lines exact after the camera rests: {}; per view: {}",
+            opt(self.first_fill_ms),
+            opt(self.first_lines_ms),
             self.frames_ms.len(),
             summary(&mut self.frames_ms),
             summary(&mut self.latencies_ms),
@@ -189,6 +204,7 @@ impl App {
             None => (None, Vec::new()),
         };
         App {
+            started: Instant::now(),
             mesh: mesh.to_owned(),
             title: format!(
                 "{} — linework",
@@ -202,6 +218,7 @@ impl App {
             proxy,
             screen: None,
             model: None,
+            preview: None,
             worker: None,
             latest: 0,
             changed: Instant::now(),
@@ -267,7 +284,31 @@ impl App {
     /// exact lines when they are there, else the last lines reprojected and grey.
     fn frame(&self, full_quality: bool) -> Option<Result<crate::render::Frame>> {
         let screen = self.screen.as_ref()?;
-        let model = self.model.as_ref()?;
+        let Some(model) = self.model.as_ref() else {
+            // Only the welded mesh so far: its flat fill, no lines.
+            let (mesh, id) = self.preview.as_ref()?;
+            let camera = Camera::new(
+                &self.orbit.camera_options(),
+                &mesh.positions,
+                mesh.center,
+                mesh.diagonal,
+            );
+            let fill = crate::render::FillMesh {
+                id: *id,
+                positions: &mesh.positions,
+                triangles: &mesh.triangles,
+                diagonal: mesh.diagonal,
+                model: None,
+            };
+            let mut options = self.options.render.clone();
+            options.msaa = 1;
+            return Some(camera.and_then(|c| {
+                screen
+                    .gpu
+                    .render_fill_frame(&fill, &c, None, &options)
+                    .map(|(f, _)| f)
+            }));
+        };
         let camera = match self.orbit.camera(model) {
             Ok(c) => c,
             Err(e) => return Some(Err(e)),
@@ -373,6 +414,11 @@ impl App {
             screen.window.request_redraw();
         }
         self.stats.frames_ms.push(crate::model::ms(t.elapsed()));
+        let since = crate::model::ms(self.started.elapsed());
+        self.stats.first_fill_ms.get_or_insert(since);
+        if self.exact() && self.show_lines {
+            self.stats.first_lines_ms.get_or_insert(since);
+        }
         self.script_frame_pending = false;
         if lines_changed {
             self.request_lines();
@@ -713,6 +759,13 @@ impl ApplicationHandler<UserEvent> for App {
 
     fn user_event(&mut self, event_loop: &ActiveEventLoop, event: UserEvent) {
         match event {
+            UserEvent::Welded(mesh) => {
+                static PREVIEWS: std::sync::atomic::AtomicU64 =
+                    std::sync::atomic::AtomicU64::new(1 << 62);
+                let id = PREVIEWS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                self.preview = Some((mesh, id));
+                self.redraw();
+            }
             UserEvent::Model(Err(e)) => self.fail(event_loop, e),
             UserEvent::Model(Ok(model)) => {
                 let (tx, rx) = mpsc::channel::<Request>();
@@ -741,6 +794,7 @@ impl ApplicationHandler<UserEvent> for App {
                 let suggestion = crate::inspect::suggest_crease_angle(&histogram).0;
                 self.histogram = (histogram, suggestion);
                 self.model = Some(model);
+                self.preview = None;
                 self.worker = Some(tx);
                 if let Some(s) = &self.screen {
                     s.window.set_title(&self.title);
