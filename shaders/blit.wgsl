@@ -1,7 +1,10 @@
 // The viewer's frame (rendered exactly as `render` renders its PNG) copied to the window,
-// pixel for pixel: a triangle covering the screen, each pixel loaded, not filtered.
+// pixel for pixel: a triangle covering the screen, each pixel loaded, not filtered. A
+// draft frame (half size, while the camera moves) is scaled up by `scale`.
 
 @group(0) @binding(0) var image: texture_2d<f32>;
+// xy: frame pixels per window pixel (1 for a full frame).
+@group(0) @binding(1) var<uniform> scale: vec4<f32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
@@ -12,5 +15,6 @@ fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
 
 @fragment
 fn fs_main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
-    return textureLoad(image, vec2<i32>(p.xy), 0);
+    let dims = vec2<i32>(textureDimensions(image)) - vec2<i32>(1, 1);
+    return textureLoad(image, min(vec2<i32>(p.xy * scale.xy), dims), 0);
 }

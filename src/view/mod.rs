@@ -168,7 +168,10 @@ struct Stats {
     /// From the start to the first fill on screen, and to the first exact lines.
     first_fill_ms: Option<f64>,
     first_lines_ms: Option<f64>,
+    /// Frames drawn while lines were being computed (drafts), and the others.
     frames_ms: Vec<f64>,
+    resting_ms: Vec<f64>,
+    last_frame_ms: f64,
     /// From the camera's last change to its exact lines on screen.
     latencies_ms: Vec<f64>,
     /// The per-view time of each exact drawing.
@@ -186,11 +189,13 @@ impl Stats {
         };
         let opt = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.0} ms"));
         eprintln!(
-            "linework view: fill shown after {}, exact lines after {}; {} frames ({}); lines exact after the camera rests: {}; per view: {}",
+            "linework view: fill shown after {}, exact lines after {}; {} frames while lines were computed ({}), {} with exact lines ({}); lines exact after the camera rests: {}; per view: {}",
             opt(self.first_fill_ms),
             opt(self.first_lines_ms),
             self.frames_ms.len(),
             summary(&mut self.frames_ms),
+            self.resting_ms.len(),
+            summary(&mut self.resting_ms),
             summary(&mut self.latencies_ms),
             summary(&mut self.lines_ms)
         );
@@ -309,7 +314,7 @@ impl App {
                     .map(|(f, _)| f)
             }));
         };
-        let camera = match self.orbit.camera(model) {
+        let mut camera = match self.orbit.camera(model) {
             Ok(c) => c,
             Err(e) => return Some(Err(e)),
         };
@@ -317,6 +322,20 @@ impl App {
         options.lines = self.show_lines;
         options.svg.hidden = self.options.lines.hidden;
         let exact = self.exact();
+        if !exact && !full_quality {
+            // A draft while the camera moves: half the size (the window scales it up),
+            // so that the line worker gets the cores sooner.
+            camera = draft(camera);
+            let w = &mut options.svg;
+            for x in [
+                &mut w.silhouette_width,
+                &mut w.boundary_width,
+                &mut w.crease_width,
+                &mut w.hidden_width,
+            ] {
+                *x *= 0.5;
+            }
+        }
         let reprojected;
         let drawing = match &self.lines {
             Some((_, d)) if exact => Some(d),
@@ -358,13 +377,33 @@ impl App {
         };
         let device = screen.gpu.device();
         let source = frame.texture.create_view(&Default::default());
+        let scale = [
+            frame.texture.width() as f32 / screen.config.width as f32,
+            frame.texture.height() as f32 / screen.config.height as f32,
+            0.0,
+            0.0,
+        ];
+        let scale = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("blit scale"),
+                contents: bytemuck::cast_slice(&scale),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("blit"),
             layout: &screen.blit_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&source),
-            }],
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&source),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: scale.as_entire_binding(),
+                },
+            ],
         });
         let view = target.texture.create_view(&Default::default());
         let mut encoder = device.create_command_encoder(&Default::default());
@@ -392,7 +431,7 @@ impl App {
         screen.gpu.queue().submit([encoder.finish()]);
         let numbers = panel::Numbers {
             stats: self.lines.as_ref().map(|(_, d)| d.stats),
-            frame_ms: self.stats.frames_ms.last().copied().unwrap_or(0.0),
+            frame_ms: self.stats.last_frame_ms,
             histogram: self.histogram.0.clone(),
             suggestion: self.histogram.1,
         };
@@ -413,7 +452,13 @@ impl App {
         if again {
             screen.window.request_redraw();
         }
-        self.stats.frames_ms.push(crate::model::ms(t.elapsed()));
+        let took = crate::model::ms(t.elapsed());
+        self.stats.last_frame_ms = took;
+        if self.exact() {
+            self.stats.resting_ms.push(took);
+        } else {
+            self.stats.frames_ms.push(took);
+        }
         let since = crate::model::ms(self.started.elapsed());
         self.stats.first_fill_ms.get_or_insert(since);
         if self.exact() && self.show_lines {
@@ -929,6 +974,17 @@ impl ApplicationHandler<UserEvent> for App {
     }
 }
 
+/// `camera` at half the image size (at least one pixel).
+fn draft(mut camera: Camera) -> Camera {
+    let (w, h) = ((camera.width / 2).max(1), (camera.height / 2).max(1));
+    let f = w as f32 / camera.width as f32;
+    camera.width = w;
+    camera.height = h;
+    camera.scale *= f;
+    camera.center_px *= f;
+    camera
+}
+
 /// `drawing`'s polylines moved to where `camera` sees their 3D points.
 fn reproject(drawing: &Drawing, model: &Model, camera: &Camera) -> Drawing {
     let mut d = drawing.clone();
@@ -953,16 +1009,28 @@ fn blit_pipeline(
     });
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("blit"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
             },
-            count: None,
-        }],
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+        ],
     });
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("blit"),
