@@ -718,7 +718,7 @@ impl App {
     fn open_screen(&mut self, event_loop: &ActiveEventLoop) -> Result<Screen> {
         let (w, h) = self.options.camera.size;
         let attributes = Window::default_attributes()
-            .with_title(format!("{} (loading…)", self.title))
+            .with_title(format!("{} (loading the mesh…)", self.title))
             .with_inner_size(winit::dpi::PhysicalSize::new(w, h))
             .with_resizable(true);
         let window = Arc::new(
@@ -808,6 +808,13 @@ impl ApplicationHandler<UserEvent> for App {
                 static PREVIEWS: std::sync::atomic::AtomicU64 =
                     std::sync::atomic::AtomicU64::new(1 << 62);
                 let id = PREVIEWS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if let Some(s) = &self.screen {
+                    s.window.set_title(&format!(
+                        "{} (preparing: {} triangles, edge table and BVH…)",
+                        self.title,
+                        mesh.triangles.len()
+                    ));
+                }
                 self.preview = Some((mesh, id));
                 self.redraw();
             }
