@@ -209,7 +209,12 @@ pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
     };
     if path.as_os_str() == "-" {
         let mut out = std::io::stdout().lock();
-        return out.write_all(bytes).and_then(|_| out.flush()).map_err(err);
+        return match out.write_all(bytes).and_then(|_| out.flush()) {
+            // The reader closed the pipe (`| head`): it wants no more, which is not a
+            // failure (as ripgrep ends).
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            r => r.map_err(err),
+        };
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_owned(),

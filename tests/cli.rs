@@ -605,3 +605,23 @@ fn turntable_frames_share_scale_and_centre() {
         );
     }
 }
+
+/// `-o -` into a pipe the reader closes early (`| head -c 10`) ends quietly with exit 0.
+#[test]
+fn closed_pipe_ends_quietly() {
+    use std::io::Read;
+    let dragon = shared_mesh("stanford-dragon.obj");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args(["draw", s(&dragon), "--format", "json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 10];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The pipe's read end is dropped here: the rest of the JSON cannot be written.
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(&first[..1], b"{");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).is_empty(), "quiet: {}", stderr(&o));
+}
