@@ -240,7 +240,7 @@ pub fn brick(name: &str, origin: DVec3, nx: u32, nz: u32) -> Vec<Part> {
 /// with one group per face. Plan view in XZ, thickness along +Y.
 pub fn bracket(cells: u32, h: f64, t: f64, r: f64, fillet: f64, samples: u32) -> Vec<Part> {
     assert!(
-        samples % 8 == 0,
+        samples.is_multiple_of(8),
         "samples must be a multiple of 8 so the corners are sampled"
     );
     let width = 2.0 * h * cells as f64;
