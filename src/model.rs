@@ -79,14 +79,13 @@ impl Model {
         Model::open_with(path, weld_options, |_| {})
     }
 
-    /// [`Model::open`], calling `welded` with the welded mesh as soon as it is there,
+    /// [`Model::open`], calling `on_welded` with the welded mesh as soon as it is there,
     /// before the edge table and the BVH are built (the viewer shows its fill then).
     pub fn open_with(
         path: &Path,
         weld_options: &WeldOptions,
-        welded: impl FnOnce(&WeldedMesh),
+        on_welded: impl FnOnce(&WeldedMesh),
     ) -> Result<Model> {
-        let on_welded = welded;
         let t = Instant::now();
         let mesh = load_obj(path)?;
         let load = ms(t.elapsed());

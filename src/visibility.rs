@@ -240,13 +240,16 @@ pub fn resolve(
                         t1,
                         visible,
                     };
-                    if cand.self_hidden {
-                        let pieces = if keep_hidden {
+                    // The whole edge as one hidden piece (or nothing when hidden lines go).
+                    let hidden_whole = || {
+                        if keep_hidden {
                             vec![piece(tl, th, false)]
                         } else {
                             Vec::new()
-                        };
-                        return (pieces, 0, 0);
+                        }
+                    };
+                    if cand.self_hidden {
+                        return (hidden_whole(), 0, 0);
                     }
                     let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
                     let (a, wa) = camera.project(pa);
@@ -255,12 +258,7 @@ pub fn resolve(
                     if occlusion.as_ref().is_some_and(|o| {
                         o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0)
                     }) {
-                        let pieces = if keep_hidden {
-                            vec![piece(tl, th, false)]
-                        } else {
-                            Vec::new()
-                        };
-                        return (pieces, 0, 1);
+                        return (hidden_whole(), 0, 1);
                     }
                     splits.clear();
                     splits.push(tl);

@@ -519,17 +519,15 @@ impl App {
             "arrowright" => tone.alpha += 0.05,
             "arrowup" => tone.beta += 0.05,
             "arrowdown" => tone.beta -= 0.05,
-            "[" | "]" => {
-                let step = if shift { 5.0 } else { 1.0 } * if key == "[" { -1.0 } else { 1.0 };
-                let a = (self.options.lines.crease_angle_deg + step).clamp(0.0, 180.0);
-                self.options.lines.crease_angle_deg = a;
-                self.options.render.tone.crease_angle_deg = a;
-                lines_changed = true;
-            }
-            "{" | "}" => {
-                // Shift+[ arrives as `{` on most layouts.
-                let step = if key == "{" { -5.0 } else { 5.0 };
-                let a = (self.options.lines.crease_angle_deg + step).clamp(0.0, 180.0);
+            // Shift+[ arrives as `{` on most layouts.
+            "[" | "]" | "{" | "}" => {
+                let step = if shift || key == "{" || key == "}" {
+                    5.0
+                } else {
+                    1.0
+                };
+                let sign = if key == "[" || key == "{" { -1.0 } else { 1.0 };
+                let a = (self.options.lines.crease_angle_deg + sign * step).clamp(0.0, 180.0);
                 self.options.lines.crease_angle_deg = a;
                 self.options.render.tone.crease_angle_deg = a;
                 lines_changed = true;

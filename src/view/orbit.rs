@@ -73,16 +73,8 @@ impl Orbit {
     pub fn drag(&mut self, model: &Model, dx: f64, dy: f64) -> Result<()> {
         let (target, mut dir, dist) = self.turned_or_current(model)?;
         let up = self.up();
-        dir = DQuat::from_axis_angle(up, (-DEGREES_PER_PIXEL * dx).to_radians()) * dir;
-        // Raise or lower the eye, never over the pole.
-        let toward_up = (up - dir * dir.dot(up)).normalize_or_zero();
-        if toward_up != DVec3::ZERO && dy != 0.0 {
-            let a = (DEGREES_PER_PIXEL * dy).to_radians();
-            let turned = (dir * a.cos() + toward_up * a.sin()).normalize();
-            if turned.dot(up).abs() < 0.5f64.to_radians().cos() {
-                dir = turned;
-            }
-        }
+        // Dragging down raises the eye.
+        dir = turn(dir, up, dx, dy);
         // Whole quarter turns land exactly on the axes, so that 360 px from the front
         // view is the left view itself, not one rounding away from it (axis-aligned
         // geometry has lines exactly edge-on there).
@@ -121,15 +113,8 @@ impl Orbit {
         let (target, dir, dist) = self.turned_or_current(model)?;
         let eye = target + dir * dist;
         let up = self.up();
-        let mut forward = DQuat::from_axis_angle(up, (-DEGREES_PER_PIXEL * dx).to_radians()) * -dir;
-        let toward_up = (up - forward * forward.dot(up)).normalize_or_zero();
-        if toward_up != DVec3::ZERO {
-            let a = (-DEGREES_PER_PIXEL * dy).to_radians();
-            let turned = (forward * a.cos() + toward_up * a.sin()).normalize();
-            if turned.dot(up).abs() < 0.5f64.to_radians().cos() {
-                forward = turned;
-            }
-        }
+        // Dragging up looks up.
+        let forward = turn(-dir, up, dx, -dy);
         self.turned = Some((eye + forward * dist, -forward, dist));
         Ok(())
     }
@@ -244,6 +229,23 @@ impl Orbit {
     pub fn home(&mut self) {
         self.options.zoom = 1.0;
         self.options.pan = (0.0, 0.0);
+    }
+}
+
+/// `v` turned about `up` by a drag of (dx, dy) pixels: `dx` right turns it clockwise seen
+/// from above, `dy` down tilts it toward `up`; it never passes within 0.5° of the pole.
+fn turn(v: DVec3, up: DVec3, dx: f64, dy: f64) -> DVec3 {
+    let v = DQuat::from_axis_angle(up, (-DEGREES_PER_PIXEL * dx).to_radians()) * v;
+    let toward_up = (up - v * v.dot(up)).normalize_or_zero();
+    if toward_up == DVec3::ZERO || dy == 0.0 {
+        return v;
+    }
+    let a = (DEGREES_PER_PIXEL * dy).to_radians();
+    let turned = (v * a.cos() + toward_up * a.sin()).normalize();
+    if turned.dot(up).abs() < 0.5f64.to_radians().cos() {
+        turned
+    } else {
+        v
     }
 }
 
