@@ -46,20 +46,16 @@ pub fn chain(model: &Model, camera: &Camera, pieces: &[Piece]) -> Vec<Polyline> 
 
 /// The mesh vertex at an end of a piece, or `NONE` for a split point inside the edge.
 fn end_vertex(model: &Model, p: &Piece, end: usize) -> u32 {
-    let e = model.topology.edges[p.edge as usize];
+    let v = model.line_ends(p.edge);
     match end {
-        0 if p.t0 == 0.0 => e.v[0],
-        1 if p.t1 == 1.0 => e.v[1],
+        0 if p.t0 == 0.0 => v[0],
+        1 if p.t1 == 1.0 => v[1],
         _ => NONE,
     }
 }
 
 fn end_point(model: &Model, p: &Piece, end: usize) -> Vec3 {
-    let e = model.topology.edges[p.edge as usize];
-    let (a, b) = (
-        model.mesh.positions[e.v[0] as usize],
-        model.mesh.positions[e.v[1] as usize],
-    );
+    let (a, b) = model.line_points(p.edge);
     a.lerp(b, if end == 0 { p.t0 } else { p.t1 })
 }
 

@@ -26,11 +26,32 @@ pub enum LineKind {
     Boundary,
     /// A sharp edge: the dihedral angle is at least the crease angle.
     Crease,
+    /// Between faces of different objects (or materials): each part's outline in an
+    /// assembly, even where the surface is flat. Off by default.
+    Border,
+    /// Where two triangles of the mesh pass through each other (of two objects, or of one
+    /// object with itself): computed once per model.
+    Intersection,
 }
 
 impl LineKind {
-    /// All kinds, in priority order.
-    pub const ALL: [LineKind; 3] = [LineKind::Silhouette, LineKind::Boundary, LineKind::Crease];
+    /// All kinds, in priority order (an edge that is several is reported as the first).
+    pub const ALL: [LineKind; 5] = [
+        LineKind::Silhouette,
+        LineKind::Boundary,
+        LineKind::Crease,
+        LineKind::Border,
+        LineKind::Intersection,
+    ];
+
+    /// The order layers are drawn in: thin lines first, the outline on top.
+    pub const DRAW_ORDER: [LineKind; 5] = [
+        LineKind::Border,
+        LineKind::Crease,
+        LineKind::Intersection,
+        LineKind::Boundary,
+        LineKind::Silhouette,
+    ];
 
     /// Lower-case name, as in the SVG ids and the JSON.
     pub fn name(self) -> &'static str {
@@ -38,6 +59,8 @@ impl LineKind {
             LineKind::Silhouette => "silhouette",
             LineKind::Boundary => "boundary",
             LineKind::Crease => "crease",
+            LineKind::Border => "border",
+            LineKind::Intersection => "intersection",
         }
     }
 
@@ -47,13 +70,13 @@ impl LineKind {
     }
 }
 
-/// A set of line kinds. Default: all three.
+/// A set of line kinds. Default: all but [`LineKind::Border`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct KindSet(u8);
 
 impl KindSet {
     /// Every kind.
-    pub const ALL: KindSet = KindSet(0b111);
+    pub const ALL: KindSet = KindSet(0b11111);
     /// No kind.
     pub const NONE: KindSet = KindSet(0);
 
@@ -75,8 +98,18 @@ impl KindSet {
 
 impl Default for KindSet {
     fn default() -> Self {
-        KindSet::ALL
+        KindSet::ALL.toggled(LineKind::Border)
     }
+}
+
+/// What a [`LineKind::Border`] separates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BorderBy {
+    /// Faces of different objects (OBJ `o`/`g`, one per LDraw part). The default.
+    #[default]
+    Object,
+    /// Faces of different materials.
+    Material,
 }
 
 /// An edge to draw in this view.
@@ -105,6 +138,10 @@ pub struct Classification {
 /// Classifies every edge for `camera`. `crease_deg` is the crease threshold, `kinds` the
 /// kinds to draw. `eye_outside` tells, per component, whether the eye is certainly
 /// outside it (for the self-hidden shortcut).
+///
+/// `parts` gives each face's part (object or material) for [`LineKind::Border`]: an edge
+/// that is no other kind is a border where its two faces' parts differ.
+#[allow(clippy::too_many_arguments)]
 pub fn classify(
     topo: &Topology,
     positions: &[Vec3],
@@ -112,6 +149,7 @@ pub fn classify(
     crease_deg: f32,
     kinds: KindSet,
     eye_outside: &[bool],
+    parts: &[u32],
 ) -> Classification {
     classify_impl(
         topo,
@@ -121,6 +159,7 @@ pub fn classify(
         kinds,
         eye_outside,
         false,
+        parts,
     )
 }
 
@@ -142,9 +181,11 @@ pub fn classify_every_edge(
         KindSet::ALL,
         eye_outside,
         true,
+        &[],
     )
 }
 
+#[allow(clippy::too_many_arguments)]
 fn classify_impl(
     topo: &Topology,
     positions: &[Vec3],
@@ -153,7 +194,9 @@ fn classify_impl(
     kinds: KindSet,
     eye_outside: &[bool],
     every_edge: bool,
+    parts: &[u32],
 ) -> Classification {
+    let borders = kinds.contains(LineKind::Border) && parts.len() == topo.triangles.len();
     let front: Vec<bool> = topo
         .triangles
         .par_iter()
@@ -176,6 +219,10 @@ fn classify_impl(
                     let comp = topo.component[f0] as usize;
                     let hidden = !front[f0] && topo.component_closed[comp] && eye_outside[comp];
                     (Some(LineKind::Crease), hidden)
+                } else if borders && parts[f0] != parts[f1] {
+                    let comp = topo.component[f0] as usize;
+                    let hidden = !front[f0] && topo.component_closed[comp] && eye_outside[comp];
+                    (Some(LineKind::Border), hidden)
                 } else {
                     (None, false)
                 }
@@ -186,7 +233,7 @@ fn classify_impl(
     let mut contours = Vec::new();
     for (id, &(kind, self_hidden)) in kinds_of.iter().enumerate() {
         let Some(kind) = kind else { continue };
-        let contour = kind != LineKind::Crease;
+        let contour = matches!(kind, LineKind::Silhouette | LineKind::Boundary);
         if contour {
             contours.push(id as u32);
         }

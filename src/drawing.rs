@@ -68,6 +68,9 @@ pub struct Timings {
     pub adjacency: f64,
     /// BVH build.
     pub bvh: f64,
+    /// Finding the intersection lines (once per model, on the first view that draws
+    /// them; 0 when none asks).
+    pub intersections: f64,
     /// Facing and edge classification.
     pub classify: f64,
     /// Splitting and ray tests.

@@ -51,6 +51,7 @@ pub mod classify;
 pub mod drawing;
 pub mod error;
 pub mod inspect;
+pub mod intersect;
 pub mod load;
 pub mod model;
 pub mod occlusion;
@@ -65,7 +66,7 @@ pub mod weld;
 
 pub use adjacency::{Topology, NO_FACE};
 pub use camera::{Camera, CameraOptions, Fit, Projection, ViewPreset};
-pub use classify::{KindSet, LineKind};
+pub use classify::{BorderBy, KindSet, LineKind};
 pub use drawing::{CameraInfo, Drawing, Polyline, Stats, Timings};
 pub use error::{Error, Result};
 pub use load::{load_obj, Mesh};

@@ -14,9 +14,10 @@ use rayon::prelude::*;
 
 use crate::adjacency::Topology;
 use crate::camera::{Camera, CameraOptions};
-use crate::classify::{classify, KindSet};
+use crate::classify::{classify, BorderBy, Candidate, KindSet, LineKind};
 use crate::drawing::{CameraInfo, Drawing, Stats, Timings};
 use crate::error::Result;
+use crate::intersect::Intersections;
 use crate::load::{load_obj, Mesh};
 use crate::output::HiddenLines;
 use crate::visibility::{resolve, Occlusion, RAY_OFFSET_REL};
@@ -37,6 +38,10 @@ pub struct LineOptions {
     /// Prove pieces hidden with an occlusion buffer before casting rays (the same
     /// drawing, sooner). Default: [`Occlusion::Auto`].
     pub occlusion: Occlusion,
+    /// What [`LineKind::Border`] lines separate. Default: objects.
+    ///
+    /// [`LineKind::Border`]: crate::LineKind::Border
+    pub border_by: BorderBy,
 }
 
 impl Default for LineOptions {
@@ -44,9 +49,10 @@ impl Default for LineOptions {
         LineOptions {
             crease_angle_deg: 40.0,
             hidden: HiddenLines::Hide,
-            kinds: KindSet::ALL,
+            kinds: KindSet::default(),
             min_length_px: 0.0,
             occlusion: Occlusion::Auto,
+            border_by: BorderBy::Object,
         }
     }
 }
@@ -66,6 +72,8 @@ pub struct Model {
     /// Where each edge pierces other triangles: view-independent, computed the first
     /// time a view asks for the edge and kept for all later views.
     piercings: PiercingCache,
+    /// The intersection lines, computed the first time a view asks for them.
+    intersections: std::sync::OnceLock<IntersectionLines>,
     /// Unique in the process: what caches of this model's data (the GPU's fill
     /// buffers) are keyed by.
     id: u64,
@@ -179,6 +187,7 @@ impl Model {
             tris,
             component_bounds,
             piercings,
+            intersections: Default::default(),
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
                 NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
@@ -211,6 +220,9 @@ impl Model {
     /// Draws one view with a concrete camera.
     pub fn draw_with(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
         let mut stats = self.stats;
+        if lines.kinds.contains(LineKind::Intersection) {
+            stats.timings_ms.intersections = self.intersections().ms;
+        }
         let t = Instant::now();
         let eye_outside = self.eye_outside(cam);
         let cls = classify(
@@ -220,7 +232,21 @@ impl Model {
             lines.crease_angle_deg,
             lines.kinds,
             &eye_outside,
+            match lines.border_by {
+                BorderBy::Object => &self.mesh.triangle_objects,
+                BorderBy::Material => &self.mesh.triangle_materials,
+            },
         );
+        let mut cls = cls;
+        if lines.kinds.contains(LineKind::Intersection) {
+            let ne = self.topology.edges.len() as u32;
+            let n = self.intersections().lines.ends.len() as u32;
+            cls.candidates.extend((ne..ne + n).map(|edge| Candidate {
+                edge,
+                kind: LineKind::Intersection,
+                self_hidden: false,
+            }));
+        }
         stats.timings_ms.classify = ms(t.elapsed());
         stats.candidate_edges = cls.candidates.len();
 
@@ -297,6 +323,112 @@ impl Model {
     }
 }
 
+/// A model's intersection segments, with where each is pierced by a third triangle.
+pub struct IntersectionLines {
+    /// The segments.
+    pub lines: Intersections,
+    /// Time taken to find them (milliseconds).
+    pub ms: f64,
+    /// Per segment, found when a view first asks: where another triangle pierces it.
+    piercings: PiercingCache,
+}
+
+/// Lines and their end points have one id space: ids below the edge (vertex) count are
+/// mesh edges (vertices), the ones above are intersection segments (their end points).
+impl Model {
+    /// The intersection lines, found on the first call (a walk of the BVH against
+    /// itself) and kept.
+    pub fn intersections(&self) -> &IntersectionLines {
+        self.intersections.get_or_init(|| {
+            let t = Instant::now();
+            let topo = &self.topology;
+            let lines = crate::intersect::find(
+                &self.mesh.positions,
+                &topo.triangles,
+                &topo.face_edges,
+                &self.bvh,
+            );
+            let piercings = PiercingCache::new(lines.ends.len());
+            IntersectionLines {
+                lines,
+                ms: ms(t.elapsed()),
+                piercings,
+            }
+        })
+    }
+
+    /// The end points of line `id` (point ids).
+    #[inline]
+    pub fn line_ends(&self, id: u32) -> [u32; 2] {
+        let ne = self.topology.edges.len() as u32;
+        if id < ne {
+            self.topology.edges[id as usize].v
+        } else {
+            let nv = self.mesh.positions.len() as u32;
+            self.intersections().lines.ends[(id - ne) as usize].map(|p| p + nv)
+        }
+    }
+
+    /// The position of point `id` (centred frame).
+    #[inline]
+    pub fn point(&self, id: u32) -> Vec3 {
+        let nv = self.mesh.positions.len() as u32;
+        if id < nv {
+            self.mesh.positions[id as usize]
+        } else {
+            self.intersections().lines.points[(id - nv) as usize]
+        }
+    }
+
+    /// The end positions of line `id`.
+    #[inline]
+    pub fn line_points(&self, id: u32) -> (Vec3, Vec3) {
+        let [a, b] = self.line_ends(id);
+        (self.point(a), self.point(b))
+    }
+
+    /// The faces line `id` lies on: the faces of an edge, the two triangles of an
+    /// intersection segment.
+    pub fn line_faces(&self, id: u32) -> impl Iterator<Item = u32> + '_ {
+        let ne = self.topology.edges.len() as u32;
+        let (edge, extra) = if id < ne {
+            (Some(self.topology.edge_faces(id)), None)
+        } else {
+            (
+                None,
+                Some(self.intersections().lines.faces[(id - ne) as usize]),
+            )
+        };
+        edge.into_iter()
+            .flatten()
+            .chain(extra.into_iter().flatten())
+    }
+
+    /// Calls `f` with the parameters along line `id` where it pierces a triangle it does
+    /// not lie on (see [`Model::with_piercings`]).
+    pub fn with_line_piercings<R>(&self, id: u32, f: impl FnOnce(&[f32]) -> R) -> R {
+        let ne = self.topology.edges.len() as u32;
+        if id < ne {
+            self.with_piercings(id, f)
+        } else {
+            let ix = self.intersections();
+            let k = id - ne;
+            ix.piercings.with(
+                k,
+                || {
+                    let [a, b] = ix.lines.ends[k as usize];
+                    let faces = ix.lines.faces[k as usize];
+                    let (p, q) = (ix.lines.points[a as usize], ix.lines.points[b as usize]);
+                    let mut ts = self.segment_piercings(p, q, |f| faces.contains(&f));
+                    ts.retain(|&t| t > 0.0 && t < 1.0);
+                    ts
+                },
+                f,
+            )
+        }
+    }
+}
+
 impl Model {
     /// Forgets the piercings kept from earlier views (their memory, and the work they
     /// save the next view): the next view draws as a fresh model's first one.
@@ -313,41 +445,39 @@ impl Model {
     /// triangle that shares no vertex with it (a BVH segment query, made once per edge
     /// and kept).
     pub fn with_piercings<R>(&self, edge: u32, f: impl FnOnce(&[f32]) -> R) -> R {
-        use std::sync::atomic::Ordering::{Acquire, Release};
-        let slot = &self.piercings.slots[edge as usize];
-        match slot.load(Acquire) {
-            PiercingCache::UNKNOWN => {}
-            PiercingCache::NONE => return f(&[]),
-            k => return f(&self.piercings.lists()[(k - 2) as usize]),
-        }
-        // Computed without a lock: two threads may compute the same edge, harmlessly.
-        let e = self.topology.edges[edge as usize];
-        let (p, q) = (
-            self.mesh.positions[e.v[0] as usize],
-            self.mesh.positions[e.v[1] as usize],
-        );
+        self.piercings.with(
+            edge,
+            || {
+                let e = self.topology.edges[edge as usize];
+                let (p, q) = (
+                    self.mesh.positions[e.v[0] as usize],
+                    self.mesh.positions[e.v[1] as usize],
+                );
+                self.segment_piercings(p, q, |f| {
+                    let tri = self.topology.triangles[f as usize];
+                    tri.contains(&e.v[0]) || tri.contains(&e.v[1])
+                })
+            },
+            f,
+        )
+    }
+
+    /// The parameters `t` along p→q where it passes through a triangle that `skip` does
+    /// not rule out (a BVH segment query).
+    fn segment_piercings(&self, p: Vec3, q: Vec3, skip: impl Fn(u32) -> bool) -> Vec<f32> {
         let mut ts = Vec::new();
         let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
         self.bvh.ray_traverse_anyhit(ray, |ray, id| {
-            let f = self.bvh.primitive_indices[id] as usize;
-            let tri = self.topology.triangles[f];
-            if tri.contains(&e.v[0]) || tri.contains(&e.v[1]) {
+            let f = self.bvh.primitive_indices[id];
+            if skip(f) {
                 return;
             }
-            let t = crate::visibility::intersect(&self.tris[f], ray);
+            let t = crate::visibility::intersect(&self.tris[f as usize], ray);
             if t.is_finite() {
                 ts.push(t);
             }
         });
-        if ts.is_empty() {
-            slot.store(PiercingCache::NONE, Release);
-            return f(&[]);
-        }
-        let r = f(&ts);
-        let mut lists = self.piercings.lists();
-        lists.push(ts.into_boxed_slice());
-        slot.store(lists.len() as u32 + 1, Release);
-        r
+        ts
     }
 }
 
@@ -371,6 +501,33 @@ impl PiercingCache {
 
     fn lists(&self) -> std::sync::MutexGuard<'_, Vec<Box<[f32]>>> {
         self.lists.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Calls `f` with the list of `k`, computing it with `compute` the first time.
+    /// Computed without a lock: two threads may compute the same list, harmlessly.
+    fn with<R>(
+        &self,
+        k: u32,
+        compute: impl FnOnce() -> Vec<f32>,
+        f: impl FnOnce(&[f32]) -> R,
+    ) -> R {
+        use std::sync::atomic::Ordering::{Acquire, Release};
+        let slot = &self.slots[k as usize];
+        match slot.load(Acquire) {
+            PiercingCache::UNKNOWN => {}
+            PiercingCache::NONE => return f(&[]),
+            k => return f(&self.lists()[(k - 2) as usize]),
+        }
+        let ts = compute();
+        if ts.is_empty() {
+            slot.store(PiercingCache::NONE, Release);
+            return f(&[]);
+        }
+        let r = f(&ts);
+        let mut lists = self.lists();
+        lists.push(ts.into_boxed_slice());
+        slot.store(lists.len() as u32 + 1, Release);
+        r
     }
 }
 

@@ -24,7 +24,8 @@ pub enum HiddenLines {
     Show,
 }
 
-/// SVG styling. Defaults: silhouette 2.0, boundary 1.5, crease 1.0, hidden 0.75 px.
+/// SVG styling. Defaults: silhouette 2.0, boundary 1.5, intersection 1.25, crease 1.0,
+/// border 0.75, hidden 0.75 px.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SvgOptions {
     /// Stroke width of silhouette lines. Default: 2.0.
@@ -33,6 +34,10 @@ pub struct SvgOptions {
     pub boundary_width: f32,
     /// Stroke width of crease lines. Default: 1.0.
     pub crease_width: f32,
+    /// Stroke width of border lines (between parts). Default: 0.75.
+    pub border_width: f32,
+    /// Stroke width of intersection lines. Default: 1.25.
+    pub intersection_width: f32,
     /// Stroke width of hidden lines. Default: 0.75.
     pub hidden_width: f32,
     /// Hidden-line style (only matters when the drawing holds hidden lines).
@@ -47,6 +52,8 @@ impl Default for SvgOptions {
             silhouette_width: 2.0,
             boundary_width: 1.5,
             crease_width: 1.0,
+            border_width: 0.75,
+            intersection_width: 1.25,
             hidden_width: 0.75,
             hidden: HiddenLines::Dashed,
             title: String::new(),
@@ -61,6 +68,8 @@ impl SvgOptions {
             LineKind::Silhouette => self.silhouette_width,
             LineKind::Boundary => self.boundary_width,
             LineKind::Crease => self.crease_width,
+            LineKind::Border => self.border_width,
+            LineKind::Intersection => self.intersection_width,
         }
     }
 }
@@ -161,7 +170,7 @@ pub fn to_svg_with_underlay(
             &|p| !p.visible,
         ),
     }
-    for kind in [LineKind::Crease, LineKind::Boundary, LineKind::Silhouette] {
+    for kind in LineKind::DRAW_ORDER {
         layer(kind.name(), options.width(kind), "#000000", None, &|p| {
             p.visible && p.kind == kind
         });

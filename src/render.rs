@@ -1166,7 +1166,7 @@ fn stroke_lines(drawing: &Drawing, options: &RenderOptions) -> (Vec<LineVertex>,
             }
         }
     }
-    for kind in [LineKind::Crease, LineKind::Boundary, LineKind::Silhouette] {
+    for kind in LineKind::DRAW_ORDER {
         for p in drawing
             .polylines
             .iter()

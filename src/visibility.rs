@@ -225,11 +225,8 @@ pub fn resolve(
             .map_init(
                 || (Vec::new(), Vec::new()),
                 |(ids, splits): &mut (Vec<u32>, Vec<f32>), cand| {
-                    let edge = topo.edges[cand.edge as usize];
-                    let (p, q) = (
-                        mesh.positions[edge.v[0] as usize],
-                        mesh.positions[edge.v[1] as usize],
-                    );
+                    let edge_v = model.line_ends(cand.edge);
+                    let (p, q) = (model.point(edge_v[0]), model.point(edge_v[1]));
                     let Some((tl, th)) = clip_near(camera, p, q, near) else {
                         return (Vec::new(), 0, 0);
                     };
@@ -271,7 +268,7 @@ pub fn resolve(
                     ids.dedup();
                     for &s_id in ids.iter() {
                         let s = &segments[s_id as usize];
-                        if s.v.contains(&edge.v[0]) || s.v.contains(&edge.v[1]) {
+                        if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
                             continue;
                         }
                         for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
@@ -292,7 +289,7 @@ pub fn resolve(
 
                     // 2. Piercings (view-independent, kept in the model), within the part
                     // of the edge before the near plane.
-                    model.with_piercings(cand.edge, |ts| {
+                    model.with_line_piercings(cand.edge, |ts| {
                         splits.extend(ts.iter().filter(|&&t| t >= tl && t <= th));
                     });
 
@@ -304,7 +301,7 @@ pub fn resolve(
                     let mut own_inline = [NO_FACE; 4];
                     let mut own_heap = Vec::new();
                     let mut n_own = 0;
-                    for f in topo.edge_faces(cand.edge) {
+                    for f in model.line_faces(cand.edge) {
                         if n_own < own_inline.len() {
                             own_inline[n_own] = f;
                         } else {

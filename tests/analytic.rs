@@ -474,3 +474,131 @@ fn m_err(cam: CameraOptions) -> bool {
     let m = model(&[cuboid("c", DVec3::ZERO, DVec3::ONE)]);
     m.draw(&cam, &LineOptions::default()).is_err()
 }
+
+/// Only `kind`, hidden lines kept.
+fn only(kind: LineKind) -> LineOptions {
+    LineOptions {
+        kinds: KindSet::NONE.with(kind),
+        ..with_hidden()
+    }
+}
+
+#[test]
+fn interpenetrating_boxes_meet_along_their_analytic_loop() {
+    // B pokes out of A through A's faces x = 2 and y = 2: the loop where they meet is
+    // 1 + 0.5 + 1 on each face, 5 in all. From any view in the positive octant only its
+    // top (z = 1.5) shows; the rest is inside B.
+    let m = model(&[
+        cuboid("a", DVec3::ZERO, DVec3::splat(2.0)),
+        cuboid("b", DVec3::new(1.0, 1.0, 1.0), DVec3::new(3.0, 2.5, 1.5)),
+    ]);
+    for dir in GENERIC_VIEWS {
+        let d = m
+            .draw(&ortho_from(dir), &only(LineKind::Intersection))
+            .unwrap();
+        assert_close(total3d(&d, None, true), 2.0, 1e-4, "visible intersection");
+        assert_close(total3d(&d, None, false), 3.0, 1e-4, "hidden intersection");
+        for p in &d.polylines {
+            assert_eq!(p.kind, LineKind::Intersection);
+            for q in &p.points3d {
+                // On A's surface (x = 2 or y = 2) and on B's (y, x in [1, 2], z in [1, 1.5]).
+                let on_a = (q[0] - 2.0).abs() < 1e-5 || (q[1] - 2.0).abs() < 1e-5;
+                assert!(on_a && (1.0 - 1e-5..=1.5 + 1e-5).contains(&q[2]), "{q:?}");
+            }
+        }
+    }
+    // A box resting on another (touching along a face) has no intersection line.
+    let m = model(&[
+        cuboid("a", DVec3::ZERO, DVec3::splat(2.0)),
+        cuboid("b", DVec3::new(0.5, 2.0, 0.5), DVec3::new(1.5, 3.0, 1.5)),
+    ]);
+    let d = m
+        .draw(&ortho_from(GENERIC_VIEWS[0]), &only(LineKind::Intersection))
+        .unwrap();
+    assert!(d.polylines.is_empty(), "{:?}", d.polylines);
+}
+
+#[test]
+fn cylinder_through_a_plate_meets_it_in_two_polygons() {
+    let n = 24;
+    let m = model(&[
+        cuboid(
+            "plate",
+            DVec3::new(-2.0, 0.0, -2.0),
+            DVec3::new(2.0, 0.5, 2.0),
+        ),
+        linework::shapes::cylinder("pin", DVec3::new(0.0, -1.0, 0.0), 1.0, 2.5, n, (true, true)),
+    ]);
+    let perimeter = 2.0 * n as f64 * (std::f64::consts::PI / n as f64).sin();
+    for dir in GENERIC_VIEWS {
+        let d = m
+            .draw(&ortho_from(dir), &only(LineKind::Intersection))
+            .unwrap();
+        let total = total3d(&d, None, true) + total3d(&d, None, false);
+        assert_close(total, 2.0 * perimeter, 1e-4, "intersection length");
+        for p in &d.polylines {
+            for q in &p.points3d {
+                // On the plate's top or bottom, at the cylinder's corners' radius or inside
+                // (on the facets' chords).
+                let r = (q[0] * q[0] + q[2] * q[2]).sqrt();
+                assert!(q[1].abs() < 1e-5 || (q[1] - 0.5).abs() < 1e-5, "{q:?}");
+                let chord = (std::f64::consts::PI / n as f64).cos();
+                assert!(r <= 1.0 + 1e-5 && r >= chord - 1e-5, "{q:?}: r = {r}");
+            }
+        }
+        // The top polygon's near half shows, its far half is behind the pin; the bottom
+        // one is under the plate.
+        let visible = total3d(&d, None, true);
+        assert!(
+            visible > 0.3 * perimeter && visible < 0.7 * perimeter,
+            "{visible}"
+        );
+    }
+}
+
+#[test]
+fn borders_separate_objects_only() {
+    // Two coplanar unit quads side by side, sharing the edge x = 1.
+    let quad = |name: &str, x: f64| {
+        let mut p = Part::new(name);
+        let v: Vec<u32> = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+            .iter()
+            .map(|&(a, b)| p.vertex(DVec3::new(x + a, b, 0.0)))
+            .collect();
+        p.quad(v[0], v[1], v[2], v[3]);
+        p
+    };
+    let two = model(&[quad("left", 0.0), quad("right", 1.0)]);
+    let view = ortho_from(DVec3::new(0.2, 0.3, 1.0));
+    let d = two.draw(&view, &only(LineKind::Border)).unwrap();
+    assert_close(
+        total3d(&d, Some(LineKind::Border), true),
+        1.0,
+        1e-6,
+        "border",
+    );
+    for p in &d.polylines {
+        assert!(
+            p.points3d.iter().all(|q| (q[0] - 1.0).abs() < 1e-9),
+            "{p:?}"
+        );
+    }
+    // Not asked for (the default), no border.
+    let d = two.draw(&view, &with_hidden()).unwrap();
+    assert!(d.polylines.iter().all(|p| p.kind != LineKind::Border));
+    assert_close(
+        total3d(&d, Some(LineKind::Boundary), true),
+        6.0,
+        1e-6,
+        "outline",
+    );
+    // One object: no border even when asked for.
+    let mut one = quad("both", 0.0);
+    let right = quad("", 1.0);
+    let base = one.positions.len() as u32;
+    one.positions.extend_from_slice(&right.positions);
+    one.triangles
+        .extend(right.triangles.iter().map(|t| t.map(|i| i + base)));
+    let d = model(&[one]).draw(&view, &only(LineKind::Border)).unwrap();
+    assert!(d.polylines.is_empty(), "{:?}", d.polylines);
+}

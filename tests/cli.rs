@@ -99,7 +99,8 @@ fn json_matches_the_schema() {
     assert!(!polylines.is_empty());
     let mut seen_hidden = false;
     for p in polylines {
-        assert!(["silhouette", "crease", "boundary"].contains(&p["kind"].as_str().unwrap()));
+        assert!(["silhouette", "crease", "boundary", "intersection"]
+            .contains(&p["kind"].as_str().unwrap()));
         seen_hidden |= !p["visible"].as_bool().unwrap();
         p["closed"].as_bool().unwrap();
         let (pts, pts3) = (

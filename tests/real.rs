@@ -431,3 +431,29 @@ fn loader_matches_tobj() {
         );
     }
 }
+
+#[test]
+fn teapot_patches_have_borders_only_when_asked() {
+    let m = Model::open(
+        &shared_mesh("newell-teapot-patches.obj"),
+        &WeldOptions::default(),
+    )
+    .unwrap();
+    let asked = linework::LineOptions {
+        kinds: linework::KindSet::default().with(linework::LineKind::Border),
+        ..with_hidden()
+    };
+    let d = m.draw(&CameraOptions::default(), &asked).unwrap();
+    let borders = d
+        .polylines
+        .iter()
+        .filter(|p| p.kind == linework::LineKind::Border)
+        .count();
+    // 32 patches: their seams where the surface runs on smoothly are borders.
+    assert!(borders >= 10, "{borders} border polylines");
+    let d = m.draw(&CameraOptions::default(), &with_hidden()).unwrap();
+    assert!(d
+        .polylines
+        .iter()
+        .all(|p| p.kind != linework::LineKind::Border));
+}

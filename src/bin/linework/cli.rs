@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 use glam::DVec3;
 
 use linework::camera::{CameraOptions, Fit, ViewPreset};
-use linework::classify::{KindSet, LineKind};
+use linework::classify::{BorderBy, KindSet, LineKind};
 use linework::model::LineOptions;
 use linework::output::{HiddenLines, SvgOptions};
 use linework::weld::WeldOptions;
@@ -34,6 +34,15 @@ pub enum HiddenArg {
     Dashed,
     /// Draw them solid grey.
     Show,
+}
+
+/// `--border-by`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum BorderByArg {
+    /// Faces of different objects.
+    Object,
+    /// Faces of different materials.
+    Material,
 }
 
 /// `--fit`.
@@ -235,13 +244,18 @@ pub struct LineArgs {
     /// Hidden lines.
     #[arg(long, value_enum, default_value = "hide", help_heading = "Lines")]
     pub hidden: HiddenArg,
-    /// Kinds of lines to draw, comma separated.
-    #[arg(long, default_value = "silhouette,crease,boundary", value_parser = parse_kinds, help_heading = "Lines")]
+    /// Kinds of lines to draw, comma separated: silhouette, crease, boundary,
+    /// intersection (where parts pass through each other), border (between parts).
+    #[arg(long, default_value = "silhouette,crease,boundary,intersection", value_parser = parse_kinds, help_heading = "Lines")]
     pub kinds: KindSet,
+    /// What border lines separate: objects (OBJ `o`/`g`, LDraw parts) or materials.
+    #[arg(long, value_enum, default_value = "object", help_heading = "Lines")]
+    pub border_by: BorderByArg,
     /// Leave out polylines shorter than PX in the image (specks from scan noise).
     #[arg(long, value_name = "PX", default_value_t = 0.0, value_parser = parse_length, help_heading = "Lines")]
     pub min_length: f32,
-    /// Stroke width of a kind (silhouette, crease, boundary, hidden), e.g. crease=0.5;
+    /// Stroke width of a kind (silhouette, crease, boundary, intersection, border,
+    /// hidden), e.g. crease=0.5;
     /// repeatable.
     #[arg(long, value_name = "KIND=PX", value_parser = parse_stroke, help_heading = "Lines")]
     pub stroke_width: Vec<(String, f32)>,
@@ -255,6 +269,10 @@ impl LineArgs {
             hidden: self.hidden_lines(),
             kinds: self.kinds,
             min_length_px: self.min_length,
+            border_by: match self.border_by {
+                BorderByArg::Object => BorderBy::Object,
+                BorderByArg::Material => BorderBy::Material,
+            },
             ..LineOptions::default()
         }
     }
@@ -280,6 +298,8 @@ impl LineArgs {
                 "silhouette" => o.silhouette_width = *w,
                 "crease" => o.crease_width = *w,
                 "boundary" => o.boundary_width = *w,
+                "intersection" => o.intersection_width = *w,
+                "border" => o.border_width = *w,
                 _ => o.hidden_width = *w,
             }
         }
@@ -352,8 +372,9 @@ fn parse_length(s: &str) -> Result<f32, String> {
 fn parse_kinds(s: &str) -> Result<KindSet, String> {
     let mut set = KindSet::NONE;
     for name in s.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-        let k = LineKind::from_name(name)
-            .ok_or_else(|| format!("unknown kind `{name}` (silhouette, crease, boundary)"))?;
+        let k = LineKind::from_name(name).ok_or_else(|| {
+            format!("unknown kind `{name}` (silhouette, crease, boundary, intersection, border)")
+        })?;
         set = set.with(k);
     }
     if set == KindSet::NONE {
@@ -366,9 +387,18 @@ fn parse_stroke(s: &str) -> Result<(String, f32), String> {
     let (k, w) = s
         .split_once('=')
         .ok_or_else(|| format!("`{s}` is not KIND=PX"))?;
-    if !["silhouette", "crease", "boundary", "hidden"].contains(&k) {
+    if ![
+        "silhouette",
+        "crease",
+        "boundary",
+        "intersection",
+        "border",
+        "hidden",
+    ]
+    .contains(&k)
+    {
         return Err(format!(
-            "unknown kind `{k}` (silhouette, crease, boundary, hidden)"
+            "unknown kind `{k}` (silhouette, crease, boundary, intersection, border, hidden)"
         ));
     }
     match w.parse::<f32>() {

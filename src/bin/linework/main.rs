@@ -534,7 +534,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
             ("lines", rt.lines),
             ("readback", rt.readback),
         ] {
-            eprintln!("  {name:<11}{ms:>9.1} ms");
+            eprintln!("  {name:<14}{ms:>8.1} ms");
         }
     }
     Ok(())
@@ -625,8 +625,9 @@ fn print_view_timings(
         ("weld", t.weld),
         ("adjacency", t.adjacency),
         ("bvh", t.bvh),
+        ("intersections", t.intersections),
     ] {
-        eprintln!("  {name:<11}{ms:>9.1} ms");
+        eprintln!("  {name:<14}{ms:>8.1} ms");
     }
     for ((name, _), (s, polylines)) in views.iter().zip(results) {
         let t = &s.timings_ms;
@@ -639,7 +640,7 @@ fn print_view_timings(
             s.proven_hidden
         );
     }
-    eprintln!("  {:<11}{:>9.1} ms", "total", elapsed_ms(started));
+    eprintln!("  {:<14}{:>8.1} ms", "total", elapsed_ms(started));
 }
 
 fn print_timings(s: &Stats, polylines: usize, started: Instant) {
@@ -653,17 +654,18 @@ fn print_timings(s: &Stats, polylines: usize, started: Instant) {
         ("weld", t.weld),
         ("adjacency", t.adjacency),
         ("bvh", t.bvh),
+        ("intersections", t.intersections),
         ("classify", t.classify),
         ("visibility", t.visibility),
         ("chain", t.chain),
         ("write", t.write),
     ] {
-        eprintln!("  {name:<11}{ms:>9.1} ms");
+        eprintln!("  {name:<14}{ms:>8.1} ms");
     }
     eprintln!(
-        "  {:<11}{:>9.1} ms   (classify → chain)",
+        "  {:<14}{:>8.1} ms   (classify → chain)",
         "per view",
         t.classify + t.visibility + t.chain
     );
-    eprintln!("  {:<11}{:>9.1} ms", "total", elapsed_ms(started));
+    eprintln!("  {:<14}{:>8.1} ms", "total", elapsed_ms(started));
 }

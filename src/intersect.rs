@@ -1,0 +1,410 @@
+//! **Intersection lines**, once per model: where two triangles of the mesh pass through
+//! each other (of two objects, or of one object with itself).
+//!
+//! The model's BVH walked against itself finds the pairs whose bounds overlap (cost ≈
+//! overlapping node pairs, never all pairs of triangles); each pair that shares no vertex gets the
+//! exact segment of the two triangles. The segment's ends are where an edge of one
+//! triangle crosses the other triangle, so they are named by that (edge, triangle) pair:
+//! the segment of the triangle across the edge ends at the same point, and the segments
+//! chain through it. Touching faces — coplanar, or meeting at a vertex or an edge (bricks
+//! stacked on bricks) — have no segment: each triangle must have corners strictly on both
+//! sides of the other's plane.
+
+use glam::{DVec3, Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::CwBvh;
+use rayon::prelude::*;
+
+/// The intersection segments of a mesh.
+#[derive(Clone, Debug, Default)]
+pub struct Intersections {
+    /// Segment ends, indices into `points`.
+    pub ends: Vec<[u32; 2]>,
+    /// The two triangles each segment lies on.
+    pub faces: Vec<[u32; 2]>,
+    /// The end points (centred frame, as the mesh).
+    pub points: Vec<Vec3>,
+}
+
+/// Names an end point: the edge of one triangle (or, where a corner lies exactly in the
+/// other's plane, the corner's vertex, with the top bit set) and the other triangle.
+type Key = u64;
+
+const VERTEX_KEY: u64 = 1 << 63;
+
+/// Finds the intersection segments of `triangles` over `positions`, with `bvh` built
+/// over them. `face_edges[t][i]` is the edge between corners `i` and `i + 1` of
+/// triangle `t`.
+pub fn find(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    face_edges: &[[u32; 3]],
+    bvh: &CwBvh,
+) -> Intersections {
+    if triangles.len() < 2 || bvh.nodes.is_empty() {
+        return Intersections::default();
+    }
+    let bounds: Vec<Aabb> = triangles
+        .par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| Vec3A::from(positions[i as usize]));
+            Aabb::new(a.min(b).min(c), a.max(b).max(c))
+        })
+        .collect();
+    let decoded: Vec<Vec<(Child, Aabb)>> = bvh
+        .nodes
+        .par_iter()
+        .map(|n| {
+            (0..8)
+                .filter(|&c| !n.is_child_empty(c))
+                .map(|c| {
+                    let child = if n.is_leaf(c) {
+                        let (start, count) = n.child_primitives(c);
+                        Child::Leaf(start, count)
+                    } else {
+                        Child::Node(n.child_node_index(c))
+                    };
+                    (child, n.child_aabb(c))
+                })
+                .collect()
+        })
+        .collect();
+    let mut start = Vec::with_capacity(decoded.len() + 1);
+    start.push(0u32);
+    for d in &decoded {
+        start.push(start.last().unwrap() + d.len() as u32);
+    }
+    let walk = Walk {
+        bvh,
+        kids: decoded.into_iter().flatten().collect(),
+        start,
+        bounds: &bounds,
+        test: &|ta: u32, tb: u32, out: &mut Vec<Found>| {
+            let (tria, trib) = (triangles[ta as usize], triangles[tb as usize]);
+            if tria.iter().any(|v| trib.contains(v)) {
+                return;
+            }
+            if let Some(seg) = segment(positions, [ta, tb], [tria, trib], face_edges) {
+                out.push((seg.0, seg.1, [ta.min(tb), ta.max(tb)]));
+            }
+        },
+    };
+    let found = walk.node_with_itself(0, 0);
+
+    // Name the end points.
+    let mut keys: Vec<(Key, u32)> = found
+        .iter()
+        .enumerate()
+        .flat_map(|(i, f)| [(f.0[0], 2 * i as u32), (f.0[1], 2 * i as u32 + 1)])
+        .collect();
+    keys.par_sort_unstable();
+    // One point per key, and one per position: where an edge crosses the other
+    // triangle exactly on that triangle's edge, the segments on either side of it name
+    // the same point by two keys.
+    let mut point_of = vec![0u32; found.len() * 2];
+    let mut points = Vec::new();
+    let mut at: std::collections::HashMap<[u32; 3], u32> = Default::default();
+    for group in keys.chunk_by(|a, b| a.0 == b.0) {
+        let (seg, end) = ((group[0].1 / 2) as usize, (group[0].1 % 2) as usize);
+        let p = found[seg].1[end].as_vec3();
+        let id = *at.entry(p.to_array().map(f32::to_bits)).or_insert_with(|| {
+            points.push(p);
+            points.len() as u32 - 1
+        });
+        for &(_, j) in group {
+            point_of[j as usize] = id;
+        }
+    }
+    // A segment whose ends are one point (a crossing exactly at a corner) is dropped.
+    let keep: Vec<usize> = (0..found.len())
+        .filter(|&i| point_of[2 * i] != point_of[2 * i + 1])
+        .collect();
+    Intersections {
+        ends: keep
+            .iter()
+            .map(|&i| [point_of[2 * i], point_of[2 * i + 1]])
+            .collect(),
+        faces: keep.iter().map(|&i| found[i].2).collect(),
+        points,
+    }
+}
+
+/// A segment found: its ends' keys and points, its two triangles.
+type Found = ([Key; 2], [DVec3; 2], [u32; 2]);
+
+/// A child of a BVH node: an inner node, or a leaf's run of primitives.
+#[derive(Clone, Copy)]
+enum Child {
+    Node(u32),
+    Leaf(u32, u32),
+}
+
+/// The BVH walked against itself: every pair of triangles whose bounds overlap is
+/// tested once, and only those (cost ≈ overlapping node pairs).
+struct Walk<'a> {
+    bvh: &'a CwBvh,
+    /// The children of every node, decoded once: those of node `n` are
+    /// `kids[start[n]..start[n + 1]]`.
+    kids: Vec<(Child, Aabb)>,
+    start: Vec<u32>,
+    bounds: &'a [Aabb],
+    test: &'a (dyn Fn(u32, u32, &mut Vec<Found>) + Sync),
+}
+
+/// Levels of the walk that split into parallel tasks.
+const PARALLEL_DEPTH: u32 = 3;
+
+impl Walk<'_> {
+    fn children(&self, node: u32) -> impl Iterator<Item = (Child, Aabb)> + '_ {
+        let (s, e) = (self.start[node as usize], self.start[node as usize + 1]);
+        self.kids[s as usize..e as usize].iter().copied()
+    }
+
+    fn node_with_itself(&self, node: u32, depth: u32) -> Vec<Found> {
+        let kids: Vec<(Child, Aabb)> = self.children(node).collect();
+        // A child with itself, or a pair of overlapping children.
+        type Task = (Child, Aabb, Option<(Child, Aabb)>);
+        let mut tasks: Vec<Task> = Vec::new();
+        for (i, &(a, ab)) in kids.iter().enumerate() {
+            tasks.push((a, ab, None));
+            for &(b, bb) in &kids[i + 1..] {
+                if ab.intersect_aabb(&bb) {
+                    tasks.push((a, ab, Some((b, bb))));
+                }
+            }
+        }
+        let run = |&(a, ab, b): &Task| {
+            let mut out = Vec::new();
+            match b {
+                None => match a {
+                    Child::Node(n) => out = self.node_with_itself(n, depth + 1),
+                    Child::Leaf(s, c) => self.leaf_with_itself(s, c, &mut out),
+                },
+                Some((b, bb)) => self.pair((a, ab), (b, bb), &mut out),
+            }
+            out
+        };
+        if depth < PARALLEL_DEPTH {
+            tasks.par_iter().map(run).flatten().collect()
+        } else {
+            tasks.iter().flat_map(run).collect()
+        }
+    }
+
+    fn prim(&self, k: u32) -> u32 {
+        self.bvh.primitive_indices[k as usize]
+    }
+
+    fn leaf_with_itself(&self, start: u32, count: u32, out: &mut Vec<Found>) {
+        for i in start..start + count {
+            for j in i + 1..start + count {
+                self.prims(self.prim(i), self.prim(j), out);
+            }
+        }
+    }
+
+    fn prims(&self, ta: u32, tb: u32, out: &mut Vec<Found>) {
+        if self.bounds[ta as usize].intersect_aabb(&self.bounds[tb as usize]) {
+            (self.test)(ta, tb, out);
+        }
+    }
+
+    fn open_b(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
+        let Child::Node(nb) = b.0 else { return };
+        for c in self.children(nb) {
+            if a.1.intersect_aabb(&c.1) {
+                self.pair(a, c, out);
+            }
+        }
+    }
+
+    fn pair(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
+        match (a.0, b.0) {
+            (Child::Leaf(sa, ca), Child::Leaf(sb, cb)) => {
+                for i in sa..sa + ca {
+                    let ta = self.prim(i);
+                    if !self.bounds[ta as usize].intersect_aabb(&b.1) {
+                        continue;
+                    }
+                    for j in sb..sb + cb {
+                        self.prims(ta, self.prim(j), out);
+                    }
+                }
+            }
+            // Open the inner node with the larger box (or the only inner one).
+            (Child::Node(na), bk) => {
+                let open_a = matches!(bk, Child::Leaf(..))
+                    || a.1.diagonal().length_squared() >= b.1.diagonal().length_squared();
+                if open_a {
+                    for c in self.children(na) {
+                        if c.1.intersect_aabb(&b.1) {
+                            self.pair(c, b, out);
+                        }
+                    }
+                } else {
+                    self.open_b(a, b, out);
+                }
+            }
+            (Child::Leaf(..), Child::Node(_)) => self.open_b(a, b, out),
+        }
+    }
+}
+
+/// Where the triangle `tri` (corners `p`) crosses the plane `(n, d)`: the end points of
+/// the crossing, each with its key against the other triangle `other`. `None` unless
+/// the triangle has corners strictly on both sides of the plane.
+fn crossing(
+    p: [DVec3; 3],
+    tri: [u32; 3],
+    edges: [u32; 3],
+    n: DVec3,
+    d: f64,
+    other: u32,
+) -> Option<[(Key, DVec3); 2]> {
+    let s = p.map(|q| n.dot(q) - d);
+    if !(s.iter().any(|&x| x > 0.0) && s.iter().any(|&x| x < 0.0)) {
+        return None;
+    }
+    let mut out = [(0, DVec3::ZERO); 2];
+    let mut k = 0;
+    for i in 0..3 {
+        let j = (i + 1) % 3;
+        if s[i] == 0.0 {
+            out[k.min(1)] = (VERTEX_KEY | (tri[i] as u64) << 32 | other as u64, p[i]);
+            k += 1;
+        } else if (s[i] > 0.0) != (s[j] > 0.0) && s[j] != 0.0 {
+            // The same point, bit for bit, whichever triangle of the edge asks.
+            let (a, b, sa, sb) = if tri[i] < tri[j] {
+                (p[i], p[j], s[i], s[j])
+            } else {
+                (p[j], p[i], s[j], s[i])
+            };
+            out[k.min(1)] = (
+                (edges[i] as u64) << 32 | other as u64,
+                a + (b - a) * (sa / (sa - sb)),
+            );
+            k += 1;
+        }
+    }
+    (k == 2).then_some(out)
+}
+
+/// The exact segment where triangles `t[0]` and `t[1]` (vertex ids `tri`) meet, with
+/// its end points' keys; `None` where they do not cross (or only touch).
+fn segment(
+    positions: &[Vec3],
+    t: [u32; 2],
+    tri: [[u32; 3]; 2],
+    face_edges: &[[u32; 3]],
+) -> Option<([Key; 2], [DVec3; 2])> {
+    let p = tri.map(|tr| tr.map(|v| positions[v as usize].as_dvec3()));
+    let plane = |q: [DVec3; 3]| {
+        let n = (q[1] - q[0]).cross(q[2] - q[0]);
+        (n, n.dot(q[0]))
+    };
+    let (na, da) = plane(p[0]);
+    let (nb, db) = plane(p[1]);
+    if na == DVec3::ZERO || nb == DVec3::ZERO {
+        return None;
+    }
+    let ca = crossing(p[0], tri[0], face_edges[t[0] as usize], nb, db, t[1])?;
+    let cb = crossing(p[1], tri[1], face_edges[t[1] as usize], na, da, t[0])?;
+    // Both crossings lie on the line where the planes meet: overlap them along it.
+    let dir = na.cross(nb);
+    if dir.length_squared() == 0.0 {
+        return None;
+    }
+    let along = |q: DVec3| dir.dot(q);
+    let order = |c: [(Key, DVec3); 2]| {
+        if along(c[0].1) <= along(c[1].1) {
+            c
+        } else {
+            [c[1], c[0]]
+        }
+    };
+    let (ca, cb) = (order(ca), order(cb));
+    let start = if along(ca[0].1) >= along(cb[0].1) {
+        ca[0]
+    } else {
+        cb[0]
+    };
+    let end = if along(ca[1].1) <= along(cb[1].1) {
+        ca[1]
+    } else {
+        cb[1]
+    };
+    if along(end.1) - along(start.1) <= 1e-12 * dir.length() * (p[0][1] - p[0][0]).length() {
+        return None;
+    }
+    Some(([start.0, end.0], [start.1, end.1]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn find(positions: &[Vec3], triangles: &[[u32; 3]], face_edges: &[[u32; 3]]) -> Intersections {
+        let tris: Vec<obvhs::triangle::Triangle> = triangles
+            .iter()
+            .map(|t| {
+                let [v0, v1, v2] = t.map(|i| Vec3A::from(positions[i as usize]));
+                obvhs::triangle::Triangle { v0, v1, v2 }
+            })
+            .collect();
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+            &tris,
+            obvhs::BvhBuildParams::fastest_build(),
+            &mut std::time::Duration::default(),
+        );
+        super::find(positions, triangles, face_edges, &bvh)
+    }
+
+    /// Two unit squares (two triangles each) crossing at right angles: one in z = 0,
+    /// one in x = 0.5 spanning z = −0.5..0.5; they meet along x = 0.5, z = 0, y ∈ [0, 1].
+    #[test]
+    fn crossing_squares_meet_along_one_line() {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.5, -0.2, -0.5),
+            Vec3::new(0.5, 1.2, -0.5),
+            Vec3::new(0.5, 1.2, 0.5),
+            Vec3::new(0.5, -0.2, 0.5),
+        ];
+        let triangles = vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
+        let face_edges: Vec<[u32; 3]> = (0..4).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        let ix = find(&positions, &triangles, &face_edges);
+        let total: f32 = ix
+            .ends
+            .iter()
+            .map(|e| ix.points[e[0] as usize].distance(ix.points[e[1] as usize]))
+            .sum();
+        assert!((total - 1.0).abs() < 1e-5, "length {total}");
+        for p in &ix.points {
+            assert!((p.x - 0.5).abs() < 1e-6 && p.z.abs() < 1e-6, "{p}");
+        }
+    }
+
+    /// A square resting on another (touching along a face) has no intersection.
+    #[test]
+    fn touching_faces_do_not_intersect() {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.2, 0.2, 0.0),
+            Vec3::new(0.8, 0.2, 0.0),
+            Vec3::new(0.8, 0.8, 0.0),
+            Vec3::new(0.5, 0.5, 0.0),
+            Vec3::new(0.5, 0.5, 1.0),
+            Vec3::new(0.9, 0.1, 1.0),
+        ];
+        // Coplanar overlap, and a triangle standing on the plane at one corner.
+        let triangles = vec![[0, 1, 2], [3, 4, 5], [6, 7, 8]];
+        let face_edges: Vec<[u32; 3]> = (0..3).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        let ix = find(&positions, &triangles, &face_edges);
+        assert!(ix.ends.is_empty(), "{:?}", ix.ends);
+    }
+}
