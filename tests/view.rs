@@ -17,6 +17,16 @@ fn view(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `linework view ARGS --script FILE` under a virtual display, FILE holding `script`
+/// (written into `dir`); fails the test unless it succeeds.
+fn view_script(dir: &Path, script: &str, args: &[&str]) -> Output {
+    let file = dir.join("script.txt");
+    std::fs::write(&file, script).unwrap();
+    let o = view(&[args, &["--script", s(&file)]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
 fn render(args: &[&str]) {
     let o = crate::util::linework(&[&["render"], args].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -79,9 +89,7 @@ fn scripted_views_match_render() {
         "key ArrowLeft\nkey ArrowLeft\nkey ArrowDown\ndrag 360 0\nwait\nscreenshot {}\nquit\n",
         s(&d.join("left.png"))
     );
-    std::fs::write(d.join("script.txt"), script).unwrap();
-    let o = view(&[&[b, "--script", s(&d.join("script.txt"))], &size[..]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    view_script(d, &script, &[&[b], &size[..]].concat());
 
     let reference = |name: &str, extra: &[&str]| {
         let out = d.join(format!("render-{name}.png"));
@@ -128,16 +136,11 @@ fn crease_keys_match_render_crease_angle() {
     let c = s(&arm);
     let size = ["--size", "320x240", "--fill", "none"];
     let shot = d.join("crease.png");
-    std::fs::write(
-        d.join("script.txt"),
-        format!(
-            "key ]\nkey ]\nkey ]\nkey ]\nkey ]\nwait\nscreenshot {}\nquit\n",
-            s(&shot)
-        ),
-    )
-    .unwrap();
-    let o = view(&[&[c, "--script", s(&d.join("script.txt"))], &size[..]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let script = format!(
+        "key ]\nkey ]\nkey ]\nkey ]\nkey ]\nwait\nscreenshot {}\nquit\n",
+        s(&shot)
+    );
+    view_script(d, &script, &[&[c], &size[..]].concat());
     let (r40, r45) = (d.join("40.png"), d.join("45.png"));
     render(&[&[c, "-o", s(&r40), "--crease-angle", "40"], &size[..]].concat());
     render(&[&[c, "-o", s(&r45), "--crease-angle", "45"], &size[..]].concat());
@@ -202,25 +205,17 @@ fn export_prints_commands_that_reproduce_its_files() {
     std::fs::create_dir_all(&out).unwrap();
     std::fs::create_dir_all(&again).unwrap();
     let bricks = asset("bricks.obj");
-    std::fs::write(
-        dir.path().join("script.txt"),
-        format!(
+    let o = view_script(
+        dir.path(),
+        &format!(
             "drag 50 -20\nwheel 2\npan 10 5\nkey ]\nkey D\nkey ArrowRight\nkey U\nexport {}\nexport {}\n\
              key Tab\nkey W\nkey W\ndrag 30 0\nexport {}\nquit\n",
             s(&out),
             s(&out),
             s(&out)
         ),
-    )
-    .unwrap();
-    let o = view(&[
-        s(&bricks),
-        "--size",
-        "320x240",
-        "--script",
-        s(&dir.path().join("script.txt")),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        &[s(&bricks), "--size", "320x240"],
+    );
     let stdout = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(lines.len(), 6, "three exports, two commands each: {stdout}");
@@ -270,25 +265,16 @@ fn double_click_centres_the_point_under_the_cursor() {
     let d = dir.path();
     let bricks = asset("bricks.obj");
     let (before, after) = (d.join("before.png"), d.join("after.png"));
-    std::fs::write(
-        d.join("script.txt"),
-        format!(
-            "wait\nscreenshot {}\ndoubleclick 100 120\nwait\nscreenshot {}\nquit\n",
-            s(&before),
-            s(&after)
-        ),
-    )
-    .unwrap();
-    let o = view(&[
-        s(&bricks),
-        "--view",
-        "front",
-        "--size",
-        "300x200",
-        "--script",
-        s(&d.join("script.txt")),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let script = format!(
+        "wait\nscreenshot {}\ndoubleclick 100 120\nwait\nscreenshot {}\nquit\n",
+        s(&before),
+        s(&after)
+    );
+    view_script(
+        d,
+        &script,
+        &[s(&bricks), "--view", "front", "--size", "300x200"],
+    );
     let (a, b) = (decode_png(&before), decode_png(&after));
     let at = |p: &resvg::tiny_skia::Pixmap, x: u32, y: u32| {
         let c = p.pixel(x, y).unwrap().demultiply();

@@ -142,6 +142,9 @@ impl Flags<'_> {
                 .collect();
             let _ = write!(s, " --kinds {}", names.join(","));
         }
+        if l.border_by != d.border_by {
+            *s += " --border-by material";
+        }
         if l.min_length_px != d.min_length_px {
             let _ = write!(s, " --min-length {}", l.min_length_px);
         }
@@ -150,6 +153,8 @@ impl Flags<'_> {
             ("silhouette", w.silhouette_width, dw.silhouette_width),
             ("boundary", w.boundary_width, dw.boundary_width),
             ("crease", w.crease_width, dw.crease_width),
+            ("intersection", w.intersection_width, dw.intersection_width),
+            ("border", w.border_width, dw.border_width),
             ("hidden", w.hidden_width, dw.hidden_width),
         ] {
             if a != b {
