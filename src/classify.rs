@@ -213,16 +213,17 @@ fn classify_impl(
             }
             EdgeTopology::Manifold => {
                 let (f0, f1) = (e.faces[0] as usize, e.faces[1] as usize);
+                // Both faces turned away (they agree, or this would be a silhouette).
+                let self_hidden = || {
+                    let comp = topo.component[f0] as usize;
+                    !front[f0] && topo.component_closed[comp] && eye_outside[comp]
+                };
                 if front[f0] != front[f1] {
                     (Some(LineKind::Silhouette), false)
                 } else if every_edge || topo.dihedral_deg[id] >= crease_deg {
-                    let comp = topo.component[f0] as usize;
-                    let hidden = !front[f0] && topo.component_closed[comp] && eye_outside[comp];
-                    (Some(LineKind::Crease), hidden)
+                    (Some(LineKind::Crease), self_hidden())
                 } else if borders && parts[f0] != parts[f1] {
-                    let comp = topo.component[f0] as usize;
-                    let hidden = !front[f0] && topo.component_closed[comp] && eye_outside[comp];
-                    (Some(LineKind::Border), hidden)
+                    (Some(LineKind::Border), self_hidden())
                 } else {
                     (None, false)
                 }

@@ -343,7 +343,11 @@ fn segment(
 mod tests {
     use super::*;
 
-    fn find(positions: &[Vec3], triangles: &[[u32; 3]], face_edges: &[[u32; 3]]) -> Intersections {
+    /// [`super::find`] with each triangle's edges numbered on their own (3t, 3t + 1, 3t + 2).
+    fn find(positions: &[Vec3], triangles: &[[u32; 3]]) -> Intersections {
+        let face_edges: Vec<[u32; 3]> = (0..triangles.len() as u32)
+            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+            .collect();
         let tris: Vec<obvhs::triangle::Triangle> = triangles
             .iter()
             .map(|t| {
@@ -356,7 +360,7 @@ mod tests {
             obvhs::BvhBuildParams::fastest_build(),
             &mut std::time::Duration::default(),
         );
-        super::find(positions, triangles, face_edges, &bvh)
+        super::find(positions, triangles, &face_edges, &bvh)
     }
 
     /// Two unit squares (two triangles each) crossing at right angles: one in z = 0,
@@ -374,8 +378,7 @@ mod tests {
             Vec3::new(0.5, -0.2, 0.5),
         ];
         let triangles = vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
-        let face_edges: Vec<[u32; 3]> = (0..4).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
-        let ix = find(&positions, &triangles, &face_edges);
+        let ix = find(&positions, &triangles);
         let total: f32 = ix
             .ends
             .iter()
@@ -403,8 +406,7 @@ mod tests {
         ];
         // Coplanar overlap, and a triangle standing on the plane at one corner.
         let triangles = vec![[0, 1, 2], [3, 4, 5], [6, 7, 8]];
-        let face_edges: Vec<[u32; 3]> = (0..3).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
-        let ix = find(&positions, &triangles, &face_edges);
+        let ix = find(&positions, &triangles);
         assert!(ix.ends.is_empty(), "{:?}", ix.ends);
     }
 }

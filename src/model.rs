@@ -225,7 +225,7 @@ impl Model {
         }
         let t = Instant::now();
         let eye_outside = self.eye_outside(cam);
-        let cls = classify(
+        let mut cls = classify(
             &self.topology,
             &self.mesh.positions,
             cam,
@@ -237,7 +237,6 @@ impl Model {
                 BorderBy::Material => &self.mesh.triangle_materials,
             },
         );
-        let mut cls = cls;
         if lines.kinds.contains(LineKind::Intersection) {
             let ne = self.topology.edges.len() as u32;
             let n = self.intersections().lines.ends.len() as u32;

@@ -620,13 +620,7 @@ fn print_view_timings(
         first.welded_vertices,
         results.len()
     );
-    for (name, ms) in [
-        ("load", t.load),
-        ("weld", t.weld),
-        ("adjacency", t.adjacency),
-        ("bvh", t.bvh),
-        ("intersections", t.intersections),
-    ] {
+    for (name, ms) in model_stages(t) {
         eprintln!("  {name:<14}{ms:>8.1} ms");
     }
     for ((name, _), (s, polylines)) in views.iter().zip(results) {
@@ -643,23 +637,30 @@ fn print_view_timings(
     eprintln!("  {:<14}{:>8.1} ms", "total", elapsed_ms(started));
 }
 
+/// The stages that prepare a model, done once however many views follow.
+fn model_stages(t: &linework::Timings) -> [(&'static str, f64); 5] {
+    [
+        ("load", t.load),
+        ("weld", t.weld),
+        ("adjacency", t.adjacency),
+        ("bvh", t.bvh),
+        ("intersections", t.intersections),
+    ]
+}
+
 fn print_timings(s: &Stats, polylines: usize, started: Instant) {
     let t = &s.timings_ms;
     eprintln!(
         "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} proven hidden without a ray, {} polylines",
         s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.proven_hidden, polylines
     );
-    for (name, ms) in [
-        ("load", t.load),
-        ("weld", t.weld),
-        ("adjacency", t.adjacency),
-        ("bvh", t.bvh),
-        ("intersections", t.intersections),
+    let view = [
         ("classify", t.classify),
         ("visibility", t.visibility),
         ("chain", t.chain),
         ("write", t.write),
-    ] {
+    ];
+    for (name, ms) in model_stages(t).into_iter().chain(view) {
         eprintln!("  {name:<14}{ms:>8.1} ms");
     }
     eprintln!(
