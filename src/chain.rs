@@ -11,13 +11,13 @@ use glam::{Vec2, Vec3};
 use crate::camera::Camera;
 use crate::classify::LineKind;
 use crate::drawing::Polyline;
-use crate::model::Model;
+use crate::model::Lines;
 use crate::visibility::Piece;
 
 const NONE: u32 = u32::MAX;
 
 /// Chains `pieces` into polylines (in the image of `camera`).
-pub fn chain(model: &Model, camera: &Camera, pieces: &[Piece]) -> Vec<Polyline> {
+pub fn chain(model: &Lines, camera: &Camera, pieces: &[Piece]) -> Vec<Polyline> {
     let mut order: Vec<u32> = (0..pieces.len() as u32)
         .filter(|&i| pieces[i as usize].t1 > pieces[i as usize].t0)
         .collect();
@@ -45,8 +45,8 @@ pub fn chain(model: &Model, camera: &Camera, pieces: &[Piece]) -> Vec<Polyline> 
 }
 
 /// The mesh vertex at an end of a piece, or `NONE` for a split point inside the edge.
-fn end_vertex(model: &Model, p: &Piece, end: usize) -> u32 {
-    let v = model.line_ends(p.edge);
+fn end_vertex(model: &Lines, p: &Piece, end: usize) -> u32 {
+    let v = model.ends(p.edge);
     match end {
         0 if p.t0 == 0.0 => v[0],
         1 if p.t1 == 1.0 => v[1],
@@ -54,13 +54,13 @@ fn end_vertex(model: &Model, p: &Piece, end: usize) -> u32 {
     }
 }
 
-fn end_point(model: &Model, p: &Piece, end: usize) -> Vec3 {
-    let (a, b) = model.line_points(p.edge);
+fn end_point(model: &Lines, p: &Piece, end: usize) -> Vec3 {
+    let (a, b) = model.points(p.edge);
     a.lerp(b, if end == 0 { p.t0 } else { p.t1 })
 }
 
 fn chain_group(
-    model: &Model,
+    model: &Lines,
     camera: &Camera,
     pieces: &[Piece],
     group: &[u32],
@@ -162,7 +162,7 @@ fn chain_group(
             .collect();
         let points3d = pts3
             .iter()
-            .map(|&p| model.mesh.to_file_coords(p).to_array())
+            .map(|&p| model.model.mesh.to_file_coords(p).to_array())
             .collect();
         out.push(Polyline {
             kind,

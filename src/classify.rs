@@ -141,6 +141,11 @@ pub struct Classification {
 ///
 /// `parts` gives each face's part (object or material) for [`LineKind::Border`]: an edge
 /// that is no other kind is a border where its two faces' parts differ.
+///
+/// `smooth`: the silhouette is drawn as a smooth contour ([`crate::contour`]), so mesh
+/// silhouette edges flatter than the crease angle are no candidates (they stay contours,
+/// where other lines' visibility changes). Sharp ones — a cylinder's rim seen edge-on —
+/// are still drawn.
 #[allow(clippy::too_many_arguments)]
 pub fn classify(
     topo: &Topology,
@@ -150,6 +155,7 @@ pub fn classify(
     kinds: KindSet,
     eye_outside: &[bool],
     parts: &[u32],
+    smooth: bool,
 ) -> Classification {
     classify_impl(
         topo,
@@ -160,6 +166,7 @@ pub fn classify(
         eye_outside,
         false,
         parts,
+        smooth,
     )
 }
 
@@ -182,6 +189,7 @@ pub fn classify_every_edge(
         eye_outside,
         true,
         &[],
+        false,
     )
 }
 
@@ -195,6 +203,7 @@ fn classify_impl(
     eye_outside: &[bool],
     every_edge: bool,
     parts: &[u32],
+    smooth: bool,
 ) -> Classification {
     let borders = kinds.contains(LineKind::Border) && parts.len() == topo.triangles.len();
     let front: Vec<bool> = topo
@@ -238,7 +247,9 @@ fn classify_impl(
         if contour {
             contours.push(id as u32);
         }
-        if kinds.contains(kind) {
+        // In smooth mode a smooth silhouette edge is a contour, not a line.
+        let drawn = kind != LineKind::Silhouette || !smooth || topo.dihedral_deg[id] >= crease_deg;
+        if kinds.contains(kind) && drawn {
             candidates.push(Candidate {
                 edge: id as u32,
                 kind,

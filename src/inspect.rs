@@ -15,9 +15,9 @@ use crate::camera::Camera;
 use crate::classify::classify_every_edge;
 use crate::error::Result;
 use crate::load::Mesh;
-use crate::model::Model;
+use crate::model::{Lines, Model};
 use crate::visibility::resolve;
-use crate::weld::{weld, WeldOptions, WeldedMesh};
+use crate::weld::WeldOptions;
 
 /// The fixed thresholds the report always counts creases at, besides the chosen one.
 pub const REPORTED_ANGLES: [f32; 6] = [10.0, 20.0, 30.0, 40.0, 60.0, 90.0];
@@ -155,21 +155,64 @@ pub struct Report {
     pub suggested_crease_angle_deg: Option<f32>,
     /// Why (or why not).
     pub suggestion_reason: String,
+    /// Line counts that do not depend on the view.
+    pub lines: LineCounts,
+}
+
+/// Counts of the view-independent lines.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct LineCounts {
+    /// Interior edges between faces of different objects (`border` lines).
+    pub border_edges_by_object: usize,
+    /// Interior edges between faces of different materials (`--border-by material`).
+    pub border_edges_by_material: usize,
+    /// Segments where triangles pass through each other (`intersection` lines).
+    pub intersection_segments: usize,
+    /// Triangles such a segment lies on.
+    pub intersecting_triangles: usize,
+}
+
+impl LineCounts {
+    /// Counts the border edges and intersection segments of `model` (finding the
+    /// intersections, once, if no view has).
+    pub fn new(model: &Model) -> LineCounts {
+        let topo = &model.topology;
+        let mesh = &model.mesh;
+        let borders = |parts: &[u32]| {
+            topo.edges
+                .iter()
+                .filter(|e| {
+                    e.topology == EdgeTopology::Manifold
+                        && parts[e.faces[0] as usize] != parts[e.faces[1] as usize]
+                })
+                .count()
+        };
+        let ix = &model.intersections().lines;
+        let mut faces: Vec<u32> = ix.faces.iter().flatten().copied().collect();
+        faces.sort_unstable();
+        faces.dedup();
+        LineCounts {
+            border_edges_by_object: borders(&mesh.triangle_objects),
+            border_edges_by_material: borders(&mesh.triangle_materials),
+            intersection_segments: ix.ends.len(),
+            intersecting_triangles: faces.len(),
+        }
+    }
 }
 
 impl Report {
-    /// Builds the report from the stages' outputs. `boundary_before_weld` is the boundary
-    /// count of `mesh` as stored (see [`count_boundary_edges`]); `rel_tolerance` the weld
-    /// tolerance asked for.
+    /// Builds the report from the stages' outputs: `mesh` as loaded, and `model`
+    /// prepared from it. `boundary_before_weld` is the boundary count of `mesh` as stored
+    /// (see [`count_boundary_edges`]); `rel_tolerance` the weld tolerance asked for.
     pub fn new(
         path: &Path,
         mesh: &Mesh,
-        welded: &WeldedMesh,
-        topo: &Topology,
+        model: &Model,
         boundary_before_weld: usize,
         rel_tolerance: Option<f64>,
         crease_angle_deg: f32,
     ) -> Report {
+        let (welded, topo) = (&model.mesh, &model.topology);
         let mut per_object = vec![0usize; mesh.objects.len()];
         for &o in &welded.triangle_objects {
             per_object[o as usize] += 1;
@@ -243,36 +286,32 @@ impl Report {
             creases_at,
             suggested_crease_angle_deg: suggested,
             suggestion_reason: reason,
+            lines: LineCounts::new(model),
         }
     }
 
-    /// Welds `mesh`, builds its edge table and reports on it — without a BVH, which only
-    /// pictures need. The boundary count before welding runs alongside.
+    /// Prepares `mesh` (weld, edge table, BVH, intersections) and reports on it. The
+    /// boundary count before welding runs alongside.
     pub fn analyze(
         path: &Path,
         mesh: &Mesh,
         weld_options: &WeldOptions,
         crease_angle_deg: f32,
-    ) -> Result<(WeldedMesh, Topology, Report)> {
-        let (before, welded) = rayon::join(
+    ) -> Result<(Model, Report)> {
+        let (before, model) = rayon::join(
             || count_boundary_edges(&mesh.triangles),
-            || -> Result<_> {
-                let welded = weld(mesh, weld_options)?;
-                let topo = Topology::new(&welded);
-                Ok((welded, topo))
-            },
+            || Model::new(mesh, weld_options),
         );
-        let (welded, topo) = welded?;
+        let model = model?;
         let report = Report::new(
             path,
             mesh,
-            &welded,
-            &topo,
+            &model,
             before,
             weld_options.relative_tolerance,
             crease_angle_deg,
         );
-        Ok((welded, topo, report))
+        Ok((model, report))
     }
 
     /// Number of crease edges at `angle` (as reported in `creases_at`).
@@ -413,6 +452,18 @@ impl Report {
             }
         }
         let _ = writeln!(s, "  why            {}", self.suggestion_reason);
+        let l = &self.lines;
+        let _ = writeln!(s, "\nLines (any view)");
+        let _ = writeln!(
+            s,
+            "  border edges   {} between objects, {} between materials",
+            l.border_edges_by_object, l.border_edges_by_material
+        );
+        let _ = writeln!(
+            s,
+            "  intersections  {} segments where {} triangles pass through others",
+            l.intersection_segments, l.intersecting_triangles
+        );
         s
     }
 }
@@ -569,7 +620,13 @@ pub fn picture_svg(model: &Model, camera: &Camera, report: &Report) -> String {
         report.crease_angle_deg,
         &eye_outside,
     );
-    let vis = resolve(model, camera, &cls, false, Default::default());
+    let vis = resolve(
+        &Lines::new(model, None, None),
+        camera,
+        &cls,
+        false,
+        Default::default(),
+    );
 
     // Group pieces by colour and width: one <path> per group.
     let threshold = report.crease_angle_deg;

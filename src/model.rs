@@ -2,6 +2,7 @@
 //! any number of views.
 
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use glam::{Vec3, Vec3A};
@@ -12,9 +13,10 @@ use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
 use rayon::prelude::*;
 
-use crate::adjacency::Topology;
+use crate::adjacency::{EdgeTopology, Topology};
 use crate::camera::{Camera, CameraOptions};
 use crate::classify::{classify, BorderBy, Candidate, KindSet, LineKind};
+use crate::contour::{smooth_contours, Contours, SmoothContours, Wedges};
 use crate::drawing::{CameraInfo, Drawing, Stats, Timings};
 use crate::error::Result;
 use crate::intersect::Intersections;
@@ -42,6 +44,8 @@ pub struct LineOptions {
     ///
     /// [`LineKind::Border`]: crate::LineKind::Border
     pub border_by: BorderBy,
+    /// Silhouettes along mesh edges, or smooth across faces. Default: mesh.
+    pub contours: Contours,
 }
 
 impl Default for LineOptions {
@@ -53,6 +57,7 @@ impl Default for LineOptions {
             min_length_px: 0.0,
             occlusion: Occlusion::Auto,
             border_by: BorderBy::Object,
+            contours: Contours::Mesh,
         }
     }
 }
@@ -74,6 +79,8 @@ pub struct Model {
     piercings: PiercingCache,
     /// The intersection lines, computed the first time a view asks for them.
     intersections: std::sync::OnceLock<IntersectionLines>,
+    /// Per-corner normals for the last crease angle smooth contours were drawn with.
+    wedges: Mutex<Option<Arc<Wedges>>>,
     /// Unique in the process: what caches of this model's data (the GPU's fill
     /// buffers) are keyed by.
     id: u64,
@@ -188,6 +195,7 @@ impl Model {
             component_bounds,
             piercings,
             intersections: Default::default(),
+            wedges: Default::default(),
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
                 NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
@@ -220,10 +228,16 @@ impl Model {
     /// Draws one view with a concrete camera.
     pub fn draw_with(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
         let mut stats = self.stats;
-        if lines.kinds.contains(LineKind::Intersection) {
-            stats.timings_ms.intersections = self.intersections().ms;
+        let intersections = lines
+            .kinds
+            .contains(LineKind::Intersection)
+            .then(|| self.intersections());
+        if let Some(ix) = intersections {
+            stats.timings_ms.intersections = ix.ms;
         }
         let t = Instant::now();
+        let smooth =
+            lines.contours == Contours::Smooth && lines.kinds.contains(LineKind::Silhouette);
         let eye_outside = self.eye_outside(cam);
         let mut cls = classify(
             &self.topology,
@@ -236,13 +250,20 @@ impl Model {
                 BorderBy::Object => &self.mesh.triangle_objects,
                 BorderBy::Material => &self.mesh.triangle_materials,
             },
+            smooth,
         );
-        if lines.kinds.contains(LineKind::Intersection) {
-            let ne = self.topology.edges.len() as u32;
-            let n = self.intersections().lines.ends.len() as u32;
-            cls.candidates.extend((ne..ne + n).map(|edge| Candidate {
+        let contour = smooth.then(|| {
+            let wedges = self.wedges(lines.crease_angle_deg);
+            smooth_contours(&self.topology, &self.mesh.positions, &wedges, cam)
+        });
+        let view_lines = Lines::new(self, intersections, contour.as_ref());
+        for (ids, kind) in [
+            (view_lines.intersection_ids(), LineKind::Intersection),
+            (view_lines.smooth_ids(), LineKind::Silhouette),
+        ] {
+            cls.candidates.extend(ids.map(|edge| Candidate {
                 edge,
-                kind: LineKind::Intersection,
+                kind,
                 self_hidden: false,
             }));
         }
@@ -251,13 +272,13 @@ impl Model {
 
         let t = Instant::now();
         let keep_hidden = lines.hidden != HiddenLines::Hide;
-        let vis = resolve(self, cam, &cls, keep_hidden, lines.occlusion);
+        let vis = resolve(&view_lines, cam, &cls, keep_hidden, lines.occlusion);
         stats.timings_ms.visibility = ms(t.elapsed());
         stats.rays = vis.rays;
         stats.proven_hidden = vis.proven_hidden;
 
         let t = Instant::now();
-        let mut polylines = crate::chain::chain(self, cam, &vis.pieces);
+        let mut polylines = crate::chain::chain(&view_lines, cam, &vis.pieces);
         if lines.min_length_px > 0.0 {
             polylines
                 .retain(|p| crate::chain::image_length(&p.points, p.closed) >= lines.min_length_px);
@@ -305,15 +326,28 @@ impl Model {
     /// Whether point `p` (centred frame) is seen from the eye, ignoring the faces `own`
     /// (the faces of the edge `p` lies on).
     pub fn is_visible(&self, cam: &Camera, p: Vec3, own: &[u32]) -> bool {
+        self.is_visible_ignoring(cam, p, 0.0, |f| own.contains(&f))
+    }
+
+    /// Whether point `p` (centred frame) is seen from the eye, ignoring the faces for
+    /// which `ignore` is true and every hit nearer to `p` than `near` (or than the ray
+    /// offset, [`RAY_OFFSET_REL`] of the model's size).
+    pub fn is_visible_ignoring(
+        &self,
+        cam: &Camera,
+        p: Vec3,
+        near: f32,
+        ignore: impl Fn(u32) -> bool,
+    ) -> bool {
         let (dir, dist) = cam.toward_eye(p);
-        let offset = RAY_OFFSET_REL * self.mesh.diagonal as f32;
+        let offset = (RAY_OFFSET_REL * self.mesh.diagonal as f32).max(near);
         if dist <= offset {
             return true;
         }
         let ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), offset, dist - offset);
         self.bvh.ray_traverse_miss(ray, |ray, id| {
             let f = self.bvh.primitive_indices[id];
-            if own.contains(&f) {
+            if ignore(f) {
                 f32::INFINITY
             } else {
                 crate::visibility::intersect(&self.tris[f as usize], ray)
@@ -332,8 +366,6 @@ pub struct IntersectionLines {
     piercings: PiercingCache,
 }
 
-/// Lines and their end points have one id space: ids below the edge (vertex) count are
-/// mesh edges (vertices), the ones above are intersection segments (their end points).
 impl Model {
     /// The intersection lines, found on the first call (a walk of the BVH against
     /// itself) and kept.
@@ -356,74 +388,242 @@ impl Model {
         })
     }
 
+    /// The per-corner normals for `crease_deg` (see [`Wedges`]), built on the first call
+    /// for that angle and kept until another angle asks.
+    pub fn wedges(&self, crease_deg: f32) -> Arc<Wedges> {
+        let mut slot = self.wedges.lock().unwrap_or_else(|e| e.into_inner());
+        match &*slot {
+            Some(w) if w.crease_deg == crease_deg => w.clone(),
+            _ => {
+                let w = Arc::new(Wedges::new(
+                    &self.topology,
+                    &self.mesh.positions,
+                    crease_deg,
+                ));
+                *slot = Some(w.clone());
+                w
+            }
+        }
+    }
+}
+
+/// The faces a line's own rays ignore (see [`Lines::own`]).
+#[derive(Clone, Debug)]
+pub enum Own {
+    /// Two faces ([`NO_FACE`](crate::NO_FACE) for none).
+    Two([u32; 2]),
+    /// The faces of a non-manifold edge.
+    Faces(Vec<u32>),
+    /// Every face touching one of these vertices, and every hit nearer than `near`.
+    Ring {
+        /// The vertices of the face a smooth contour segment crosses.
+        vertices: [u32; 3],
+        /// The radius of the surface around it that the rays ignore.
+        near: f32,
+    },
+}
+
+/// The rays of a smooth contour segment ignore the surface within this many times the
+/// longest edge of its face: near the contour the ray grazes the surface it was
+/// interpolated from, which lies up to a chord error in front of the curve, and leaves
+/// it within about an edge length on a smooth surface (two on the noisy ones).
+pub const SMOOTH_NEAR_EDGES: f32 = 4.0;
+
+/// Where a line of a view comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineSource {
+    /// A mesh edge (its id in the [`Topology`]).
+    Edge(u32),
+    /// An intersection segment (its index in [`IntersectionLines::lines`]).
+    Intersection(u32),
+    /// A smooth contour segment of this view (its index in [`SmoothContours`]).
+    Smooth(u32),
+}
+
+/// The lines one view can draw and their end points, in one id space: line ids count
+/// the mesh's edges, then the intersection segments, then this view's smooth contour
+/// segments; point ids the mesh's vertices, then the intersection points, then the
+/// smooth contour's points. Visibility and chaining see only ids.
+pub struct Lines<'a> {
+    /// The model.
+    pub model: &'a Model,
+    intersections: Option<&'a IntersectionLines>,
+    smooth: Option<&'a SmoothContours>,
+    /// First intersection and first smooth line id.
+    line_base: [u32; 2],
+    /// First intersection and first smooth point id.
+    point_base: [u32; 2],
+}
+
+impl<'a> Lines<'a> {
+    /// The lines of `model`, with its intersection segments and a view's smooth contour
+    /// where given.
+    pub fn new(
+        model: &'a Model,
+        intersections: Option<&'a IntersectionLines>,
+        smooth: Option<&'a SmoothContours>,
+    ) -> Lines<'a> {
+        let (ne, nv) = (
+            model.topology.edges.len() as u32,
+            model.mesh.positions.len() as u32,
+        );
+        let (ni, nip) = intersections.map_or((0, 0), |ix| {
+            (ix.lines.ends.len() as u32, ix.lines.points.len() as u32)
+        });
+        Lines {
+            model,
+            intersections,
+            smooth,
+            line_base: [ne, ne + ni],
+            point_base: [nv, nv + nip],
+        }
+    }
+
+    /// The ids of the intersection segments.
+    pub fn intersection_ids(&self) -> std::ops::Range<u32> {
+        self.line_base[0]..self.line_base[1]
+    }
+
+    /// The ids of the smooth contour segments.
+    pub fn smooth_ids(&self) -> std::ops::Range<u32> {
+        let n = self.smooth.map_or(0, |s| s.ends.len() as u32);
+        self.line_base[1]..self.line_base[1] + n
+    }
+
+    /// Where line `id` comes from.
+    #[inline]
+    pub fn source(&self, id: u32) -> LineSource {
+        if id < self.line_base[0] {
+            LineSource::Edge(id)
+        } else if id < self.line_base[1] {
+            LineSource::Intersection(id - self.line_base[0])
+        } else {
+            LineSource::Smooth(id - self.line_base[1])
+        }
+    }
+
+    fn ix(&self) -> &'a IntersectionLines {
+        self.intersections
+            .expect("an intersection id without intersections")
+    }
+
+    fn sm(&self) -> &'a SmoothContours {
+        self.smooth
+            .expect("a smooth contour id without a smooth contour")
+    }
+
     /// The end points of line `id` (point ids).
     #[inline]
-    pub fn line_ends(&self, id: u32) -> [u32; 2] {
-        let ne = self.topology.edges.len() as u32;
-        if id < ne {
-            self.topology.edges[id as usize].v
-        } else {
-            let nv = self.mesh.positions.len() as u32;
-            self.intersections().lines.ends[(id - ne) as usize].map(|p| p + nv)
+    pub fn ends(&self, id: u32) -> [u32; 2] {
+        match self.source(id) {
+            LineSource::Edge(e) => self.model.topology.edges[e as usize].v,
+            LineSource::Intersection(k) => {
+                self.ix().lines.ends[k as usize].map(|p| p + self.point_base[0])
+            }
+            LineSource::Smooth(k) => self.sm().ends[k as usize].map(|p| p + self.point_base[1]),
         }
     }
 
     /// The position of point `id` (centred frame).
     #[inline]
     pub fn point(&self, id: u32) -> Vec3 {
-        let nv = self.mesh.positions.len() as u32;
-        if id < nv {
-            self.mesh.positions[id as usize]
+        if id < self.point_base[0] {
+            self.model.mesh.positions[id as usize]
+        } else if id < self.point_base[1] {
+            self.ix().lines.points[(id - self.point_base[0]) as usize]
         } else {
-            self.intersections().lines.points[(id - nv) as usize]
+            self.sm().points[(id - self.point_base[1]) as usize]
         }
     }
 
     /// The end positions of line `id`.
     #[inline]
-    pub fn line_points(&self, id: u32) -> (Vec3, Vec3) {
-        let [a, b] = self.line_ends(id);
+    pub fn points(&self, id: u32) -> (Vec3, Vec3) {
+        let [a, b] = self.ends(id);
         (self.point(a), self.point(b))
     }
 
-    /// The faces line `id` lies on: the faces of an edge, the two triangles of an
-    /// intersection segment.
-    pub fn line_faces(&self, id: u32) -> impl Iterator<Item = u32> + '_ {
-        let ne = self.topology.edges.len() as u32;
-        let (edge, extra) = if id < ne {
-            (Some(self.topology.edge_faces(id)), None)
-        } else {
-            (
-                None,
-                Some(self.intersections().lines.faces[(id - ne) as usize]),
-            )
-        };
-        edge.into_iter()
-            .flatten()
-            .chain(extra.into_iter().flatten())
+    /// Calls `f` with the parameters along line `id` where it pierces a triangle it does
+    /// not lie on (mesh edges and intersection segments: found once and kept; smooth
+    /// contour segments: per view, ignoring the faces around their own).
+    pub fn with_piercings<R>(&self, id: u32, f: impl FnOnce(&[f32]) -> R) -> R {
+        let model = self.model;
+        match self.source(id) {
+            LineSource::Edge(e) => model.with_piercings(e, f),
+            LineSource::Intersection(k) => {
+                let ix = self.ix();
+                ix.piercings.with(
+                    k,
+                    || {
+                        let (p, q) = self.points(id);
+                        let faces = ix.lines.faces[k as usize];
+                        let mut ts = model.segment_piercings(p, q, |f| faces.contains(&f));
+                        ts.retain(|&t| t > 0.0 && t < 1.0);
+                        ts
+                    },
+                    f,
+                )
+            }
+            LineSource::Smooth(k) => {
+                let (p, q) = self.points(id);
+                let ring = self.ring(k);
+                let mut ts = model.segment_piercings(p, q, |g| self.in_ring(g, ring));
+                ts.retain(|&t| t > 0.0 && t < 1.0);
+                f(&ts)
+            }
+        }
     }
 
-    /// Calls `f` with the parameters along line `id` where it pierces a triangle it does
-    /// not lie on (see [`Model::with_piercings`]).
-    pub fn with_line_piercings<R>(&self, id: u32, f: impl FnOnce(&[f32]) -> R) -> R {
-        let ne = self.topology.edges.len() as u32;
-        if id < ne {
-            self.with_piercings(id, f)
-        } else {
-            let ix = self.intersections();
-            let k = id - ne;
-            ix.piercings.with(
-                k,
-                || {
-                    let [a, b] = ix.lines.ends[k as usize];
-                    let faces = ix.lines.faces[k as usize];
-                    let (p, q) = (ix.lines.points[a as usize], ix.lines.points[b as usize]);
-                    let mut ts = self.segment_piercings(p, q, |f| faces.contains(&f));
-                    ts.retain(|&t| t > 0.0 && t < 1.0);
-                    ts
-                },
-                f,
-            )
+    /// The vertices of the face smooth segment `k` crosses.
+    fn ring(&self, k: u32) -> [u32; 3] {
+        self.model.topology.triangles[self.sm().faces[k as usize] as usize]
+    }
+
+    /// Whether face `f` touches one of the vertices `ring`.
+    #[inline]
+    fn in_ring(&self, f: u32, ring: [u32; 3]) -> bool {
+        let t = self.model.topology.triangles[f as usize];
+        t.iter().any(|v| ring.contains(v))
+    }
+
+    /// What the rays from line `id` ignore: the faces the line lies on — an edge's
+    /// faces, an intersection segment's two triangles — and for a smooth contour segment
+    /// every face touching the face it crosses and the surface within
+    /// [`SMOOTH_NEAR_EDGES`] edge lengths (the surface the curve was interpolated across
+    /// must not hide it).
+    pub fn own(&self, id: u32) -> Own {
+        let topo = &self.model.topology;
+        match self.source(id) {
+            LineSource::Edge(e) => {
+                let edge = &topo.edges[e as usize];
+                if edge.topology == EdgeTopology::NonManifold {
+                    Own::Faces(topo.edge_faces(e).collect())
+                } else {
+                    Own::Two(edge.faces)
+                }
+            }
+            LineSource::Intersection(k) => Own::Two(self.ix().lines.faces[k as usize]),
+            LineSource::Smooth(k) => {
+                let vertices = self.ring(k);
+                let [a, b, c] = vertices.map(|v| self.model.mesh.positions[v as usize]);
+                let longest = a.distance(b).max(b.distance(c)).max(c.distance(a));
+                Own::Ring {
+                    vertices,
+                    near: SMOOTH_NEAR_EDGES * longest,
+                }
+            }
+        }
+    }
+
+    /// Whether point `p` on a line whose rays ignore `own` is seen from the eye.
+    pub fn is_visible(&self, cam: &Camera, own: &Own, p: Vec3) -> bool {
+        let model = self.model;
+        match own {
+            Own::Two(two) => model.is_visible_ignoring(cam, p, 0.0, |f| two.contains(&f)),
+            Own::Faces(faces) => model.is_visible_ignoring(cam, p, 0.0, |f| faces.contains(&f)),
+            Own::Ring { vertices, near } => {
+                model.is_visible_ignoring(cam, p, *near, |f| self.in_ring(f, *vertices))
+            }
         }
     }
 }
@@ -463,7 +663,12 @@ impl Model {
 
     /// The parameters `t` along p→q where it passes through a triangle that `skip` does
     /// not rule out (a BVH segment query).
-    fn segment_piercings(&self, p: Vec3, q: Vec3, skip: impl Fn(u32) -> bool) -> Vec<f32> {
+    pub(crate) fn segment_piercings(
+        &self,
+        p: Vec3,
+        q: Vec3,
+        skip: impl Fn(u32) -> bool,
+    ) -> Vec<f32> {
         let mut ts = Vec::new();
         let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
         self.bvh.ray_traverse_anyhit(ray, |ray, id| {

@@ -40,6 +40,11 @@ pub struct SvgOptions {
     pub intersection_width: f32,
     /// Stroke width of hidden lines. Default: 0.75.
     pub hidden_width: f32,
+    /// Stroke colour per kind (indexed by `LineKind as usize`), 0–1 per channel.
+    /// Default: black.
+    pub colors: [[f32; 3]; 5],
+    /// Stroke colour of dashed hidden lines (shown ones are grey). Default: black.
+    pub hidden_color: [f32; 3],
     /// Hidden-line style (only matters when the drawing holds hidden lines).
     pub hidden: HiddenLines,
     /// Source file named in the `<title>`.
@@ -55,6 +60,8 @@ impl Default for SvgOptions {
             border_width: 0.75,
             intersection_width: 1.25,
             hidden_width: 0.75,
+            colors: [[0.0; 3]; 5],
+            hidden_color: [0.0; 3],
             hidden: HiddenLines::Dashed,
             title: String::new(),
         }
@@ -72,6 +79,23 @@ impl SvgOptions {
             LineKind::Intersection => self.intersection_width,
         }
     }
+
+    /// Stroke colour for `kind`.
+    pub fn color(&self, kind: LineKind) -> [f32; 3] {
+        self.colors[kind as usize]
+    }
+
+    /// Every kind's colour, and the hidden lines', set to `c`.
+    pub fn set_all_colors(&mut self, c: [f32; 3]) {
+        self.colors = [c; 5];
+        self.hidden_color = c;
+    }
+}
+
+/// A colour (0–1 per channel) as `#rrggbb`.
+pub fn hex(c: [f32; 3]) -> String {
+    let b = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
+    format!("#{:02x}{:02x}{:02x}", b[0], b[1], b[2])
 }
 
 /// Formats a coordinate with at most two decimals and no trailing zeros.
@@ -165,15 +189,19 @@ pub fn to_svg_with_underlay(
         _ => layer(
             "hidden",
             hw,
-            "#000000",
+            &hex(options.hidden_color),
             Some(format!("{} {}", hw * 4.0, hw * 3.0)),
             &|p| !p.visible,
         ),
     }
     for kind in LineKind::DRAW_ORDER {
-        layer(kind.name(), options.width(kind), "#000000", None, &|p| {
-            p.visible && p.kind == kind
-        });
+        layer(
+            kind.name(),
+            options.width(kind),
+            &hex(options.color(kind)),
+            None,
+            &|p| p.visible && p.kind == kind,
+        );
     }
     s.push_str("</svg>\n");
     s

@@ -135,13 +135,11 @@ pub struct RenderOptions {
     pub tone: ToneOptions,
     /// Draw the drawing's lines on top. Default: true.
     pub lines: bool,
-    /// Colour of the lines. Default: black.
-    pub line_color: [f32; 3],
     /// Samples per pixel, 1 or 4. Default: 4.
     pub msaa: u32,
     /// Background colour, or `None` for transparent. Default: white.
     pub background: Option<[f32; 3]>,
-    /// Stroke widths and the hidden-line style, as in the SVG.
+    /// Stroke widths and colours and the hidden-line style, as in the SVG.
     pub svg: SvgOptions,
 }
 
@@ -150,7 +148,6 @@ impl Default for RenderOptions {
         RenderOptions {
             tone: ToneOptions::default(),
             lines: true,
-            line_color: [0.0; 3],
             msaa: 4,
             background: Some([1.0; 3]),
             svg: SvgOptions::default(),
@@ -1133,7 +1130,8 @@ fn stroke_lines(drawing: &Drawing, options: &RenderOptions) -> (Vec<LineVertex>,
     let mut buffers: VertexBuffers<LineVertex, u32> = VertexBuffers::new();
     let mut tess = StrokeTessellator::new();
     let svg = &options.svg;
-    let ink = Vec3::from(options.line_color).extend(1.0).to_array();
+    let rgba = |c: [f32; 3]| Vec3::from(c).extend(1.0).to_array();
+    let ink = rgba(svg.hidden_color);
     let grey = [0.5019608, 0.5019608, 0.5019608, 1.0];
     let mut stroke = |points: &[[f32; 2]], closed: bool, width: f32, color: [f32; 4]| {
         let pts: Vec<_> = points.iter().map(|p| point(p[0], p[1])).collect();
@@ -1172,7 +1170,7 @@ fn stroke_lines(drawing: &Drawing, options: &RenderOptions) -> (Vec<LineVertex>,
             .iter()
             .filter(|p| p.visible && p.kind == kind)
         {
-            stroke(&p.points, p.closed, svg.width(kind), ink);
+            stroke(&p.points, p.closed, svg.width(kind), rgba(svg.color(kind)));
         }
     }
     (buffers.vertices, buffers.indices)

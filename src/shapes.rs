@@ -174,6 +174,27 @@ pub fn uv_sphere(name: &str, c: DVec3, r: f64, segments: u32, rings: u32) -> Par
     p
 }
 
+/// A torus around the Y axis through `c`: tube centre radius `big_r`, tube radius `r`,
+/// `segments` around the axis and `sides` around the tube.
+pub fn torus(name: &str, c: DVec3, big_r: f64, r: f64, segments: u32, sides: u32) -> Part {
+    let mut p = Part::new(name);
+    for i in 0..segments {
+        let th = TAU * i as f64 / segments as f64;
+        let radial = DVec3::new(th.cos(), 0.0, -th.sin());
+        for j in 0..sides {
+            let ph = TAU * j as f64 / sides as f64;
+            p.vertex(c + radial * (big_r + r * ph.cos()) + DVec3::Y * (r * ph.sin()));
+        }
+    }
+    let at = |i: u32, j: u32| (i % segments) * sides + (j % sides);
+    for i in 0..segments {
+        for j in 0..sides {
+            p.quad(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+        }
+    }
+    p
+}
+
 /// A vertical cylinder (axis +Y) from `base` up `height`, radius `r`; `caps` = (bottom, top).
 pub fn cylinder(
     name: &str,

@@ -20,10 +20,9 @@ use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 
-use crate::adjacency::NO_FACE;
 use crate::camera::{Camera, NEAR_REL};
 use crate::classify::{Classification, LineKind};
-use crate::model::Model;
+use crate::model::{LineSource, Lines};
 use crate::occlusion::OcclusionBuffer;
 
 /// A part of an edge, between two parameters along it, with one visibility.
@@ -143,12 +142,13 @@ pub enum Occlusion {
 /// Splits and ray-tests every candidate of `cls`. `keep_hidden`: also return the hidden
 /// pieces (otherwise only visible ones).
 pub fn resolve(
-    model: &Model,
+    lines: &Lines,
     camera: &Camera,
     cls: &Classification,
     keep_hidden: bool,
     occlusion: Occlusion,
 ) -> Visibility {
+    let model = lines.model;
     let mesh = &model.mesh;
     let topo = &model.topology;
     let diag = mesh.diagonal as f32;
@@ -219,147 +219,132 @@ pub fn resolve(
         })
         .collect();
     let grid = Grid::new(&segments);
-    let results: Vec<(Vec<Piece>, usize, usize)> =
-        cls.candidates
-            .par_iter()
-            .map_init(
-                || (Vec::new(), Vec::new()),
-                |(ids, splits): &mut (Vec<u32>, Vec<f32>), cand| {
-                    let edge_v = model.line_ends(cand.edge);
-                    let (p, q) = (model.point(edge_v[0]), model.point(edge_v[1]));
-                    let Some((tl, th)) = clip_near(camera, p, q, near) else {
-                        return (Vec::new(), 0, 0);
-                    };
-                    let piece = |t0, t1, visible| Piece {
-                        edge: cand.edge,
-                        kind: cand.kind,
-                        t0,
-                        t1,
-                        visible,
-                    };
-                    // The whole edge as one hidden piece (or nothing when hidden lines go).
-                    let hidden_whole = || {
-                        if keep_hidden {
-                            vec![piece(tl, th, false)]
-                        } else {
-                            Vec::new()
-                        }
-                    };
-                    if cand.self_hidden {
-                        return (hidden_whole(), 0, 0);
-                    }
-                    let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
-                    let (a, wa) = camera.project(pa);
-                    let (b, wb) = camera.project(pb);
-                    // Hidden along its whole image: no splits, no rays.
-                    if occlusion.as_ref().is_some_and(|o| {
-                        o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0)
-                    }) {
-                        return (hidden_whole(), 0, 1);
-                    }
-                    splits.clear();
-                    splits.push(tl);
-                    splits.push(th);
-
-                    // 1. Image-space crossings with contours.
-                    ids.clear();
-                    grid.visit(a, b, |cell| ids.extend_from_slice(grid.cell(cell)));
-                    ids.sort_unstable();
-                    ids.dedup();
-                    for &s_id in ids.iter() {
-                        let s = &segments[s_id as usize];
-                        if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
-                            continue;
-                        }
-                        for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
-                            // Perspective-correct: image fraction -> 3D fraction.
-                            let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
-                            // Visibility only changes where the contour passes *in front of*
-                            // the edge: a contour behind it bounds nothing that covers it.
-                            let u =
-                                s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
-                            let c = mesh.positions[s.v[0] as usize]
-                                .lerp(mesh.positions[s.v[1] as usize], u);
-                            if camera.depth(c) > camera.depth(p.lerp(q, t)) + depth_eps {
-                                continue;
-                            }
-                            splits.push(t);
-                        }
-                    }
-
-                    // 2. Piercings (view-independent, kept in the model), within the part
-                    // of the edge before the near plane.
-                    model.with_line_piercings(cand.edge, |ts| {
-                        splits.extend(ts.iter().filter(|&&t| t >= tl && t <= th));
-                    });
-
-                    splits.sort_unstable_by(f32::total_cmp);
-                    let mut pieces: Vec<Piece> = Vec::new();
-                    let (mut rays, mut proven) = (0, 0);
-                    let mut start = splits[0];
-                    // The edge's own faces: two at most, except around non-manifold edges.
-                    let mut own_inline = [NO_FACE; 4];
-                    let mut own_heap = Vec::new();
-                    let mut n_own = 0;
-                    for f in model.line_faces(cand.edge) {
-                        if n_own < own_inline.len() {
-                            own_inline[n_own] = f;
-                        } else {
-                            own_heap.push(f);
-                        }
-                        n_own += 1;
-                    }
-                    if n_own > own_inline.len() {
-                        own_heap.extend_from_slice(&own_inline);
-                    }
-                    let own: &[u32] = if n_own > own_inline.len() {
-                        &own_heap
+    let results: Vec<(Vec<Piece>, usize, usize)> = cls
+        .candidates
+        .par_iter()
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(ids, splits): &mut (Vec<u32>, Vec<f32>), cand| {
+                let edge_v = lines.ends(cand.edge);
+                let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
+                // A smooth contour lies on faces that may be behind the surface near
+                // it in the image: the occlusion buffer cannot vouch for it.
+                let occlusion = occlusion
+                    .as_ref()
+                    .filter(|_| !matches!(lines.source(cand.edge), LineSource::Smooth(_)));
+                let Some((tl, th)) = clip_near(camera, p, q, near) else {
+                    return (Vec::new(), 0, 0);
+                };
+                let piece = |t0, t1, visible| Piece {
+                    edge: cand.edge,
+                    kind: cand.kind,
+                    t0,
+                    t1,
+                    visible,
+                };
+                // The whole edge as one hidden piece (or nothing when hidden lines go).
+                let hidden_whole = || {
+                    if keep_hidden {
+                        vec![piece(tl, th, false)]
                     } else {
-                        &own_inline[..n_own]
-                    };
-                    // A piece this much shorter than a pixel in the image cannot be seen: it
-                    // takes its predecessor's answer instead of a ray of its own.
-                    let image_len = (b - a).length();
-                    let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
-                    for (k, &t) in splits[1..].iter().enumerate() {
-                        if t - start <= SPLIT_EPS {
+                        Vec::new()
+                    }
+                };
+                if cand.self_hidden {
+                    return (hidden_whole(), 0, 0);
+                }
+                let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
+                let (a, wa) = camera.project(pa);
+                let (b, wb) = camera.project(pb);
+                // Hidden along its whole image: no splits, no rays.
+                if occlusion
+                    .is_some_and(|o| o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0))
+                {
+                    return (hidden_whole(), 0, 1);
+                }
+                splits.clear();
+                splits.push(tl);
+                splits.push(th);
+
+                // 1. Image-space crossings with contours.
+                ids.clear();
+                grid.visit(a, b, |cell| ids.extend_from_slice(grid.cell(cell)));
+                ids.sort_unstable();
+                ids.dedup();
+                for &s_id in ids.iter() {
+                    let s = &segments[s_id as usize];
+                    if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
+                        continue;
+                    }
+                    for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
+                        // Perspective-correct: image fraction -> 3D fraction.
+                        let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
+                        // Visibility only changes where the contour passes *in front of*
+                        // the edge: a contour behind it bounds nothing that covers it.
+                        let u = s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
+                        let c = mesh.positions[s.v[0] as usize]
+                            .lerp(mesh.positions[s.v[1] as usize], u);
+                        if camera.depth(c) > camera.depth(p.lerp(q, t)) + depth_eps {
                             continue;
                         }
-                        let last_split = k + 2 == splits.len();
-                        if t - start < min_dt && !last_split {
-                            if let Some(last) = pieces.last_mut() {
-                                last.t1 = t;
-                                start = t;
-                                continue;
-                            }
+                        splits.push(t);
+                    }
+                }
+
+                // 2. Piercings (view-independent, kept in the model), within the part
+                // of the edge before the near plane.
+                lines.with_piercings(cand.edge, |ts| {
+                    splits.extend(ts.iter().filter(|&&t| t >= tl && t <= th));
+                });
+
+                splits.sort_unstable_by(f32::total_cmp);
+                let mut pieces: Vec<Piece> = Vec::new();
+                let (mut rays, mut proven) = (0, 0);
+                let mut start = splits[0];
+                let own = lines.own(cand.edge);
+                // A piece this much shorter than a pixel in the image cannot be seen: it
+                // takes its predecessor's answer instead of a ray of its own.
+                let image_len = (b - a).length();
+                let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
+                for (k, &t) in splits[1..].iter().enumerate() {
+                    if t - start <= SPLIT_EPS {
+                        continue;
+                    }
+                    let last_split = k + 2 == splits.len();
+                    if t - start < min_dt && !last_split {
+                        if let Some(last) = pieces.last_mut() {
+                            last.t1 = t;
+                            start = t;
+                            continue;
                         }
-                        let mid = p.lerp(q, 0.5 * (start + t));
-                        let visible = if occlusion.as_ref().is_some_and(|o| {
-                            o.hides_point(camera.project(mid).0, camera.depth(mid))
-                        }) {
-                            proven += 1;
-                            false
-                        } else {
-                            rays += 1;
-                            model.is_visible(camera, mid, own)
-                        };
-                        match pieces.last_mut() {
-                            Some(last) if last.visible == visible => last.t1 = t,
-                            _ => pieces.push(piece(start, t, visible)),
-                        }
-                        start = t;
                     }
-                    if let Some(last) = pieces.last_mut() {
-                        // Absorb a sliver left at the end by the epsilon merge.
-                        last.t1 = th;
+                    let mid = p.lerp(q, 0.5 * (start + t));
+                    let visible = if occlusion
+                        .is_some_and(|o| o.hides_point(camera.project(mid).0, camera.depth(mid)))
+                    {
+                        proven += 1;
+                        false
+                    } else {
+                        rays += 1;
+                        lines.is_visible(camera, &own, mid)
+                    };
+                    match pieces.last_mut() {
+                        Some(last) if last.visible == visible => last.t1 = t,
+                        _ => pieces.push(piece(start, t, visible)),
                     }
-                    if !keep_hidden {
-                        pieces.retain(|p| p.visible);
-                    }
-                    (pieces, rays, proven)
-                },
-            )
-            .collect();
+                    start = t;
+                }
+                if let Some(last) = pieces.last_mut() {
+                    // Absorb a sliver left at the end by the epsilon merge.
+                    last.t1 = th;
+                }
+                if !keep_hidden {
+                    pieces.retain(|p| p.visible);
+                }
+                (pieces, rays, proven)
+            },
+        )
+        .collect();
     let rays = results.iter().map(|r| r.1).sum();
     let proven_hidden = results.iter().map(|r| r.2).sum();
     let pieces = results.into_iter().flat_map(|r| r.0).collect();

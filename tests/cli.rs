@@ -182,6 +182,19 @@ fn options_change_the_drawing() {
     assert!(count(&run(&["--hidden", "dashed"]), "hidden") > 0);
     assert!(run(&["--hidden", "dashed"]).contains("stroke-dasharray"));
     assert!(run(&["--stroke-width", "crease=0.25"]).contains(r##"<g id="crease" inkscape:groupmode="layer" inkscape:label="crease" fill="none" stroke="#000000" stroke-width="0.25""##));
+    let red = run(&["--line-color", "#123456", "--line-color", "crease=#ff0000"]);
+    assert!(red.contains(r##"<g id="crease" inkscape:groupmode="layer" inkscape:label="crease" fill="none" stroke="#ff0000""##));
+    assert!(red.contains(r##"<g id="silhouette" inkscape:groupmode="layer" inkscape:label="silhouette" fill="none" stroke="#123456""##));
+    assert!(red.contains(r##"<g id="hidden" inkscape:groupmode="layer" inkscape:label="hidden" fill="none" stroke="#123456""##));
+    // The fillets' smooth contours run across faces: other points than the mesh's.
+    let smooth = run(&["--contours", "smooth"]);
+    let layer = |svg: &str, id: &str| {
+        let g = svg.split(&format!(r#"<g id="{id}""#)).nth(1).unwrap();
+        g.split("</g>").next().unwrap().to_owned()
+    };
+    assert!(count(&smooth, "silhouette") > 0);
+    assert_ne!(layer(&smooth, "silhouette"), layer(&default, "silhouette"));
+    assert_eq!(layer(&smooth, "crease"), layer(&default, "crease"));
     // A low crease angle turns the tessellated fillets and holes into creases.
     assert!(count(&run(&["--crease-angle", "3"]), "crease") > count(&default, "crease"));
     assert!(run(&["--size", "300x200"]).contains(r#"viewBox="0 0 300 200""#));
@@ -261,6 +274,9 @@ fn bad_input_is_a_clear_error() {
     let cube = asset("cube-unwelded.obj");
     fails(&["draw", s(&cube), "--view", "sideways"], 2);
     fails(&["draw", s(&cube), "--kinds", "outline"], 2);
+    fails(&["draw", s(&cube), "--line-color", "crease=red"], 2);
+    fails(&["draw", s(&cube), "--line-color", "edge=#ffffff"], 2);
+    fails(&["draw", s(&cube), "--contours", "round"], 2);
     fails(&["draw", s(&cube), "--size", "100"], 2);
     fails(&["draw", s(&cube), "--eye", "1,2"], 2);
     fails(&["draw", s(&cube), "--crease-angle", "400"], 2);

@@ -15,7 +15,7 @@ fn report(parts: &[linework::shapes::Part]) -> Report {
     let mesh = to_mesh(parts);
     Report::analyze(Path::new("test.obj"), &mesh, &WeldOptions::default(), 40.0)
         .unwrap()
-        .2
+        .1
 }
 
 #[test]
@@ -80,12 +80,36 @@ fn sphere_angles_stay_below_the_segment_angle() {
 }
 
 #[test]
+fn borders_and_intersections_are_counted() {
+    // Six faces as six objects: every cube edge is a border between two of them.
+    let r = report(&unwelded_cuboid(DVec3::splat(-1.0), DVec3::splat(1.0)));
+    assert_eq!(r.lines.border_edges_by_object, 12);
+    assert_eq!(r.lines.border_edges_by_material, 0);
+    assert_eq!(r.lines.intersection_segments, 0);
+    // A box through another: its four long sides cross the other's two end faces (one
+    // segment per pair of crossing triangles), and no edge joins the two boxes.
+    let r = report(&[
+        linework::shapes::cuboid("a", DVec3::ZERO, DVec3::splat(2.0)),
+        linework::shapes::cuboid("b", DVec3::new(0.5, 0.5, -1.0), DVec3::new(1.5, 1.5, 3.0)),
+    ]);
+    assert_eq!(r.lines.border_edges_by_object, 0);
+    assert!(r.lines.intersection_segments >= 8, "{:?}", r.lines);
+    // 8 side triangles of b and the 4 end triangles of a.
+    assert_eq!(r.lines.intersecting_triangles, 12, "{:?}", r.lines);
+    let text = r.to_text();
+    assert!(
+        text.contains("intersections  ") && text.contains("border edges   0"),
+        "{text}"
+    );
+}
+
+#[test]
 fn teapot_patches_report_their_seams_closed() {
     let path = shared_mesh("newell-teapot-patches.obj");
     let mesh = linework::load_obj(&path).unwrap();
     let r = Report::analyze(&path, &mesh, &WeldOptions::default(), 40.0)
         .unwrap()
-        .2;
+        .1;
     assert_eq!(r.objects, 32);
     assert!(r.vertices.welded < r.vertices.input);
     assert!(
@@ -162,7 +186,7 @@ fn fandisk_suggestion_sits_in_the_valley_and_counts_match() {
     let mesh = linework::load_obj(&path).unwrap();
     let r = Report::analyze(&path, &mesh, &WeldOptions::default(), 40.0)
         .unwrap()
-        .2;
+        .1;
     let s = r
         .suggested_crease_angle_deg
         .expect("fandisk has a clear valley");
@@ -203,7 +227,7 @@ fn scans_get_no_invented_suggestion() {
         let mesh = linework::load_obj(&path).unwrap();
         let r = Report::analyze(&path, &mesh, &WeldOptions::default(), 40.0)
             .unwrap()
-            .2;
+            .1;
         assert_eq!(
             r.suggested_crease_angle_deg, None,
             "{name}: {}",

@@ -2,7 +2,11 @@
 //! checked against an independent brute-force ray caster.
 
 use glam::DVec3;
-use linework::{load_obj, CameraOptions, HiddenLines, Model, ViewPreset, WeldOptions};
+use linework::{
+    load_obj, CameraOptions, Contours, HiddenLines, KindSet, LineKind, LineOptions, Model,
+    ViewPreset, WeldOptions,
+};
+use rayon::prelude::*;
 
 use crate::util::*;
 
@@ -89,23 +93,68 @@ fn ray_hits(o: DVec3, d: DVec3, a: DVec3, b: DVec3, c: DVec3, tmin: f64, slack: 
     e2.dot(q) * inv > tmin
 }
 
+fn distance_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let t = ((p - a).dot(b - a) / (b - a).length_squared().max(1e-300)).clamp(0.0, 1.0);
+    p.distance(a.lerp(b, t))
+}
+
+/// The triangle of `tris` that `p` lies in (nearest to its plane among those it projects
+/// into).
+fn home_triangle(tris: &[[DVec3; 3]], p: DVec3) -> [DVec3; 3] {
+    let mut best = (f64::INFINITY, tris[0]);
+    for t in tris {
+        let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+        let n = e1.cross(e2);
+        let nn = n.length_squared();
+        if nn == 0.0 {
+            continue;
+        }
+        let d = (p - t[0]).dot(n);
+        let q = p - t[0] - n * (d / nn);
+        // Barycentric coordinates of the projection.
+        let v = q.cross(e2).dot(n) / nn;
+        let w = e1.cross(q).dot(n) / nn;
+        let slack = 1e-6;
+        if v >= -slack && w >= -slack && v + w <= 1.0 + slack {
+            let dist = d.abs() / nn.sqrt();
+            if dist < best.0 {
+                best = (dist, *t);
+            }
+        }
+    }
+    best.1
+}
+
 /// Samples the drawn lines and asks a brute-force ray caster over every triangle of the
 /// file whether each sample is seen. Samples whose ray passes within a hair of a triangle
 /// edge (the answer changes when triangles grow or shrink by the library's barycentric
 /// slack) are ambiguous and skipped. Returns (agreeing, total, ambiguous).
-fn agreement(name: &str, camera: &CameraOptions) -> (usize, usize, usize) {
+///
+/// `smooth`: the samples are on smooth contours, which lie on the surface only up to
+/// the chord error; as the library defines it, the ray of a sample then ignores the
+/// triangles touching the triangle the sample lies in (found here by a search of all
+/// triangles) and every hit nearer than `SMOOTH_NEAR_EDGES` times its longest edge.
+fn agreement(
+    name: &str,
+    camera: &CameraOptions,
+    options: &LineOptions,
+    smooth: bool,
+    max_samples: usize,
+) -> (usize, usize, usize) {
     let path = shared_mesh(name);
     let mesh = load_obj(&path).unwrap();
     let model = Model::new(&mesh, &WeldOptions::default()).unwrap();
-    let d = model.draw(camera, &with_hidden()).unwrap();
+    let d = model.draw(camera, options).unwrap();
     let tris: Vec<[DVec3; 3]> = mesh
         .triangles
         .iter()
         .map(|t| t.map(|i| mesh.positions[i as usize]))
         .collect();
+
     let to_eye = (DVec3::from(d.camera.eye) - DVec3::from(d.camera.target)).normalize();
     // The same "on the surface" distance as the library, see RAY_OFFSET_REL.
     let tmin = linework::visibility::RAY_OFFSET_REL as f64 * model.mesh.diagonal;
+    let scale = model.mesh.diagonal;
     let mut samples = Vec::new();
     for visible in [true, false] {
         for (a, b) in segments(&d, visible) {
@@ -113,27 +162,46 @@ fn agreement(name: &str, camera: &CameraOptions) -> (usize, usize, usize) {
             samples.push((a.lerp(b, 0.5), visible));
         }
     }
-    let stride = (samples.len() / 1500).max(1);
-    let (mut agree, mut total, mut ambiguous) = (0, 0, 0);
-    for &(p, visible) in samples.iter().step_by(stride) {
-        let seen_with = |slack| {
-            !tris
-                .iter()
-                .any(|t| ray_hits(p, to_eye, t[0], t[1], t[2], tmin, slack))
-        };
-        let slack = linework::visibility::RAY_BARY_EPS as f64;
-        let seen = seen_with(-slack);
-        if seen != seen_with(slack) {
-            ambiguous += 1;
-            continue;
-        }
-        total += 1;
-        agree += (seen == visible) as usize;
-        if seen != visible {
-            // Shown when the test fails (cargo captures it otherwise).
-            eprintln!("  disagree at {p} drawn visible={visible}");
-        }
-    }
+    let stride = (samples.len() / max_samples).max(1);
+    // Per sample: Some(agrees), or None when ambiguous.
+    let verdicts: Vec<Option<bool>> = samples
+        .par_iter()
+        .step_by(stride)
+        .map(|&(p, visible)| {
+            // A sample on an edge of its triangle is on a mesh silhouette edge (one
+            // sharper than the crease angle, drawn as in mesh mode).
+            let home = smooth.then(|| home_triangle(&tris, p)).filter(|t| {
+                (0..3).all(|k| distance_to_segment(p, t[k], t[(k + 1) % 3]) > 1e-6 * scale)
+            });
+            let near = home.map_or(tmin, |t| {
+                let longest = (0..3)
+                    .map(|k| t[k].distance(t[(k + 1) % 3]))
+                    .fold(0.0, f64::max);
+                linework::model::SMOOTH_NEAR_EDGES as f64 * longest
+            });
+            let touches_home = |t: &[DVec3; 3]| {
+                home.is_some_and(|h| t.iter().any(|c| h.iter().any(|d| c.distance(*d) < 1e-12)))
+            };
+            let seen_with = |slack| {
+                !tris.iter().any(|t| {
+                    !touches_home(t) && ray_hits(p, to_eye, t[0], t[1], t[2], near.max(tmin), slack)
+                })
+            };
+            let slack = linework::visibility::RAY_BARY_EPS as f64;
+            let seen = seen_with(-slack);
+            if seen != seen_with(slack) {
+                return None;
+            }
+            if seen != visible {
+                // Shown when the test fails (cargo captures it otherwise).
+                eprintln!("  disagree at {p} drawn visible={visible}");
+            }
+            Some(seen == visible)
+        })
+        .collect();
+    let ambiguous = verdicts.iter().filter(|v| v.is_none()).count();
+    let total = verdicts.len() - ambiguous;
+    let agree = verdicts.iter().filter(|v| **v == Some(true)).count();
     (agree, total, ambiguous)
 }
 
@@ -161,7 +229,7 @@ fn visibility_agrees_with_a_brute_force_ray_caster() {
         ),
     ] {
         let cam = view;
-        let (agree, total, ambiguous) = agreement(name, &cam);
+        let (agree, total, ambiguous) = agreement(name, &cam, &with_hidden(), false, 1500);
         let rate = agree as f64 / total as f64;
         eprintln!(
             "{name} {:?}:",
@@ -176,6 +244,45 @@ fn visibility_agrees_with_a_brute_force_ray_caster() {
         // ray offset of the line.
         assert!(
             rate >= 0.998,
+            "{name}: only {agree} of {total} samples agree"
+        );
+    }
+}
+
+#[test]
+fn smooth_contours_agree_with_a_brute_force_ray_caster() {
+    let smooth = LineOptions {
+        contours: Contours::Smooth,
+        kinds: KindSet::NONE.with(LineKind::Silhouette),
+        ..with_hidden()
+    };
+    // The dragon's 871k triangles make each brute-force sample 12× the bunny's work.
+    for (name, view, samples) in [
+        ("stanford-bunny.obj", CameraOptions::default(), 1500),
+        (
+            "stanford-bunny.obj",
+            CameraOptions {
+                view: ViewPreset::Front,
+                ..Default::default()
+            },
+            1500,
+        ),
+        ("stanford-dragon.obj", CameraOptions::default(), 500),
+    ] {
+        let (agree, total, ambiguous) = agreement(name, &view, &smooth, true, samples);
+        let rate = agree as f64 / total as f64;
+        eprintln!(
+            "{name} {:?}: {agree}/{total} = {rate:.4} ({ambiguous} ambiguous)",
+            view.view
+        );
+        assert!(
+            total > 200 && ambiguous * 10 < total,
+            "{name}: {total} samples, {ambiguous} ambiguous"
+        );
+        // Measured: 99.8–99.9 %; the rest are rays that graze the surface at about the
+        // ignored radius, where moving along the piece changes the answer.
+        assert!(
+            rate >= 0.995,
             "{name}: only {agree} of {total} samples agree"
         );
     }

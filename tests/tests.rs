@@ -9,5 +9,6 @@ mod inspect;
 mod real;
 #[cfg(feature = "gpu")]
 mod render;
+mod smooth;
 #[cfg(feature = "viewer")]
 mod view;

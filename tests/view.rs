@@ -149,6 +149,31 @@ fn crease_keys_match_render_crease_angle() {
     assert_eq!(n, 0, "{n} pixels differ from render --crease-angle 45");
 }
 
+/// `C` is `--contours smooth`.
+#[test]
+fn contour_key_matches_render_contours_smooth() {
+    if !can_run("contour_key_matches_render_contours_smooth") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bunny = shared_mesh("stanford-bunny.obj");
+    let c = s(&bunny);
+    let size = ["--size", "320x240", "--fill", "none"];
+    let shot = d.join("smooth.png");
+    let script = format!("key C\nwait\nscreenshot {}\nquit\n", s(&shot));
+    view_script(d, &script, &[&[c], &size[..]].concat());
+    let (mesh, smooth) = (d.join("mesh.png"), d.join("render-smooth.png"));
+    render(&[&[c, "-o", s(&mesh)], &size[..]].concat());
+    render(&[&[c, "-o", s(&smooth), "--contours", "smooth"], &size[..]].concat());
+    assert!(
+        differing(&mesh, &smooth) > 20,
+        "smooth contours draw differently"
+    );
+    let n = differing(&shot, &smooth);
+    assert_eq!(n, 0, "{n} pixels differ from render --contours smooth");
+}
+
 /// No display, a bad script line, a bad mesh: one line each, exit 1, no panic.
 #[test]
 fn view_errors_are_one_line() {

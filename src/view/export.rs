@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::camera::{CameraOptions, Fit};
 use crate::classify::LineKind;
 use crate::model::LineOptions;
-use crate::output::{HiddenLines, SvgOptions};
+use crate::output::{hex, HiddenLines, SvgOptions};
 use crate::render::{Fill, Light, RenderOptions, Shading, ToneOptions};
 use crate::weld::WeldOptions;
 
@@ -61,9 +61,6 @@ impl Flags<'_> {
         tone_flags(&mut s, &r.tone, &d.tone);
         if !r.lines {
             s += " --lines off";
-        }
-        if r.line_color != d.line_color {
-            let _ = write!(s, " --line-color {}", hex(r.line_color));
         }
         if r.msaa != d.msaa {
             let _ = write!(s, " --msaa {}", r.msaa);
@@ -145,6 +142,9 @@ impl Flags<'_> {
         if l.border_by != d.border_by {
             *s += " --border-by material";
         }
+        if l.contours != d.contours {
+            *s += " --contours smooth";
+        }
         if l.min_length_px != d.min_length_px {
             let _ = write!(s, " --min-length {}", l.min_length_px);
         }
@@ -159,6 +159,20 @@ impl Flags<'_> {
         ] {
             if a != b {
                 let _ = write!(s, " --stroke-width {name}={a}");
+            }
+        }
+        if w.colors.iter().all(|&c| c == w.hidden_color) {
+            if w.hidden_color != dw.hidden_color {
+                let _ = write!(s, " --line-color {}", hex(w.hidden_color));
+            }
+        } else {
+            for kind in LineKind::ALL {
+                if w.color(kind) != dw.color(kind) {
+                    let _ = write!(s, " --line-color {}={}", kind.name(), hex(w.color(kind)));
+                }
+            }
+            if w.hidden_color != dw.hidden_color {
+                let _ = write!(s, " --line-color hidden={}", hex(w.hidden_color));
             }
         }
         match self.weld.relative_tolerance {
@@ -203,12 +217,6 @@ fn tone_flags(s: &mut String, t: &ToneOptions, d: &ToneOptions) {
     if t.shading == Shading::Smooth {
         *s += " --shading smooth";
     }
-}
-
-/// `#rrggbb` of a colour read from one (exact for those).
-fn hex(c: [f32; 3]) -> String {
-    let b = c.map(|x| (x * 255.0).round().clamp(0.0, 255.0) as u8);
-    format!("#{:02x}{:02x}{:02x}", b[0], b[1], b[2])
 }
 
 /// A path for a POSIX shell.

@@ -32,6 +32,7 @@ use winit::window::{Window, WindowId};
 
 use crate::camera::{Camera, CameraOptions, ViewPreset};
 use crate::classify::LineKind;
+use crate::contour::Contours;
 use crate::drawing::Drawing;
 use crate::error::{Error, Result};
 use crate::model::{LineOptions, Model};
@@ -341,7 +342,7 @@ impl App {
             Some((_, d)) if exact => Some(d),
             Some((_, d)) => {
                 reprojected = reproject(d, model, &camera);
-                options.line_color = [0.6; 3];
+                options.svg.set_all_colors([0.6; 3]);
                 Some(&reprojected)
             }
             None => None,
@@ -530,6 +531,13 @@ impl App {
                 let a = (self.options.lines.crease_angle_deg + sign * step).clamp(0.0, 180.0);
                 self.options.lines.crease_angle_deg = a;
                 self.options.render.tone.crease_angle_deg = a;
+                lines_changed = true;
+            }
+            "c" => {
+                self.options.lines.contours = match self.options.lines.contours {
+                    Contours::Mesh => Contours::Smooth,
+                    Contours::Smooth => Contours::Mesh,
+                };
                 lines_changed = true;
             }
             "d" => {

@@ -4,6 +4,7 @@
 use winit::window::Window;
 
 use crate::classify::LineKind;
+use crate::contour::Contours;
 use crate::drawing::Stats;
 use crate::model::LineOptions;
 use crate::output::HiddenLines;
@@ -27,6 +28,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("← →  ↑ ↓", "alpha − +, beta + −"),
     ("[ ]  (Shift: 5°)", "crease angle − +"),
     ("D", "hidden: hide, dashed, show"),
+    ("C", "silhouettes: mesh edges / smooth contours"),
     ("Ctrl+S", "export SVG and PNG, print the commands"),
     ("P", "this panel"),
     ("F1 or ?", "these keys"),
@@ -270,6 +272,11 @@ fn side_panel(
         }
     });
     ui.horizontal(|ui| {
+        ui.label("silhouettes:");
+        ui.radio_value(&mut lines.contours, Contours::Mesh, "mesh edges");
+        ui.radio_value(&mut lines.contours, Contours::Smooth, "smooth");
+    });
+    ui.horizontal(|ui| {
         ui.label("hidden:");
         for (h, name) in [
             (HiddenLines::Hide, "hide"),
@@ -284,6 +291,8 @@ fn side_panel(
         (&mut svg.silhouette_width, "silhouette"),
         (&mut svg.boundary_width, "boundary"),
         (&mut svg.crease_width, "crease"),
+        (&mut svg.intersection_width, "intersection"),
+        (&mut svg.border_width, "border"),
         (&mut svg.hidden_width, "hidden"),
     ] {
         ui.add(egui::Slider::new(w, 0.1..=6.0).text(format!("{name} px")));

@@ -8,6 +8,7 @@ use glam::DVec3;
 
 use linework::camera::{CameraOptions, Fit, ViewPreset};
 use linework::classify::{BorderBy, KindSet, LineKind};
+use linework::contour::Contours;
 use linework::model::LineOptions;
 use linework::output::{HiddenLines, SvgOptions};
 use linework::weld::WeldOptions;
@@ -43,6 +44,16 @@ pub enum BorderByArg {
     Object,
     /// Faces of different materials.
     Material,
+}
+
+/// `--contours`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum ContoursArg {
+    /// Along mesh edges (exact for the mesh as it is: CAD, LEGO).
+    Mesh,
+    /// Smooth across faces, from normals interpolated within the crease angle (scans,
+    /// curved surfaces).
+    Smooth,
 }
 
 /// `--fit`.
@@ -251,6 +262,9 @@ pub struct LineArgs {
     /// What border lines separate: objects (OBJ `o`/`g`, LDraw parts) or materials.
     #[arg(long, value_enum, default_value = "object", help_heading = "Lines")]
     pub border_by: BorderByArg,
+    /// Silhouettes along mesh edges, or the smooth contour of the surface across faces.
+    #[arg(long, value_enum, default_value = "mesh", help_heading = "Lines")]
+    pub contours: ContoursArg,
     /// Leave out polylines shorter than PX in the image (specks from scan noise).
     #[arg(long, value_name = "PX", default_value_t = 0.0, value_parser = parse_length, help_heading = "Lines")]
     pub min_length: f32,
@@ -259,6 +273,10 @@ pub struct LineArgs {
     /// repeatable.
     #[arg(long, value_name = "KIND=PX", value_parser = parse_stroke, help_heading = "Lines")]
     pub stroke_width: Vec<(String, f32)>,
+    /// Line colour #RRGGBB, of every kind, or of one (KIND=#RRGGBB, as for
+    /// --stroke-width); repeatable, later ones win.
+    #[arg(long, value_name = "[KIND=]#RRGGBB", value_parser = parse_line_color, help_heading = "Lines")]
+    pub line_color: Vec<(Option<String>, [f32; 3])>,
 }
 
 impl LineArgs {
@@ -272,6 +290,10 @@ impl LineArgs {
             border_by: match self.border_by {
                 BorderByArg::Object => BorderBy::Object,
                 BorderByArg::Material => BorderBy::Material,
+            },
+            contours: match self.contours {
+                ContoursArg::Mesh => Contours::Mesh,
+                ContoursArg::Smooth => Contours::Smooth,
             },
             ..LineOptions::default()
         }
@@ -301,6 +323,16 @@ impl LineArgs {
                 "intersection" => o.intersection_width = *w,
                 "border" => o.border_width = *w,
                 _ => o.hidden_width = *w,
+            }
+        }
+        for (kind, c) in &self.line_color {
+            match kind.as_deref() {
+                None => o.set_all_colors(*c),
+                Some("hidden") => o.hidden_color = *c,
+                Some(k) => {
+                    let kind = LineKind::from_name(k).expect("checked by the parser");
+                    o.colors[kind as usize] = *c;
+                }
             }
         }
         o
@@ -383,27 +415,42 @@ fn parse_kinds(s: &str) -> Result<KindSet, String> {
     Ok(set)
 }
 
+/// The kinds `--stroke-width` and `--line-color` name: the line kinds, and `hidden`.
+const STYLED: [&str; 6] = [
+    "silhouette",
+    "crease",
+    "boundary",
+    "intersection",
+    "border",
+    "hidden",
+];
+
+fn styled_kind(k: &str) -> Result<(), String> {
+    if STYLED.contains(&k) {
+        Ok(())
+    } else {
+        Err(format!("unknown kind `{k}` ({})", STYLED.join(", ")))
+    }
+}
+
 fn parse_stroke(s: &str) -> Result<(String, f32), String> {
     let (k, w) = s
         .split_once('=')
         .ok_or_else(|| format!("`{s}` is not KIND=PX"))?;
-    if ![
-        "silhouette",
-        "crease",
-        "boundary",
-        "intersection",
-        "border",
-        "hidden",
-    ]
-    .contains(&k)
-    {
-        return Err(format!(
-            "unknown kind `{k}` (silhouette, crease, boundary, intersection, border, hidden)"
-        ));
-    }
+    styled_kind(k)?;
     match w.parse::<f32>() {
         Ok(w) if w > 0.0 && w.is_finite() => Ok((k.to_owned(), w)),
         _ => Err(format!("`{w}` is not a positive width")),
+    }
+}
+
+fn parse_line_color(s: &str) -> Result<(Option<String>, [f32; 3]), String> {
+    match s.split_once('=') {
+        Some((k, c)) => {
+            styled_kind(k)?;
+            Ok((Some(k.to_owned()), parse_color(c)?))
+        }
+        None => Ok((None, parse_color(s)?)),
     }
 }
 
@@ -517,9 +564,6 @@ pub struct RasterArgs {
         help_heading = "Raster"
     )]
     pub draw_lines: OnOff,
-    /// Colour of the lines.
-    #[arg(long, default_value = "#000000", value_parser = parse_color, help_heading = "Raster")]
-    pub line_color: [f32; 3],
     /// Samples per pixel (lavapipe supports 1 and 4).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4), help_heading = "Raster")]
     pub msaa: u32,
@@ -540,7 +584,6 @@ impl RasterArgs {
         linework::render::RenderOptions {
             tone: tone.options(lines.crease.crease_angle),
             lines: self.lines_on(),
-            line_color: self.line_color,
             msaa: self.msaa,
             background: self.background.0,
             svg: lines.svg_options(String::new()),
@@ -549,7 +592,6 @@ impl RasterArgs {
 }
 
 /// `#RRGGBB` → 0–1 per channel.
-#[cfg(feature = "gpu")]
 pub fn parse_color(s: &str) -> Result<[f32; 3], String> {
     let hex = s.strip_prefix('#').unwrap_or(s);
     let bad = || format!("`{s}` is not a colour #RRGGBB");

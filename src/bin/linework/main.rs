@@ -377,24 +377,12 @@ fn inspect(args: InspectArgs) -> anyhow::Result<()> {
     let load_ms = elapsed_ms(t);
     let t = Instant::now();
     let pictures = args.svg.is_some() || args.png.is_some();
-    let (report, picture) = if pictures {
-        let model = Model::new(&mesh, &weld)?;
-        let before = linework::adjacency::count_boundary_edges(&mesh.triangles);
-        let report = Report::new(
-            path,
-            &mesh,
-            &model.mesh,
-            &model.topology,
-            before,
-            weld.relative_tolerance,
-            crease,
-        );
+    let (model, report) = Report::analyze(path, &mesh, &weld, crease)?;
+    let picture = if pictures {
         let camera = model.camera(&camera_options)?;
-        let svg = linework::inspect::picture_svg(&model, &camera, &report);
-        (report, Some(svg))
+        Some(linework::inspect::picture_svg(&model, &camera, &report))
     } else {
-        let (_, _, report) = Report::analyze(path, &mesh, &weld, crease)?;
-        (report, None)
+        None
     };
     let analyze_ms = elapsed_ms(t);
     let t = Instant::now();
@@ -413,8 +401,8 @@ fn inspect(args: InspectArgs) -> anyhow::Result<()> {
     }
     write_output(Path::new("-"), text.as_bytes())?;
     if args.timings {
-        eprintln!("linework: load {load_ms:.1} ms, weld + adjacency{} {analyze_ms:.1} ms, write {:.1} ms, total {:.1} ms",
-            if pictures { " + bvh + picture" } else { "" }, elapsed_ms(t), elapsed_ms(started));
+        eprintln!("linework: load {load_ms:.1} ms, weld + adjacency + bvh + intersections{} {analyze_ms:.1} ms, write {:.1} ms, total {:.1} ms",
+            if pictures { " + picture" } else { "" }, elapsed_ms(t), elapsed_ms(started));
     }
     Ok(())
 }
