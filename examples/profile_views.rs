@@ -1,5 +1,6 @@
 //! Draws one mesh N times (for profiling the per-view stage), with the occlusion buffer
-//! `auto`, `on` or `off`: `cargo run --release --example profile_views MESH N [auto|on|off]`.
+//! `auto`, `on` or `off`, and mesh or smooth contours:
+//! `cargo run --release --example profile_views MESH N [auto|on|off] [mesh|smooth]`.
 use linework::{CameraOptions, LineOptions, Model, WeldOptions};
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -10,17 +11,25 @@ fn main() {
         Some("off") => linework::Occlusion::Off,
         _ => linework::Occlusion::Auto,
     };
+    let contours = match args.get(4).map(String::as_str) {
+        Some("smooth") => linework::Contours::Smooth,
+        _ => linework::Contours::Mesh,
+    };
     let lines = LineOptions {
         occlusion,
+        contours,
         ..Default::default()
     };
     let t = std::time::Instant::now();
     let mut ms = Vec::new();
+    let mut stages = Vec::new();
     for _ in 0..n {
         let d = model.draw(&CameraOptions::default(), &lines).unwrap();
         let s = d.stats.timings_ms;
         ms.push(s.classify + s.visibility + s.chain);
+        stages.push((s.classify, s.visibility, s.chain));
     }
+    eprintln!("first view: classify {:.1}, visibility {:.1}, chain {:.1} ms; last: {:?}", stages[0].0, stages[0].1, stages[0].2, stages[n - 1]);
     ms.sort_by(f64::total_cmp);
     let d = model.draw(&CameraOptions::default(), &lines).unwrap();
     eprintln!(

@@ -17,7 +17,7 @@
 //! edge), so the segments of neighbouring faces chain into long curves; ends that fall
 //! on the same position (a zero of `g` at a vertex) are merged too.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::adjacency::{EdgeTopology, Topology, NO_FACE};
@@ -97,22 +97,27 @@ impl Wedges {
             };
         }
         drop(parent);
-        let mut sum = vec![DVec3::ZERO; vertex.len()];
-        for (f, t) in tris.iter().enumerate() {
-            let p = t.map(|v| positions[v as usize].as_dvec3());
-            let n = topo.normals[f].as_dvec3();
-            for k in 0..3 {
-                let (a, b) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-                let angle = a.angle_between(b);
-                if angle.is_finite() {
-                    sum[corner[f * 3 + k] as usize] += n * angle;
-                }
-            }
-        }
-        let normal = sum
+        // Per corner: its face's normal weighted by the corner's angle.
+        let weighted: Vec<[Vec3; 3]> = tris
             .par_iter()
-            .map(|s| s.normalize_or_zero().as_vec3())
+            .zip(&topo.normals)
+            .map(|(t, &n)| {
+                let p = t.map(|v| positions[v as usize]);
+                [0, 1, 2].map(|k| {
+                    let angle = (p[(k + 1) % 3] - p[k]).angle_between(p[(k + 2) % 3] - p[k]);
+                    if angle.is_finite() {
+                        n * angle
+                    } else {
+                        Vec3::ZERO
+                    }
+                })
+            })
             .collect();
+        let mut sum = vec![Vec3::ZERO; vertex.len()];
+        for (c, w) in corner.iter().zip(weighted.iter().flatten()) {
+            sum[*c as usize] += *w;
+        }
+        let normal = sum.par_iter().map(|s| s.normalize_or_zero()).collect();
         Wedges {
             crease_deg,
             corner,
@@ -239,6 +244,7 @@ pub fn smooth_contours(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
     use crate::shapes::{to_mesh, uv_sphere};
     use crate::weld::{weld, WeldOptions};
 

@@ -364,6 +364,17 @@ pub struct IntersectionLines {
     pub ms: f64,
     /// Per segment, found when a view first asks: where another triangle pierces it.
     piercings: PiercingCache,
+    /// Every (face, face it crosses) pair of the segments, both ways round, sorted.
+    crossing: Vec<(u32, u32)>,
+}
+
+impl IntersectionLines {
+    /// The faces that pass through face `f` (sharing no vertex with it).
+    pub fn crossing(&self, f: u32) -> impl Iterator<Item = u32> + '_ {
+        let lo = self.crossing.partition_point(|&(a, _)| a < f);
+        let hi = self.crossing.partition_point(|&(a, _)| a <= f);
+        self.crossing[lo..hi].iter().map(|&(_, g)| g)
+    }
 }
 
 impl Model {
@@ -380,10 +391,15 @@ impl Model {
                 &self.bvh,
             );
             let piercings = PiercingCache::new(lines.ends.len());
+            let mut crossing: Vec<(u32, u32)> =
+                lines.faces.iter().flat_map(|&[a, b]| [(a, b), (b, a)]).collect();
+            crossing.par_sort_unstable();
+            crossing.dedup();
             IntersectionLines {
                 lines,
                 ms: ms(t.elapsed()),
                 piercings,
+                crossing,
             }
         })
     }
@@ -567,7 +583,19 @@ impl<'a> Lines<'a> {
             LineSource::Smooth(k) => {
                 let (p, q) = self.points(id);
                 let ring = self.ring(k);
-                let mut ts = model.segment_piercings(p, q, |g| self.in_ring(g, ring));
+                let mut ts = match self.intersections {
+                    // Only a triangle that passes through the segment's face can pierce
+                    // it: the intersection lines list them.
+                    Some(ix) => {
+                        let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
+                        ix.crossing(self.sm().faces[k as usize])
+                            .filter(|&g| !self.in_ring(g, ring))
+                            .map(|g| crate::visibility::intersect(&model.tris[g as usize], &ray))
+                            .filter(|t| t.is_finite())
+                            .collect()
+                    }
+                    None => model.segment_piercings(p, q, |g| self.in_ring(g, ring)),
+                };
                 ts.retain(|&t| t > 0.0 && t < 1.0);
                 f(&ts)
             }
