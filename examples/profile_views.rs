@@ -29,7 +29,13 @@ fn main() {
         ms.push(s.classify + s.visibility + s.chain);
         stages.push((s.classify, s.visibility, s.chain));
     }
-    eprintln!("first view: classify {:.1}, visibility {:.1}, chain {:.1} ms; last: {:?}", stages[0].0, stages[0].1, stages[0].2, stages[n - 1]);
+    eprintln!(
+        "first view: classify {:.1}, visibility {:.1}, chain {:.1} ms; last: {:?}",
+        stages[0].0,
+        stages[0].1,
+        stages[0].2,
+        stages[n - 1]
+    );
     ms.sort_by(f64::total_cmp);
     let d = model.draw(&CameraOptions::default(), &lines).unwrap();
     eprintln!(

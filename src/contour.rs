@@ -244,9 +244,9 @@ pub fn smooth_contours(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
     use crate::shapes::{to_mesh, uv_sphere};
     use crate::weld::{weld, WeldOptions};
+    use glam::DVec3;
 
     fn sphere() -> (Topology, Vec<Vec3>) {
         let mesh = to_mesh(&[uv_sphere("s", DVec3::ZERO, 1.0, 16, 8)]);

@@ -391,8 +391,11 @@ impl Model {
                 &self.bvh,
             );
             let piercings = PiercingCache::new(lines.ends.len());
-            let mut crossing: Vec<(u32, u32)> =
-                lines.faces.iter().flat_map(|&[a, b]| [(a, b), (b, a)]).collect();
+            let mut crossing: Vec<(u32, u32)> = lines
+                .faces
+                .iter()
+                .flat_map(|&[a, b]| [(a, b), (b, a)])
+                .collect();
             crossing.par_sort_unstable();
             crossing.dedup();
             IntersectionLines {

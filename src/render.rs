@@ -1046,72 +1046,25 @@ fn fill_uniforms(
     }
 }
 
-/// Non-indexed triangle vertices (position, smooth normal) for the smooth fill.
+/// Non-indexed triangle vertices (position, smooth normal) for the smooth fill. The
+/// normals are the smooth contours' ([`Model::wedges`]): each corner's is the
+/// angle-weighted average over the faces joined to it across edges flatter than the
+/// crease angle, so the shading's terminator and `--contours smooth` agree.
 fn smooth_vertices(model: &Model, crease_deg: f32) -> Vec<f32> {
     use rayon::prelude::*;
     let pos = &model.mesh.positions;
-    let corner_normals = smooth_normals(model, crease_deg);
-    model
-        .topology
-        .triangles
-        .par_iter()
-        .zip(&corner_normals)
-        .flat_map_iter(|(t, ns)| {
-            (0..3).flat_map(move |k| {
-                let p = pos[t[k] as usize];
-                [p.x, p.y, p.z, ns[k].x, ns[k].y, ns[k].z]
-            })
-        })
-        .collect()
-}
-
-/// Per corner: the area-weighted average of the normals of the faces around its vertex
-/// that meet the corner's face at less than the crease angle.
-fn smooth_normals(model: &Model, crease_deg: f32) -> Vec<[Vec3; 3]> {
-    use rayon::prelude::*;
+    let wedges = model.wedges(crease_deg);
     let topo = &model.topology;
-    let pos = &model.mesh.positions;
-    let nv = pos.len();
-    // Vertex -> incident faces (compressed rows).
-    let mut start = vec![0u32; nv + 1];
-    for t in &topo.triangles {
-        for &v in t {
-            start[v as usize + 1] += 1;
-        }
-    }
-    for i in 0..nv {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut faces = vec![0u32; start[nv] as usize];
-    for (f, t) in topo.triangles.iter().enumerate() {
-        for &v in t {
-            faces[fill[v as usize] as usize] = f as u32;
-            fill[v as usize] += 1;
-        }
-    }
-    let weighted: Vec<Vec3> = topo
-        .triangles
-        .par_iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| pos[i as usize]);
-            (b - a).cross(c - a)
-        })
-        .collect();
-    let cos = crease_deg.to_radians().cos();
     topo.triangles
         .par_iter()
         .enumerate()
-        .map(|(f, t)| {
-            let nf = topo.normals[f];
-            t.map(|v| {
-                let around = &faces[start[v as usize] as usize..start[v as usize + 1] as usize];
-                let sum: Vec3 = around
-                    .iter()
-                    .filter(|&&g| topo.normals[g as usize].dot(nf) >= cos)
-                    .map(|&g| weighted[g as usize])
-                    .sum();
-                sum.try_normalize().unwrap_or(nf)
+        .flat_map_iter(|(f, t)| {
+            let wedges = &wedges;
+            (0..3).flat_map(move |k| {
+                let p = pos[t[k] as usize];
+                let n = wedges.normal[wedges.corner[f * 3 + k] as usize];
+                let n = if n == Vec3::ZERO { topo.normals[f] } else { n };
+                [p.x, p.y, p.z, n.x, n.y, n.z]
             })
         })
         .collect()

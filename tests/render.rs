@@ -358,6 +358,54 @@ fn underlay_tone_embeds_the_fill_under_the_lines() {
     assert!(mid > 2000, "{mid} mid-tone pixels");
 }
 
+/// Each kind takes its own colour: two boxes passing through each other, their
+/// intersection red, their outlines blue, over no fill.
+#[test]
+fn each_kind_has_its_colour() {
+    let Some(gpu) = gpu("each_kind_has_its_colour") else {
+        return;
+    };
+    let parts = [
+        linework::shapes::cuboid("a", DVec3::ZERO, DVec3::splat(2.0)),
+        linework::shapes::cuboid("b", DVec3::new(1.0, 1.0, 1.0), DVec3::new(3.0, 2.5, 1.5)),
+    ];
+    let mut options = RenderOptions {
+        tone: ToneOptions {
+            fill: Fill::None,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    options.svg.colors[linework::LineKind::Intersection as usize] = [1.0, 0.0, 0.0];
+    options.svg.colors[linework::LineKind::Silhouette as usize] = [0.0, 0.0, 1.0];
+    let camera = CameraOptions {
+        size: (400, 400),
+        ..Default::default()
+    };
+    let img = render(gpu, &parts, &camera, &options);
+    let count = |want: [u8; 3]| {
+        img.rgba
+            .chunks(4)
+            .filter(|p| (0..3).all(|i| (p[i] as i32 - want[i] as i32).abs() < 40))
+            .count()
+    };
+    let (red, blue, black) = (count([255, 0, 0]), count([0, 0, 255]), count([0, 0, 0]));
+    // The visible intersection is 2 units long, the outline about 20: both show, in their
+    // colours; the creases stay black.
+    assert!(
+        red > 40 && blue > 1000 && black > 200,
+        "red {red}, blue {blue}, black {black}"
+    );
+    options.svg.colors[linework::LineKind::Intersection as usize] = [0.0; 3];
+    let plain = render(gpu, &parts, &camera, &options);
+    let red_plain = plain
+        .rgba
+        .chunks(4)
+        .filter(|p| p[0] > 215 && p[1] < 40 && p[2] < 40)
+        .count();
+    assert_eq!(red_plain, 0);
+}
+
 #[test]
 fn no_adapter_is_a_clear_error() {
     let cube = asset("cube-unwelded.obj");
