@@ -90,7 +90,7 @@ pub struct Stats {
     pub welded_vertices: usize,
     /// Triangles drawn from (after dropping degenerate ones).
     pub triangles: usize,
-    /// Triangles dropped: zero area as stored, or collapsed by welding.
+    /// Triangles dropped: zero area as stored, collapsed by welding, or copies of another.
     pub degenerate_triangles: usize,
     /// Edges of the welded mesh.
     pub edges: usize,

@@ -132,7 +132,7 @@ pub struct Report {
     pub vertices: Vertices,
     /// Triangles kept.
     pub triangles: usize,
-    /// Triangles dropped: zero area as stored, or collapsed by welding.
+    /// Triangles dropped: zero area as stored, collapsed by welding, or copies of another.
     pub degenerate: usize,
     /// Bounding box.
     pub bounds: Bounds,
@@ -261,7 +261,9 @@ impl Report {
                 cross_object_welds: welded.cross_object_welds,
             },
             triangles: topo.triangles.len(),
-            degenerate: mesh.degenerate_triangles + welded.collapsed_triangles,
+            degenerate: mesh.degenerate_triangles
+                + welded.collapsed_triangles
+                + welded.duplicate_triangles,
             bounds: Bounds {
                 min: lo.to_array(),
                 max: hi.to_array(),
@@ -348,7 +350,7 @@ impl Report {
         let _ = writeln!(s, "  vertices       {}", self.vertices.input);
         let _ = writeln!(
             s,
-            "  triangles      {} ({} degenerate dropped)",
+            "  triangles      {} ({} degenerate or duplicate dropped)",
             self.triangles, self.degenerate
         );
         let b = &self.bounds;

@@ -178,7 +178,7 @@ impl Model {
             input_vertices: input.0,
             welded_vertices: welded.positions.len(),
             triangles: topology.triangles.len(),
-            degenerate_triangles: input.1 + welded.collapsed_triangles,
+            degenerate_triangles: input.1 + welded.collapsed_triangles + welded.duplicate_triangles,
             edges: topology.edges.len(),
             boundary_edges: boundary,
             nonmanifold_edges: nonmanifold + inconsistent,

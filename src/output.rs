@@ -237,8 +237,24 @@ fn json_document(drawing: &Drawing, polylines: &str) -> String {
     )
 }
 
+/// Held while a temporary output file exists (from its creation to its rename or
+/// removal): [`interrupted`] takes it before the process ends, so an interrupt never
+/// leaves a temporary file behind.
+static WRITING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Ends the process for an interrupt (SIGINT, SIGTERM, Ctrl+C) with exit code 130,
+/// once no output file is half written: a write under way finishes and is renamed into
+/// place first (it takes milliseconds), and no new one starts. An existing output that
+/// was not yet replaced stays as it was.
+pub fn interrupted() -> ! {
+    let _writing = WRITING.lock().unwrap_or_else(|e| e.into_inner());
+    eprintln!("linework: interrupted");
+    std::process::exit(130)
+}
+
 /// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed,
-/// so a failed write never leaves a partial or clobbered file. `-` writes to stdout.
+/// so a failed or interrupted write never leaves a partial or clobbered file. `-`
+/// writes to stdout.
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
     let err = |source| Error::Write {
         path: path.to_owned(),
@@ -265,6 +281,7 @@ pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
         name.to_string_lossy(),
         std::process::id()
     ));
+    let _writing = WRITING.lock().unwrap_or_else(|e| e.into_inner());
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

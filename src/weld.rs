@@ -56,6 +56,8 @@ pub struct WeldedMesh {
     pub tolerance: f64,
     /// Triangles dropped because welding collapsed them.
     pub collapsed_triangles: usize,
+    /// Triangles dropped as copies of another over the same three welded vertices.
+    pub duplicate_triangles: usize,
     /// Welded vertices used by triangles of more than one object: the seams that welding
     /// closed between submeshes.
     pub cross_object_welds: usize,
@@ -127,6 +129,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         remap,
         tolerance,
         collapsed_triangles: 0,
+        duplicate_triangles: 0,
         cross_object_welds: 0,
     };
     let mut first_object = vec![u32::MAX; positions.len()];
@@ -152,10 +155,53 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         out.triangle_materials.push(mesh.triangle_materials[t]);
     }
     out.cross_object_welds = cross.iter().filter(|&&c| c).count();
+    drop_duplicate_triangles(&mut out);
     Ok(out)
 }
 
-/// All pairs of used points closer than `tol`, from a spatial hash with cells of
+/// Drops every triangle over the same three welded vertices as an earlier one (in
+/// either winding): a face stored twice, as LDraw parts and exported assemblies do, is
+/// one face. Kept, each copy would make its edges non-manifold, and a million copies
+/// would put a million faces on one edge.
+fn drop_duplicate_triangles(mesh: &mut WeldedMesh) {
+    let mut keys: Vec<([u32; 3], u32)> = mesh
+        .triangles
+        .par_iter()
+        .enumerate()
+        .map(|(t, tri)| {
+            let mut k = *tri;
+            k.sort_unstable();
+            (k, t as u32)
+        })
+        .collect();
+    keys.par_sort_unstable();
+    let mut duplicate = vec![false; mesh.triangles.len()];
+    let mut any = false;
+    for run in keys.chunk_by(|a, b| a.0 == b.0) {
+        for &(_, t) in &run[1..] {
+            duplicate[t as usize] = true;
+            any = true;
+        }
+    }
+    drop(keys);
+    if !any {
+        return;
+    }
+    fn keep<T>(v: &mut Vec<T>, duplicate: &[bool]) {
+        let mut i = 0;
+        v.retain(|_| {
+            i += 1;
+            !duplicate[i - 1]
+        });
+    }
+    keep(&mut mesh.triangles, &duplicate);
+    keep(&mut mesh.triangle_objects, &duplicate);
+    keep(&mut mesh.triangle_materials, &duplicate);
+    mesh.duplicate_triangles = duplicate.iter().filter(|&&d| d).count();
+}
+
+/// Pairs of used points to join: all pairs closer than `tol` (identical points in
+/// crowded cells joined to one of them instead), from a spatial hash with cells of
 /// `4 × tol`: a point only looks into the neighbour cells that lie within `tol` of it
 /// (on average 3.4 cells instead of 27).
 fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
@@ -172,6 +218,31 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
         .map(|i| (key(points[i]), i as u32))
         .collect();
     order.par_sort_unstable();
+    // Points stored many times over at one position (a triangle repeated, each copy with
+    // its own corners) would make a cell's pairs quadratic: in crowded cells, runs of
+    // identical points are joined to their first point and leave the grid.
+    let bits = |i: u32| points[i as usize].to_array().map(f64::to_bits);
+    let mut pairs = Vec::new();
+    let mut duplicate = Vec::new();
+    for cell in order.chunk_by_mut(|a, b| a.0 == b.0) {
+        if cell.len() <= CROWDED_CELL {
+            continue;
+        }
+        cell.sort_unstable_by_key(|&(_, i)| bits(i));
+        for run in cell.chunk_by(|a, b| bits(a.1) == bits(b.1)) {
+            for &(_, j) in &run[1..] {
+                pairs.push((run[0].1, j));
+                if duplicate.is_empty() {
+                    duplicate = vec![false; points.len()];
+                }
+                duplicate[j as usize] = true;
+            }
+        }
+    }
+    if !duplicate.is_empty() {
+        order.retain(|&(_, i)| !duplicate[i as usize]);
+    }
+    let is_duplicate = |i: usize| duplicate.get(i).copied().unwrap_or(false);
     let mut grid: HashMap<(i64, i64, i64), (u32, u32), FxBuild> = HashMap::default();
     grid.reserve(order.len());
     let mut start = 0;
@@ -180,9 +251,9 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
         start += cell.len();
     }
     let tol2 = tol * tol;
-    (0..points.len())
+    let close: Vec<(u32, u32)> = (0..points.len())
         .into_par_iter()
-        .filter(|&i| used[i])
+        .filter(|&i| used[i] && !is_duplicate(i))
         .flat_map_iter(|i| {
             let p = points[i];
             let (kx, ky, kz) = key(p);
@@ -211,8 +282,14 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
             }
             out
         })
-        .collect()
+        .collect();
+    pairs.extend(close);
+    pairs
 }
+
+/// A cell of the weld grid holding more points than this is checked for points stored
+/// several times at one position.
+const CROWDED_CELL: usize = 16;
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {

@@ -642,3 +642,124 @@ fn closed_pipe_ends_quietly() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).is_empty(), "quiet: {}", stderr(&o));
 }
+
+/// SIGINT or SIGTERM in the middle of a long run (the AT-ST) ends it with exit code 130,
+/// leaving no temporary file and an existing output as it was.
+#[cfg(unix)]
+#[test]
+fn interrupts_leave_no_temporary_file_and_the_old_output() {
+    let at_st = shared_mesh("ldraw-10174-at-st.obj");
+    let dir = tempfile::tempdir().unwrap();
+    let mut interrupted = 0;
+    let cases: &[(&str, &[&str], &str)] = &[
+        ("draw", &[], "out.svg"),
+        ("draw", &["--view", "front,top,iso"], "out-{view}.svg"),
+        ("inspect", &["--png"], "out.png"),
+    ];
+    for &(command, extra, name) in cases {
+        for (k, delay_ms) in [150u64, 600, 1200, 2000].into_iter().enumerate() {
+            let signal = if k % 2 == 0 {
+                libc::SIGINT
+            } else {
+                libc::SIGTERM
+            };
+            let out = dir.path().join(name);
+            let outputs: Vec<std::path::PathBuf> = if name.contains("{view}") {
+                ["front", "top", "iso"]
+                    .iter()
+                    .map(|v| dir.path().join(name.replace("{view}", v)))
+                    .collect()
+            } else {
+                vec![out.clone()]
+            };
+            for o in &outputs {
+                std::fs::write(o, "old").unwrap();
+            }
+            let mut args = vec![command, s(&at_st)];
+            if command == "inspect" {
+                args.extend_from_slice(extra);
+                args.push(s(&out));
+            } else {
+                args.extend_from_slice(&["-o", s(&out)]);
+                args.extend_from_slice(extra);
+            }
+            let mut child = Command::new(env!("CARGO_BIN_EXE_linework"))
+                .args(&args)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+            // SAFETY: kill(2) on our own child's pid; no memory is involved.
+            unsafe { libc::kill(child.id() as libc::pid_t, signal) };
+            let status = child.wait().unwrap();
+            let code = status.code();
+            assert!(
+                code == Some(0) || code == Some(130),
+                "{args:?} after {delay_ms} ms: {status:?}"
+            );
+            if code == Some(130) {
+                interrupted += 1;
+            }
+            for o in &outputs {
+                let bytes = std::fs::read(o).unwrap();
+                if code == Some(130) {
+                    // Each file is either untouched or complete (a write under way ends first).
+                    assert!(
+                        bytes == b"old" || bytes.len() > 1000,
+                        "{o:?}: {} bytes",
+                        bytes.len()
+                    );
+                } else {
+                    assert!(bytes.len() > 1000, "{o:?}");
+                }
+            }
+            let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".tmp"))
+                .collect();
+            assert!(leftovers.is_empty(), "{args:?}: {leftovers:?}");
+        }
+    }
+    assert!(interrupted >= 6, "only {interrupted} runs were interrupted");
+}
+
+/// `--threads 1`: one worker thread beside the main thread and the signal handler's,
+/// and the same drawing as with one per core.
+#[cfg(target_os = "linux")]
+#[test]
+fn threads_bounds_the_workers() {
+    let dragon = shared_mesh("stanford-dragon.obj");
+    let dir = tempfile::tempdir().unwrap();
+    let (one, all) = (dir.path().join("one.svg"), dir.path().join("all.svg"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args(["--threads", "1", "draw", s(&dragon), "-o", s(&one)])
+        .spawn()
+        .unwrap();
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut most = 0;
+    while child.try_wait().unwrap().is_none() {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(n) = text
+                .lines()
+                .find_map(|l| l.strip_prefix("Threads:"))
+                .and_then(|n| n.trim().parse::<usize>().ok())
+            {
+                most = most.max(n);
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(child.wait().unwrap().success());
+    assert!((2..=3).contains(&most), "{most} threads");
+    let o = linework(&["draw", s(&dragon), "-o", s(&all)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read(&one).unwrap() == std::fs::read(&all).unwrap());
+    assert_eq!(
+        linework(&["--threads", "0", "draw", s(&dragon)])
+            .status
+            .code(),
+        Some(2)
+    );
+}

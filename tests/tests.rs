@@ -5,6 +5,7 @@ mod util;
 
 mod analytic;
 mod cli;
+mod degenerate;
 mod inspect;
 mod real;
 #[cfg(feature = "gpu")]

@@ -23,6 +23,9 @@ use linework::{Model, Stats};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Worker threads for the parallel stages (default: one per core).
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
 }
 
 #[derive(Subcommand)]
@@ -164,6 +167,9 @@ fn main() -> ExitCode {
     if std::env::var_os("NODEVICE_SELECT").is_none() {
         std::env::set_var("NODEVICE_SELECT", "1");
     }
+    // SIGINT / SIGTERM: end without leaving a temporary output file (see
+    // `output::interrupted`). Without the handler the process would just stop.
+    let _ = ctrlc::set_handler(|| linework::output::interrupted());
     let matches = <Cli as clap::CommandFactory>::command().get_matches();
     // `view` opens a window of 1280x800 unless --size says otherwise.
     #[cfg_attr(not(feature = "viewer"), allow(unused_variables))]
@@ -175,6 +181,12 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => e.exit(),
     };
+    if let Some(n) = cli.threads {
+        // Before any parallel work: the global pool is built once.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n as usize)
+            .build_global();
+    }
     let result = match cli.command {
         #[cfg(feature = "viewer")]
         Command::View(args) => view(args, view_size_given),
