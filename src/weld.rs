@@ -156,7 +156,36 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     }
     out.cross_object_welds = cross.iter().filter(|&&c| c).count();
     drop_duplicate_triangles(&mut out);
+    drop_orphan_vertices(&mut out);
     Ok(out)
+}
+
+/// Drops the welded vertices that only dropped triangles used, so that every vertex
+/// belongs to a triangle (and welding the result again changes nothing).
+fn drop_orphan_vertices(mesh: &mut WeldedMesh) {
+    let mut new_id = vec![u32::MAX; mesh.positions.len()];
+    for &v in mesh.triangles.iter().flatten() {
+        new_id[v as usize] = 0;
+    }
+    if new_id.iter().all(|&u| u == 0) {
+        return;
+    }
+    let mut positions = Vec::with_capacity(mesh.positions.len());
+    for (v, id) in new_id.iter_mut().enumerate() {
+        if *id == 0 {
+            *id = positions.len() as u32;
+            positions.push(mesh.positions[v]);
+        }
+    }
+    mesh.positions = positions;
+    for t in &mut mesh.triangles {
+        *t = t.map(|v| new_id[v as usize]);
+    }
+    for r in &mut mesh.remap {
+        if *r != u32::MAX {
+            *r = new_id[*r as usize];
+        }
+    }
 }
 
 /// Drops every triangle over the same three welded vertices as an earlier one (in

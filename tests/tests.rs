@@ -7,6 +7,7 @@ mod analytic;
 mod cli;
 mod degenerate;
 mod inspect;
+mod properties;
 mod real;
 #[cfg(feature = "gpu")]
 mod render;
