@@ -9,9 +9,14 @@
 //!   unwelded; the studs of the lower brick poke into the brick stacked on it.
 //! * `bracket.obj`: a CAD-like plate with two through holes and filleted corners, one group
 //!   per face.
+//!
+//! and the fuzzer's seed corpus in `fuzz/seeds/`: tiny meshes in the OBJ syntax people
+//! write (objects, groups, materials, polygons, negative and `v/vt/vn` indices).
 
 use glam::DVec3;
-use linework::shapes::{bracket, brick, to_obj, unwelded_cuboid};
+use linework::shapes::{
+    bracket, brick, cuboid, cylinder, to_obj, torus, unwelded_cuboid, uv_sphere,
+};
 
 fn main() -> std::io::Result<()> {
     let dir = std::path::Path::new("assets");
@@ -49,5 +54,53 @@ fn main() -> std::io::Result<()> {
             ),
         ),
     )?;
+
+    let seeds = std::path::Path::new("fuzz/seeds");
+    std::fs::create_dir_all(seeds)?;
+    let generated = [
+        ("cube-unwelded.obj", to_obj(&cube, "")),
+        (
+            "sphere.obj",
+            to_obj(&[uv_sphere("s", DVec3::ZERO, 1.0, 6, 4)], ""),
+        ),
+        (
+            "boxes.obj",
+            to_obj(
+                &[
+                    cuboid("a", DVec3::ZERO, DVec3::splat(2.0)),
+                    cuboid("b", DVec3::ONE, DVec3::new(3.0, 2.5, 1.5)),
+                ],
+                "",
+            ),
+        ),
+        (
+            "pin.obj",
+            to_obj(
+                &[cylinder("pin", DVec3::ZERO, 1.0, 2.0, 6, (true, false))],
+                "",
+            ),
+        ),
+        (
+            "torus.obj",
+            to_obj(&[torus("t", DVec3::ZERO, 2.0, 0.5, 8, 4)], ""),
+        ),
+    ];
+    let written = [
+        ("triangle.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+        (
+            "syntax.obj",
+            "# every face syntax\nmtllib missing.mtl\no quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nusemtl red\nf 1/1/1 2/1/1 3/1/1 4/1/1\ng tri\nv 0 0 1\nf -1 -3 -4\nusemtl blue\nf 1//1 2//1 5//1\nl 1 2\np 3\n",
+        ),
+        (
+            "degenerate.obj",
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\nf 1 2 4\nf 4 5 2\nf 2 1 4\n",
+        ),
+    ];
+    for (name, text) in generated {
+        std::fs::write(seeds.join(name), text)?;
+    }
+    for (name, text) in written {
+        std::fs::write(seeds.join(name), text)?;
+    }
     Ok(())
 }

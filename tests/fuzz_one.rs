@@ -1,0 +1,42 @@
+//! One fuzz input through the whole pipeline: shared by the AFL++ target in `fuzz/` and
+//! the regression test that replays its seeds and every crash it found.
+
+use std::path::Path;
+
+use linework::{CameraOptions, Contours, HiddenLines, KindSet, LineOptions, Model, WeldOptions};
+
+/// Parses `bytes` as an OBJ file and, when that succeeds, draws it from two views with
+/// every kind (mesh contours from one, smooth from the other), writes SVG and JSON, and
+/// builds the inspect report. Errors are fine; a panic or a hang is the bug.
+pub fn run(bytes: &[u8]) {
+    let path = Path::new("fuzz.obj");
+    let Ok(mesh) = linework::load::parse_obj(path, bytes) else {
+        return;
+    };
+    let Ok(model) = Model::new(&mesh, &WeldOptions::default()) else {
+        return;
+    };
+    for (k, contours) in [Contours::Mesh, Contours::Smooth].into_iter().enumerate() {
+        let camera = CameraOptions {
+            size: (96, 64),
+            perspective_fov_deg: (k == 1).then_some(50.0),
+            ..Default::default()
+        };
+        let lines = LineOptions {
+            hidden: HiddenLines::Dashed,
+            kinds: KindSet::ALL,
+            contours,
+            ..Default::default()
+        };
+        if let Ok(d) = model.draw(&camera, &lines) {
+            let _ = linework::output::to_svg(&d, &Default::default());
+            let _ = linework::output::to_json(&d);
+        }
+    }
+    if let Ok((_, report)) =
+        linework::inspect::Report::analyze(path, &mesh, &WeldOptions::default(), 40.0)
+    {
+        let _ = report.to_text();
+        let _ = report.to_json();
+    }
+}
