@@ -94,15 +94,33 @@ pub(crate) fn is_degenerate(a: DVec3, b: DVec3, c: DVec3) -> bool {
 /// first use them; polygons are fans from their first corner. Points and `l` polylines
 /// are not faces and are left out. MTL libraries are read with tobj.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
+    load_obj_with_progress(path, &Default::default())
+}
+
+/// [`load_obj`], adding to `progress` the bytes parsed so far (for a progress bar: the
+/// total is the file's size).
+pub fn load_obj_with_progress(
+    path: &Path,
+    progress: &std::sync::atomic::AtomicU64,
+) -> Result<Mesh> {
     let text = std::fs::read(path).map_err(|source| Error::Read {
         path: path.to_owned(),
         source,
     })?;
-    parse_obj(path, &text)
+    parse_obj_with_progress(path, &text, progress)
 }
 
 /// Parses the bytes of an OBJ file (`path` names it in errors and locates its MTL files).
 pub fn parse_obj(path: &Path, text: &[u8]) -> Result<Mesh> {
+    parse_obj_with_progress(path, text, &Default::default())
+}
+
+/// [`parse_obj`], adding to `progress` the bytes parsed so far.
+pub fn parse_obj_with_progress(
+    path: &Path,
+    text: &[u8],
+    progress: &std::sync::atomic::AtomicU64,
+) -> Result<Mesh> {
     use rayon::prelude::*;
     let bad = |err: tobj::LoadError| locate_error(path, text, err);
     if std::str::from_utf8(text).is_err() {
@@ -132,7 +150,11 @@ pub fn parse_obj(path: &Path, text: &[u8]) -> Result<Mesh> {
     let parsed: Vec<Chunk> = chunks
         .par_iter()
         .zip(&first)
-        .map(|(c, &first)| Chunk::parse(c, first, total))
+        .map(|(c, &first)| {
+            let chunk = Chunk::parse(c, first, total);
+            progress.fetch_add(c.len() as u64, std::sync::atomic::Ordering::Relaxed);
+            chunk
+        })
         .collect();
     if let Some(e) = parsed.iter().find_map(|c| c.bad) {
         return Err(bad(e));
@@ -537,6 +559,17 @@ mod tests {
         let p = dir.path().join("m.obj");
         std::fs::write(&p, s).unwrap();
         load_obj(&p)
+    }
+
+    #[test]
+    fn progress_counts_every_byte() {
+        let text: String = (0..50_000)
+            .map(|i| format!("v {i} 0 0\nv {i} 1 0\nv {i} 0 1\nf -3 -2 -1\n"))
+            .collect();
+        let progress = Default::default();
+        let mesh = parse_obj_with_progress(Path::new("p.obj"), text.as_bytes(), &progress).unwrap();
+        assert_eq!(mesh.triangles.len(), 50_000);
+        assert_eq!(progress.into_inner(), text.len() as u64);
     }
 
     #[test]

@@ -20,7 +20,7 @@ use crate::contour::{smooth_contours, Contours, SmoothContours, Wedges};
 use crate::drawing::{CameraInfo, Drawing, Stats, Timings};
 use crate::error::Result;
 use crate::intersect::Intersections;
-use crate::load::{load_obj, Mesh};
+use crate::load::{load_obj_with_progress, Mesh};
 use crate::output::HiddenLines;
 use crate::visibility::{resolve, Occlusion, RAY_OFFSET_REL};
 use crate::weld::{weld, WeldOptions, WeldedMesh};
@@ -101,8 +101,18 @@ impl Model {
         weld_options: &WeldOptions,
         on_welded: impl FnOnce(&WeldedMesh),
     ) -> Result<Model> {
+        Model::open_with_progress(path, weld_options, &Default::default(), on_welded)
+    }
+
+    /// [`Model::open_with`], adding to `progress` the bytes of the file parsed so far.
+    pub fn open_with_progress(
+        path: &Path,
+        weld_options: &WeldOptions,
+        progress: &std::sync::atomic::AtomicU64,
+        on_welded: impl FnOnce(&WeldedMesh),
+    ) -> Result<Model> {
         let t = Instant::now();
-        let mesh = load_obj(path)?;
+        let mesh = load_obj_with_progress(path, progress)?;
         let load = ms(t.elapsed());
         let t = Instant::now();
         let welded = weld(&mesh, weld_options)?;

@@ -235,7 +235,7 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
     for out in &outputs {
         check_output_dir(out)?;
     }
-    let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
+    let model = open_model(&args.mesh.mesh, &args.weld.options())?;
     let lines = args.lines.options();
     let svg_options = args.lines.svg_options(args.mesh.mesh.display().to_string());
     let underlay = match args.underlay {
@@ -328,6 +328,47 @@ fn output_paths(
         .into());
     }
     Ok(paths)
+}
+
+/// Opens a model, with a bar of the bytes parsed (then a note of the preparing stages)
+/// on stderr when it is a terminal and opening takes more than a second.
+fn open_model(path: &Path, weld: &linework::WeldOptions) -> linework::Result<Model> {
+    use std::io::IsTerminal;
+    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering::Relaxed};
+    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    let (parsed, done) = (AtomicU64::new(0), AtomicBool::new(false));
+    std::thread::scope(|scope| {
+        if std::io::stderr().is_terminal() && size > 0 {
+            scope.spawn(|| {
+                let started = Instant::now();
+                let bar = indicatif::ProgressBar::hidden();
+                bar.set_length(size);
+                if let Ok(style) = indicatif::ProgressStyle::with_template(
+                    "{msg} {bar:40} {bytes}/{total_bytes}, {elapsed}",
+                ) {
+                    bar.set_style(style);
+                }
+                bar.set_message("loading");
+                let mut shown = false;
+                while !done.load(Relaxed) {
+                    let n = parsed.load(Relaxed);
+                    if !shown && started.elapsed().as_secs_f64() > 1.0 {
+                        bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                        shown = true;
+                    }
+                    if n >= size {
+                        bar.set_message("welding, edge table, BVH");
+                    }
+                    bar.set_position(n);
+                    std::thread::sleep(std::time::Duration::from_millis(50));
+                }
+                bar.finish_and_clear();
+            });
+        }
+        let model = Model::open_with_progress(path, weld, &parsed, |_| {});
+        done.store(true, Relaxed);
+        model
+    })
 }
 
 /// Views done out of all, on stderr when it is a terminal and the work takes more than a
@@ -492,7 +533,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         let t = Instant::now();
         Gpu::with_pipelines(msaa).map(|g| (g, elapsed_ms(t)))
     });
-    let model = Model::open(&args.mesh.mesh, &args.weld.options())?;
+    let model = open_model(&args.mesh.mesh, &args.weld.options())?;
     let draw_lines = args.raster.lines_on();
     let lines = args.lines.options();
     let draw = |camera: &linework::CameraOptions| -> anyhow::Result<_> {
