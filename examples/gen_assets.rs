@@ -11,7 +11,8 @@
 //!   per face.
 //!
 //! and the fuzzer's seed corpus in `fuzz/seeds/`: tiny meshes in the OBJ syntax people
-//! write (objects, groups, materials, polygons, negative and `v/vt/vn` indices).
+//! write (objects, groups, materials, polygons, negative and `v/vt/vn` indices), an
+//! ASCII STL and a PLY.
 
 use glam::DVec3;
 use linework::shapes::{
@@ -90,6 +91,14 @@ fn main() -> std::io::Result<()> {
         (
             "syntax.obj",
             "# every face syntax\nmtllib missing.mtl\no quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nusemtl red\nf 1/1/1 2/1/1 3/1/1 4/1/1\ng tri\nv 0 0 1\nf -1 -3 -4\nusemtl blue\nf 1//1 2//1 5//1\nl 1 2\np 3\n",
+        ),
+        (
+            "triangle-ascii.stl",
+            "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n",
+        ),
+        (
+            "quad.ply",
+            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
         ),
         (
             "degenerate.obj",

@@ -8,7 +8,7 @@
 //! Everything is decided analytically in mesh space, per view; nothing is detected in
 //! pixels. The pipeline, one module per stage:
 //!
-//! 1. [`load`]: the OBJ file → a [`Mesh`] triangle soup (`f64`, objects and materials
+//! 1. [`load`]: the OBJ, STL or PLY file → a [`Mesh`] triangle soup (`f64`, objects and materials
 //!    kept, zero-area triangles dropped), parsed in parallel chunks of lines.
 //! 2. [`weld`]: vertices within a tolerance (default 1e-5 of the bounding-box diagonal)
 //!    are merged across submeshes with a spatial hash → a centred [`WeldedMesh`].
@@ -71,7 +71,7 @@ pub use classify::{BorderBy, KindSet, LineKind};
 pub use contour::Contours;
 pub use drawing::{CameraInfo, Drawing, Polyline, Stats, Timings};
 pub use error::{Error, Result};
-pub use load::{load_obj, Mesh};
+pub use load::{load_mesh, load_obj, Mesh};
 pub use model::{LineOptions, Model};
 pub use output::{HiddenLines, SvgOptions};
 pub use visibility::Occlusion;

@@ -11,6 +11,9 @@ use glam::DVec3;
 
 use crate::error::{Error, Result};
 
+mod formats;
+pub use formats::Format;
+
 /// Sentinel for "no material" in [`Mesh::triangle_materials`].
 pub const NO_MATERIAL: u32 = u32::MAX;
 
@@ -94,20 +97,77 @@ pub(crate) fn is_degenerate(a: DVec3, b: DVec3, c: DVec3) -> bool {
 /// first use them; polygons are fans from their first corner. Points and `l` polylines
 /// are not faces and are left out. MTL libraries are read with tobj.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
-    load_obj_with_progress(path, &Default::default())
-}
-
-/// [`load_obj`], adding to `progress` the bytes parsed so far (for a progress bar: the
-/// total is the file's size).
-pub fn load_obj_with_progress(
-    path: &Path,
-    progress: &std::sync::atomic::AtomicU64,
-) -> Result<Mesh> {
     let text = std::fs::read(path).map_err(|source| Error::Read {
         path: path.to_owned(),
         source,
     })?;
-    parse_obj_with_progress(path, &text, progress)
+    parse_obj(path, &text)
+}
+
+/// Reads a mesh file: OBJ, STL (binary or ASCII) or PLY (ASCII or binary), chosen by
+/// the extension and checked against the content — an STL named `.obj` is an error that
+/// says what the file looks like. A name without a known extension is read as what its
+/// content looks like (OBJ when it has no signature).
+pub fn load_mesh(path: &Path) -> Result<Mesh> {
+    load_mesh_with_progress(path, &Default::default())
+}
+
+/// [`load_mesh`], adding to `progress` the bytes parsed so far (for a progress bar: the
+/// total is the file's size; OBJ files count as they are parsed, the others at the end).
+pub fn load_mesh_with_progress(
+    path: &Path,
+    progress: &std::sync::atomic::AtomicU64,
+) -> Result<Mesh> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
+        path: path.to_owned(),
+        source,
+    })?;
+    parse_mesh_with_progress(path, &bytes, progress)
+}
+
+/// Parses the bytes of a mesh file named `path` (see [`load_mesh`]).
+pub fn parse_mesh(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+    parse_mesh_with_progress(path, bytes, &Default::default())
+}
+
+fn parse_mesh_with_progress(
+    path: &Path,
+    bytes: &[u8],
+    progress: &std::sync::atomic::AtomicU64,
+) -> Result<Mesh> {
+    use formats::Format;
+    let named = Format::from_extension(path);
+    let looks = Format::sniff(bytes);
+    let format = match (named, looks) {
+        (Some(n), Some(l)) if n != l => {
+            return Err(Error::Parse {
+                path: path.to_owned(),
+                line: None,
+                message: format!(
+                    "named {} file, but it looks like {} file",
+                    n.name(),
+                    l.name()
+                ),
+            })
+        }
+        (Some(n), _) => n,
+        (None, Some(l)) => l,
+        (None, None) => Format::Obj,
+    };
+    let mesh = match format {
+        Format::Obj => return parse_obj_with_progress(path, bytes, progress),
+        Format::Stl => formats::parse_stl(path, bytes)?,
+        Format::Ply => formats::parse_ply(path, bytes)?,
+        Format::Gltf => {
+            return Err(Error::Parse {
+                path: path.to_owned(),
+                line: None,
+                message: "glTF is not read yet: convert it to OBJ, STL or PLY".into(),
+            })
+        }
+    };
+    progress.fetch_add(bytes.len() as u64, std::sync::atomic::Ordering::Relaxed);
+    non_empty(path, mesh)
 }
 
 /// Parses the bytes of an OBJ file (`path` names it in errors and locates its MTL files).
@@ -221,6 +281,11 @@ pub fn parse_obj_with_progress(
     // The last object always counts, as in tobj.
     mesh.objects.push(name);
     mesh.materials = materials;
+    non_empty(path, mesh)
+}
+
+/// `mesh`, or the error that it has no triangle to draw.
+fn non_empty(path: &Path, mesh: Mesh) -> Result<Mesh> {
     if mesh.triangles.is_empty() {
         let message = if mesh.degenerate_triangles > 0 {
             format!("all {} faces have zero area", mesh.degenerate_triangles)

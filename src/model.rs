@@ -20,7 +20,7 @@ use crate::contour::{smooth_contours, Contours, SmoothContours, Wedges};
 use crate::drawing::{CameraInfo, Drawing, Stats, Timings};
 use crate::error::Result;
 use crate::intersect::Intersections;
-use crate::load::{load_obj_with_progress, Mesh};
+use crate::load::{load_mesh_with_progress, Mesh};
 use crate::output::HiddenLines;
 use crate::visibility::{resolve, Occlusion, RAY_OFFSET_REL};
 use crate::weld::{weld, WeldOptions, WeldedMesh};
@@ -112,7 +112,7 @@ impl Model {
         on_welded: impl FnOnce(&WeldedMesh),
     ) -> Result<Model> {
         let t = Instant::now();
-        let mesh = load_obj_with_progress(path, progress)?;
+        let mesh = load_mesh_with_progress(path, progress)?;
         let load = ms(t.elapsed());
         let t = Instant::now();
         let welded = weld(&mesh, weld_options)?;

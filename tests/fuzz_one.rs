@@ -5,12 +5,18 @@ use std::path::Path;
 
 use linework::{CameraOptions, Contours, HiddenLines, KindSet, LineOptions, Model, WeldOptions};
 
-/// Parses `bytes` as an OBJ file and, when that succeeds, draws it from two views with
+/// Parses `bytes` as a mesh file (OBJ, STL or PLY) and, when that succeeds, draws it from two views with
 /// every kind (mesh contours from one, smooth from the other), writes SVG and JSON, and
 /// builds the inspect report. Errors are fine; a panic or a hang is the bug.
 pub fn run(bytes: &[u8]) {
-    let path = Path::new("fuzz.obj");
-    let Ok(mesh) = linework::load::parse_obj(path, bytes) else {
+    // A name without an extension: the content's signature picks the reader (STL, PLY,
+    // else OBJ). One input in seven is named .obj, for the mismatch checks.
+    let path = Path::new(if bytes.len() % 7 == 3 {
+        "fuzz.obj"
+    } else {
+        "fuzz"
+    });
+    let Ok(mesh) = linework::load::parse_mesh(path, bytes) else {
         return;
     };
     let Ok(model) = Model::new(&mesh, &WeldOptions::default()) else {

@@ -6,6 +6,7 @@ mod util;
 mod analytic;
 mod cli;
 mod degenerate;
+mod formats;
 mod fuzz;
 mod inspect;
 mod properties;

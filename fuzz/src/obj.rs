@@ -1,4 +1,4 @@
-//! `cargo afl fuzz -i seeds -o out target/release/obj`: OBJ bytes through load → weld →
+//! `cargo afl fuzz -i seeds -o out target/release/obj`: mesh bytes (OBJ, STL, PLY) through load → weld →
 //! adjacency → classify → visibility → chain → SVG and JSON, and the inspect report.
 
 #[path = "../../tests/fuzz_one.rs"]

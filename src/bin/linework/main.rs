@@ -426,7 +426,7 @@ fn inspect(args: InspectArgs) -> anyhow::Result<()> {
     let weld = args.weld.options();
     let crease = args.crease.crease_angle;
     let t = Instant::now();
-    let mesh = linework::load_obj(path)?;
+    let mesh = linework::load_mesh(path)?;
     let load_ms = elapsed_ms(t);
     let t = Instant::now();
     let pictures = args.svg.is_some() || args.png.is_some();
