@@ -134,6 +134,8 @@ pub struct Report {
     pub triangles: usize,
     /// Triangles dropped: zero area as stored, collapsed by welding, or copies of another.
     pub degenerate: usize,
+    /// Of those, the copies of another triangle over the same three welded vertices.
+    pub duplicates: usize,
     /// Bounding box.
     pub bounds: Bounds,
     /// Weld tolerance used, relative to the diagonal (`null`: welding disabled).
@@ -264,6 +266,7 @@ impl Report {
             degenerate: mesh.degenerate_triangles
                 + welded.collapsed_triangles
                 + welded.duplicate_triangles,
+            duplicates: welded.duplicate_triangles,
             bounds: Bounds {
                 min: lo.to_array(),
                 max: hi.to_array(),
@@ -350,8 +353,11 @@ impl Report {
         let _ = writeln!(s, "  vertices       {}", self.vertices.input);
         let _ = writeln!(
             s,
-            "  triangles      {} ({} degenerate or duplicate dropped)",
-            self.triangles, self.degenerate
+            "  triangles      {} ({} dropped: {} degenerate, {} duplicates)",
+            self.triangles,
+            self.degenerate,
+            self.degenerate - self.duplicates,
+            self.duplicates
         );
         let b = &self.bounds;
         let _ = writeln!(

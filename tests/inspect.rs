@@ -104,6 +104,35 @@ fn borders_and_intersections_are_counted() {
 }
 
 #[test]
+fn duplicate_faces_are_counted_apart_from_degenerate_ones() {
+    // A box with its top stored again (as another object, with its own vertices) and a
+    // zero-area triangle.
+    let mut parts = vec![linework::shapes::cuboid("box", DVec3::ZERO, DVec3::ONE)];
+    let mut top = linework::shapes::Part::new("top again");
+    let v: Vec<u32> = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+        .iter()
+        .map(|&(x, z)| top.vertex(DVec3::new(x, 1.0, z)))
+        .collect();
+    top.quad(v[0], v[3], v[2], v[1]);
+    let a = top.vertex(DVec3::new(2.0, 0.0, 0.0));
+    let b = top.vertex(DVec3::new(3.0, 0.0, 0.0));
+    let c = top.vertex(DVec3::new(4.0, 0.0, 0.0));
+    top.triangles.push([a, b, c]);
+    parts.push(top);
+    let r = report(&parts);
+    assert_eq!((r.triangles, r.degenerate, r.duplicates), (12, 3, 2));
+    assert!(r
+        .to_text()
+        .contains("(3 dropped: 1 degenerate, 2 duplicates)"));
+    assert_eq!(
+        r.edges.nonmanifold + r.edges.inconsistent,
+        0,
+        "{:?}",
+        r.edges
+    );
+}
+
+#[test]
 fn teapot_patches_report_their_seams_closed() {
     let path = shared_mesh("newell-teapot-patches.obj");
     let mesh = linework::load_obj(&path).unwrap();
