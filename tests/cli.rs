@@ -763,3 +763,56 @@ fn threads_bounds_the_workers() {
         Some(2)
     );
 }
+
+/// `-o out.pdf`: the SVG's drawing as PDF, one optional content group per layer, at the
+/// SVG's size (1 px = 0.75 pt); poppler's raster of it draws the lines resvg draws.
+#[test]
+fn pdf_draws_what_the_svg_draws() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = car_svg(dir.path());
+    let pdf = dir.path().join("d.pdf");
+    let car = shared_mesh("ldraw-car.obj");
+    let o = linework(&[
+        "draw",
+        s(&car),
+        "-o",
+        s(&pdf),
+        "--hidden",
+        "dashed",
+        "--size",
+        "400x400",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(&pdf).unwrap();
+    let text = String::from_utf8_lossy(&bytes);
+    assert!(bytes.starts_with(b"%PDF-"));
+    assert!(text.contains("/MediaBox [0 0 300 300]"), "400 px = 300 pt");
+    assert!(text.contains("/OCProperties"));
+    for layer in [
+        "hidden",
+        "border",
+        "crease",
+        "intersection",
+        "boundary",
+        "silhouette",
+    ] {
+        assert!(text.contains(&format!("/Name ({layer})")), "{layer}");
+    }
+    if !require_program("pdf_draws_what_the_svg_draws", "pdftoppm", "poppler-utils") {
+        return;
+    }
+    let status = Command::new("pdftoppm")
+        .args([
+            "-png",
+            "-r",
+            "96",
+            "-singlefile",
+            s(&pdf),
+            s(&dir.path().join("p")),
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let iou = iou_with_resvg(&svg, &dir.path().join("p.png"));
+    assert!(iou > 0.9, "poppler: IoU {iou:.3}");
+}

@@ -132,6 +132,7 @@ struct InspectArgs {
 enum Format {
     Svg,
     Json,
+    Pdf,
 }
 
 #[derive(clap::Args)]
@@ -229,6 +230,7 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
             .map(|e| e.to_ascii_lowercase())
         {
             Some(e) if e == "json" => Format::Json,
+            Some(e) if e == "pdf" => Format::Pdf,
             _ => Format::Svg,
         }
     });
@@ -256,6 +258,7 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
                 to_svg_with_underlay(&drawing, &svg_options, tone.as_deref()).into_bytes()
             }
             Format::Json => to_json_timed(&mut drawing).into_bytes(),
+            Format::Pdf => linework::pdf::to_pdf(&drawing, &svg_options),
         };
         write_output(out, &bytes)?;
         drawing.stats.timings_ms.write = elapsed_ms(t);
