@@ -285,7 +285,7 @@ fn bad_input_is_a_clear_error() {
         &["draw", s(&cube), "--no-weld", "--weld-tolerance", "0.1"],
         2,
     );
-    fails(&["draw", s(&cube), "--format", "pdf"], 2);
+    fails(&["draw", s(&cube), "--format", "png"], 2);
     fails(&["draw"], 2);
     let e = fails(&["draw", s(&cube), "--weld-tolerance", "-1"], 1);
     assert!(e.contains("tolerance"), "{e}");
