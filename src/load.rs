@@ -284,8 +284,27 @@ pub fn parse_obj_with_progress(
     non_empty(path, mesh)
 }
 
-/// `mesh`, or the error that it has no triangle to draw.
+/// The extents (bounding-box diagonals) linework draws: its geometry is `f32` once
+/// centred, and products of coordinates (cross products, squared lengths) must stay far
+/// inside `f32`'s range.
+pub const EXTENT_RANGE: (f64, f64) = (1e-12, 1e15);
+
+/// `mesh`, or the error that it has no triangle to draw, or that its extent is outside
+/// [`EXTENT_RANGE`].
 fn non_empty(path: &Path, mesh: Mesh) -> Result<Mesh> {
+    if let Some((lo, hi)) = mesh.bounds() {
+        let d = (hi - lo).length();
+        let (min, max) = EXTENT_RANGE;
+        if !(d <= max) || (d < min && d > 0.0) {
+            return Err(Error::Parse {
+                path: path.to_owned(),
+                line: None,
+                message: format!(
+                    "the model spans {d:e} units, outside the {min:e} to {max:e} that linework's single-precision geometry resolves: rescale it"
+                ),
+            });
+        }
+    }
     if mesh.triangles.is_empty() {
         let message = if mesh.degenerate_triangles > 0 {
             format!("all {} faces have zero area", mesh.degenerate_triangles)

@@ -35,6 +35,14 @@ pub fn run(bytes: &[u8]) {
             ..Default::default()
         };
         if let Ok(d) = model.draw(&camera, &lines) {
+            // What is drawn is finite: no NaN or infinity reaches an output.
+            for p in &d.polylines {
+                assert!(
+                    p.points.iter().flatten().all(|x| x.is_finite())
+                        && p.points3d.iter().flatten().all(|x| x.is_finite()),
+                    "a non-finite point in {p:?}"
+                );
+            }
             let _ = linework::output::to_svg(&d, &Default::default());
             let _ = linework::output::to_json(&d);
         }
