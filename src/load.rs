@@ -295,7 +295,7 @@ fn non_empty(path: &Path, mesh: Mesh) -> Result<Mesh> {
     if let Some((lo, hi)) = mesh.bounds() {
         let d = (hi - lo).length();
         let (min, max) = EXTENT_RANGE;
-        if !(d <= max) || (d < min && d > 0.0) {
+        if !d.is_finite() || d > max || (d < min && d > 0.0) {
             return Err(Error::Parse {
                 path: path.to_owned(),
                 line: None,

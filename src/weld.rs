@@ -78,7 +78,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     let center = (lo + hi) * 0.5;
     let diagonal = (hi - lo).length();
     let (min, max) = crate::load::EXTENT_RANGE;
-    if !(diagonal <= max) || (diagonal < min && diagonal > 0.0) {
+    if !diagonal.is_finite() || diagonal > max || (diagonal < min && diagonal > 0.0) {
         return Err(Error::Option(format!(
             "the model spans {diagonal:e} units, outside the {min:e} to {max:e} that linework's single-precision geometry resolves: rescale it"
         )));
