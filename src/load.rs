@@ -289,21 +289,29 @@ pub fn parse_obj_with_progress(
 /// inside `f32`'s range.
 pub const EXTENT_RANGE: (f64, f64) = (1e-12, 1e15);
 
+/// Why a model whose bounding-box diagonal is `diagonal` cannot be drawn, if it is
+/// outside [`EXTENT_RANGE`] (a single point, diagonal 0, is the empty mesh's business).
+pub(crate) fn extent_problem(diagonal: f64) -> Option<String> {
+    let (min, max) = EXTENT_RANGE;
+    (!diagonal.is_finite() || diagonal > max || (diagonal < min && diagonal > 0.0)).then(|| {
+        format!(
+            "the model spans {diagonal:e} units, outside the {min:e} to {max:e} that linework's single-precision geometry resolves: rescale it"
+        )
+    })
+}
+
 /// `mesh`, or the error that it has no triangle to draw, or that its extent is outside
 /// [`EXTENT_RANGE`].
 fn non_empty(path: &Path, mesh: Mesh) -> Result<Mesh> {
-    if let Some((lo, hi)) = mesh.bounds() {
-        let d = (hi - lo).length();
-        let (min, max) = EXTENT_RANGE;
-        if !d.is_finite() || d > max || (d < min && d > 0.0) {
-            return Err(Error::Parse {
-                path: path.to_owned(),
-                line: None,
-                message: format!(
-                    "the model spans {d:e} units, outside the {min:e} to {max:e} that linework's single-precision geometry resolves: rescale it"
-                ),
-            });
-        }
+    if let Some(message) = mesh
+        .bounds()
+        .and_then(|(lo, hi)| extent_problem((hi - lo).length()))
+    {
+        return Err(Error::Parse {
+            path: path.to_owned(),
+            line: None,
+            message,
+        });
     }
     if mesh.triangles.is_empty() {
         let message = if mesh.degenerate_triangles > 0 {

@@ -77,11 +77,8 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         .ok_or_else(|| Error::Option("cannot weld a mesh without triangles".into()))?;
     let center = (lo + hi) * 0.5;
     let diagonal = (hi - lo).length();
-    let (min, max) = crate::load::EXTENT_RANGE;
-    if !diagonal.is_finite() || diagonal > max || (diagonal < min && diagonal > 0.0) {
-        return Err(Error::Option(format!(
-            "the model spans {diagonal:e} units, outside the {min:e} to {max:e} that linework's single-precision geometry resolves: rescale it"
-        )));
+    if let Some(problem) = crate::load::extent_problem(diagonal) {
+        return Err(Error::Option(problem));
     }
     let tolerance = match options.relative_tolerance {
         Some(rel) if !(rel >= 0.0 && rel.is_finite()) => {
