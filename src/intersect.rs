@@ -10,9 +10,9 @@
 //! stacked on bricks) — have no segment: each triangle must have corners strictly on both
 //! sides of the other's plane.
 
-use glam::{DVec3, Vec3, Vec3A};
+use crate::bvh::MeshBvh;
+use glam::{DVec3, Vec3};
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
 use rayon::prelude::*;
 
 /// The intersection segments of a mesh.
@@ -39,19 +39,13 @@ pub fn find(
     positions: &[Vec3],
     triangles: &[[u32; 3]],
     face_edges: &[[u32; 3]],
-    bvh: &CwBvh,
+    bvh: &MeshBvh,
 ) -> Intersections {
-    if triangles.len() < 2 || bvh.nodes.is_empty() {
+    if triangles.len() < 2 || bvh.bvh.nodes.is_empty() {
         return Intersections::default();
     }
-    let bounds: Vec<Aabb> = triangles
-        .par_iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| Vec3A::from(positions[i as usize]));
-            Aabb::new(a.min(b).min(c), a.max(b).max(c))
-        })
-        .collect();
     let decoded: Vec<Vec<(Child, Aabb)>> = bvh
+        .bvh
         .nodes
         .par_iter()
         .map(|n| {
@@ -78,7 +72,6 @@ pub fn find(
         bvh,
         kids: decoded.into_iter().flatten().collect(),
         start,
-        bounds: &bounds,
         test: &|ta: u32, tb: u32, out: &mut Vec<Found>| {
             let (tria, trib) = (triangles[ta as usize], triangles[tb as usize]);
             if tria.iter().any(|v| trib.contains(v)) {
@@ -142,12 +135,11 @@ enum Child {
 /// The BVH walked against itself: every pair of triangles whose bounds overlap is
 /// tested once, and only those (cost ≈ overlapping node pairs).
 struct Walk<'a> {
-    bvh: &'a CwBvh,
+    bvh: &'a MeshBvh,
     /// The children of every node, decoded once: those of node `n` are
     /// `kids[start[n]..start[n + 1]]`.
     kids: Vec<(Child, Aabb)>,
     start: Vec<u32>,
-    bounds: &'a [Aabb],
     test: &'a (dyn Fn(u32, u32, &mut Vec<Found>) + Sync),
 }
 
@@ -191,21 +183,19 @@ impl Walk<'_> {
         }
     }
 
-    fn prim(&self, k: u32) -> u32 {
-        self.bvh.primitive_indices[k as usize]
-    }
-
     fn leaf_with_itself(&self, start: u32, count: u32, out: &mut Vec<Found>) {
-        for i in start..start + count {
-            for j in i + 1..start + count {
-                self.prims(self.prim(i), self.prim(j), out);
+        let range = self.bvh.leaf_range(start, count);
+        for i in range.clone() {
+            for j in i + 1..range.end {
+                self.prims(i, j, out);
             }
         }
     }
 
-    fn prims(&self, ta: u32, tb: u32, out: &mut Vec<Found>) {
-        if self.bounds[ta as usize].intersect_aabb(&self.bounds[tb as usize]) {
-            (self.test)(ta, tb, out);
+    /// Triangles `i` and `j` of the BVH's order, if their bounds overlap.
+    fn prims(&self, i: usize, j: usize, out: &mut Vec<Found>) {
+        if self.bvh.bounds(i).intersect_aabb(&self.bvh.bounds(j)) {
+            (self.test)(self.bvh.faces()[i], self.bvh.faces()[j], out);
         }
     }
 
@@ -221,13 +211,12 @@ impl Walk<'_> {
     fn pair(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
         match (a.0, b.0) {
             (Child::Leaf(sa, ca), Child::Leaf(sb, cb)) => {
-                for i in sa..sa + ca {
-                    let ta = self.prim(i);
-                    if !self.bounds[ta as usize].intersect_aabb(&b.1) {
+                for i in self.bvh.leaf_range(sa, ca) {
+                    if !self.bvh.bounds(i).intersect_aabb(&b.1) {
                         continue;
                     }
-                    for j in sb..sb + cb {
-                        self.prims(ta, self.prim(j), out);
+                    for j in self.bvh.leaf_range(sb, cb) {
+                        self.prims(i, j, out);
                     }
                 }
             }
@@ -348,18 +337,7 @@ mod tests {
         let face_edges: Vec<[u32; 3]> = (0..triangles.len() as u32)
             .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
             .collect();
-        let tris: Vec<obvhs::triangle::Triangle> = triangles
-            .iter()
-            .map(|t| {
-                let [v0, v1, v2] = t.map(|i| Vec3A::from(positions[i as usize]));
-                obvhs::triangle::Triangle { v0, v1, v2 }
-            })
-            .collect();
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
-            &tris,
-            obvhs::BvhBuildParams::fastest_build(),
-            &mut std::time::Duration::default(),
-        );
+        let bvh = MeshBvh::new(positions, triangles);
         super::find(positions, triangles, &face_edges, &bvh)
     }
 

@@ -45,6 +45,7 @@
 #![warn(missing_docs)]
 
 pub mod adjacency;
+pub mod bvh;
 pub mod camera;
 pub mod chain;
 pub mod classify;

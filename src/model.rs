@@ -6,14 +6,12 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use glam::{Vec3, Vec3A};
-use obvhs::cwbvh::builder::build_cwbvh_from_tris;
-use obvhs::cwbvh::CwBvh;
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
-use obvhs::BvhBuildParams;
 use rayon::prelude::*;
 
 use crate::adjacency::{EdgeTopology, Topology};
+use crate::bvh::MeshBvh;
 use crate::camera::{Camera, CameraOptions};
 use crate::classify::{classify, BorderBy, Candidate, KindSet, LineKind};
 use crate::contour::{smooth_contours, Contours, SmoothContours, Wedges};
@@ -72,10 +70,8 @@ pub struct Model {
     pub mesh: WeldedMesh,
     /// Its edge table, repaired winding and dihedral angles.
     pub topology: Topology,
-    /// BVH over `topology.triangles`.
-    pub bvh: CwBvh,
-    /// The triangles as the BVH's primitives (same order as `topology.triangles`).
-    pub tris: Vec<Triangle>,
+    /// BVH over `topology.triangles` (face ids are theirs).
+    pub bvh: MeshBvh,
     /// Per component: bounds, for "is the eye outside?".
     component_bounds: Vec<(Vec3, Vec3)>,
     /// Where each edge pierces other triangles: view-independent, computed the first
@@ -150,7 +146,7 @@ impl Model {
 
         // The BVH only needs the welded triangles (winding does not matter to it), so it
         // is built while the edge table is sorted and the winding repaired.
-        let ((topology, adjacency_ms), (tris, bvh, bvh_ms)) = rayon::join(
+        let ((topology, adjacency_ms), (bvh, bvh_ms)) = rayon::join(
             || {
                 let t = Instant::now();
                 let topology = Topology::new(&welded);
@@ -158,19 +154,8 @@ impl Model {
             },
             || {
                 let t = Instant::now();
-                let tris: Vec<Triangle> = welded
-                    .triangles
-                    .par_iter()
-                    .map(|t| {
-                        let [v0, v1, v2] = t.map(|i| Vec3A::from(welded.positions[i as usize]));
-                        Triangle { v0, v1, v2 }
-                    })
-                    .collect();
-                // The fastest preset: on the dragon it builds in 2/3 of the time of
-                // `very_fast_build` and the occlusion rays cost the same.
-                let params = BvhBuildParams::fastest_build();
-                let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
-                (tris, bvh, ms(t.elapsed()))
+                let bvh = MeshBvh::new(&welded.positions, &welded.triangles);
+                (bvh, ms(t.elapsed()))
             },
         );
         timings.adjacency = adjacency_ms;
@@ -205,7 +190,6 @@ impl Model {
             mesh: welded,
             topology,
             bvh,
-            tris,
             component_bounds,
             piercings,
             intersections: Default::default(),
@@ -332,13 +316,14 @@ impl Model {
         // −0 component sends the traversal the wrong way.
         let dir = dir.normalize_or_zero() + Vec3::ZERO;
         let ray = Ray::new(Vec3A::from(origin), Vec3A::from(dir), 0.0, f32::INFINITY);
-        let mut hit = obvhs::ray::RayHit::none();
-        self.bvh
-            .ray_traverse(ray, &mut hit, |ray, id| {
-                let f = self.bvh.primitive_indices[id];
-                crate::visibility::intersect(&self.tris[f as usize], ray)
-            })
-            .then(|| origin + dir * hit.t)
+        self.bvh.closest(ray).map(|(t, _)| origin + dir * t)
+    }
+
+    /// Face `f`'s corners (centred frame) as a ray-test triangle.
+    pub fn triangle(&self, f: u32) -> Triangle {
+        let [v0, v1, v2] = self.topology.triangles[f as usize]
+            .map(|i| Vec3A::from(self.mesh.positions[i as usize]));
+        Triangle { v0, v1, v2 }
     }
 
     /// Whether point `p` (centred frame) is seen from the eye, ignoring the faces `own`
@@ -363,14 +348,7 @@ impl Model {
             return true;
         }
         let ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), offset, dist - offset);
-        self.bvh.ray_traverse_miss(ray, |ray, id| {
-            let f = self.bvh.primitive_indices[id];
-            if ignore(f) {
-                f32::INFINITY
-            } else {
-                crate::visibility::intersect(&self.tris[f as usize], ray)
-            }
-        })
+        self.bvh.misses(ray, ignore)
     }
 }
 
@@ -629,7 +607,7 @@ impl<'a> Lines<'a> {
                         let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
                         ix.crossing(self.sm().faces[k as usize])
                             .filter(|&g| !self.in_ring(g, ring))
-                            .map(|g| crate::visibility::intersect(&model.tris[g as usize], &ray))
+                            .map(|g| crate::visibility::intersect(&model.triangle(g), &ray))
                             .filter(|t| t.is_finite())
                             .collect()
                     }
@@ -738,13 +716,8 @@ impl Model {
     ) -> Vec<f32> {
         let mut ts = Vec::new();
         let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
-        self.bvh.ray_traverse_anyhit(ray, |ray, id| {
-            let f = self.bvh.primitive_indices[id];
-            if skip(f) {
-                return;
-            }
-            let t = crate::visibility::intersect(&self.tris[f as usize], ray);
-            if t.is_finite() {
+        self.bvh.each_hit(ray, |f, t| {
+            if !skip(f) {
                 ts.push(t);
             }
         });

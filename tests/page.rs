@@ -329,7 +329,13 @@ fn each_sheet_view_is_what_draw_gives() {
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let drawn = std::fs::read_to_string(&out).unwrap();
-        assert!(layer_points(body, &format!("{view}-crease")).len() > 100);
+        // Not an empty view. (In the exact front, top and right views most creases lie
+        // behind a coincident line in front and are hidden: count every kind.)
+        let points: usize = ["hidden", "silhouette", "crease", "boundary"]
+            .iter()
+            .map(|k| layer_points(body, &format!("{view}-{k}")).len())
+            .sum();
+        assert!(points > 300, "{view}: {points} points");
         for kind in ["hidden", "silhouette", "crease", "boundary", "intersection"] {
             let sheet_paths = layer_points(body, &format!("{view}-{kind}"));
             let draw_paths = layer_points(&drawn, kind);

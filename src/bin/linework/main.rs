@@ -233,12 +233,27 @@ struct DrawArgs {
     timings: bool,
 }
 
+/// Lets glibc hand big freed buffers back to the system. By default it raises its mmap
+/// threshold up to 32 MiB after the first big free, so the preprocessing's large
+/// temporaries (sort buffers, the BVH builder's arrays) land on the heap and stay in the
+/// process after they are freed: on the dragon that is 100 MB of the resident peak and
+/// of the memory the model then lives in. A fixed threshold keeps every buffer of 256 KiB
+/// or more in its own mapping, returned as soon as it is dropped.
+fn return_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator parameters; called before any other thread.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 256 << 10);
+    }
+}
+
 fn main() -> ExitCode {
     // Mesa's Vulkan device-select layer complains about XDG_RUNTIME_DIR on headless
     // machines; it only orders GPUs, which wgpu does itself. Set before any thread starts.
     if std::env::var_os("NODEVICE_SELECT").is_none() {
         std::env::set_var("NODEVICE_SELECT", "1");
     }
+    return_freed_memory();
     // SIGINT / SIGTERM: end without leaving a temporary output file (see
     // `output::interrupted`). Without the handler the process would just stop.
     let _ = ctrlc::set_handler(|| linework::output::interrupted());

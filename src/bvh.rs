@@ -1,0 +1,309 @@
+//! The BVH for ray tests and the intersection walk: obvhs' compressed wide BVH over
+//! small clusters of triangles, neighbours in Morton order.
+//!
+//! Built over single triangles, obvhs' builder holds about 230 bytes a triangle at its
+//! peak (a binary BVH of 2n nodes of 48 bytes, then seven cost decisions per node while
+//! it collapses that into the wide one): on a scan that was most of the process's peak
+//! memory. Over clusters of up to [`CLUSTER`] triangles it holds a third to a quarter of
+//! that. A cluster takes the next triangle in Morton order only while their bounds stay
+//! compact ([`GROWTH`]), so that rays meet a cluster's box about as often as they met
+//! its triangles' boxes.
+//!
+//! The clusters are stored in the BVH's own primitive order, so a leaf's triangles are
+//! one contiguous run of [`MeshBvh::faces`] and of the triangles used for the ray tests.
+
+use glam::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::builder::build_cwbvh;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::Ray;
+use obvhs::triangle::Triangle;
+use obvhs::BvhBuildParams;
+use rayon::prelude::*;
+
+use crate::visibility::intersect;
+
+/// Most triangles in one BVH primitive.
+pub const CLUSTER: usize = 4;
+
+/// A cluster takes the next triangle only if the area of their joint bounds is at most
+/// this many times the sum of the areas of its triangles' own bounds (a ray is about as
+/// likely to meet the cluster's box as one of theirs).
+pub const GROWTH: f32 = 1.0;
+
+/// A BVH over a mesh's triangles.
+pub struct MeshBvh {
+    /// The wide BVH; primitive `k` (in the order of its leaves) is cluster `k`.
+    pub bvh: CwBvh,
+    /// The faces of cluster `k` are `faces[start[k]..start[k + 1]]`.
+    faces: Vec<u32>,
+    start: Vec<u32>,
+    /// The triangles of `faces`, for the ray tests.
+    tris: Vec<Triangle>,
+}
+
+impl MeshBvh {
+    /// Builds the BVH of `triangles` over `positions`.
+    pub fn new(positions: &[Vec3], triangles: &[[u32; 3]]) -> MeshBvh {
+        if triangles.is_empty() {
+            return MeshBvh {
+                bvh: CwBvh::default(),
+                faces: Vec::new(),
+                start: vec![0],
+                tris: Vec::new(),
+            };
+        }
+        let corners = |f: u32| triangles[f as usize].map(|i| Vec3A::from(positions[i as usize]));
+        let bounds = |f: u32| {
+            let [a, b, c] = corners(f);
+            Aabb::new(a.min(b).min(c), a.max(b).max(c))
+        };
+        let (lo, hi) = positions
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+                (lo.min(p), hi.max(p))
+            });
+        // Morton order of the triangles' centroids, 21 bits an axis.
+        let extent = (hi - lo).max(Vec3::splat(1e-30));
+        let scale = Vec3::splat((1u32 << 21) as f32 - 1.0) / extent;
+        let mut order: Vec<(u64, u32)> = (0..triangles.len() as u32)
+            .into_par_iter()
+            .map(|f| {
+                let [a, b, c] = corners(f);
+                let centre = Vec3::from((a + b + c) / 3.0);
+                let q = ((centre - lo) * scale).clamp(Vec3::ZERO, scale * extent);
+                (morton(q.x as u32, q.y as u32, q.z as u32), f)
+            })
+            .collect();
+        order.par_sort_unstable();
+        let order: Vec<u32> = order.into_iter().map(|(_, f)| f).collect();
+
+        // Clusters: runs of the order, cut where the bounds would grow too much.
+        let mut start = vec![0u32];
+        let mut boxes = Vec::with_capacity(order.len() / 2);
+        let mut cluster = bounds(order[0]);
+        let mut parts = cluster.half_area();
+        for (i, &f) in order.iter().enumerate().skip(1) {
+            let b = bounds(f);
+            let joint = cluster.union(&b);
+            let full = i - *start.last().unwrap() as usize == CLUSTER;
+            if full || joint.half_area() > GROWTH * (parts + b.half_area()) {
+                start.push(i as u32);
+                boxes.push(cluster);
+                cluster = b;
+                parts = b.half_area();
+            } else {
+                cluster = joint;
+                parts += b.half_area();
+            }
+        }
+        start.push(order.len() as u32);
+        boxes.push(cluster);
+        // A ray along an axis-aligned face (everywhere in CAD and LEGO models) lies in the
+        // plane of the face's flat box, where the slab test is 0 · ∞ and drops the box
+        // whatever the triangle test would say: a margin puts such rays inside.
+        let margin = Vec3A::splat(1e-6 * extent.max_element());
+        for b in &mut boxes {
+            *b = Aabb::new(b.min - margin, b.max + margin);
+        }
+
+        let bvh = build_cwbvh(
+            &boxes,
+            // The fastest preset: on the dragon it builds in 2/3 of the time of
+            // `very_fast_build` and the occlusion rays cost the same.
+            BvhBuildParams::fastest_build(),
+            &mut std::time::Duration::default(),
+        );
+        drop(boxes);
+
+        // Clusters in the order of the BVH's leaves: then primitive k is cluster k.
+        let mut bvh = bvh;
+        let mut faces = Vec::with_capacity(order.len());
+        let mut new_start = Vec::with_capacity(start.len());
+        new_start.push(0u32);
+        for &c in &bvh.primitive_indices {
+            let (s, e) = (start[c as usize] as usize, start[c as usize + 1] as usize);
+            faces.extend_from_slice(&order[s..e]);
+            new_start.push(faces.len() as u32);
+        }
+        drop(order);
+        bvh.primitive_indices = (0..bvh.primitive_indices.len() as u32).collect();
+        let tris = faces
+            .par_iter()
+            .map(|&f| {
+                let [v0, v1, v2] = corners(f);
+                Triangle { v0, v1, v2 }
+            })
+            .collect();
+        MeshBvh {
+            bvh,
+            faces,
+            start: new_start,
+            tris,
+        }
+    }
+
+    /// Every face once, in the BVH's order.
+    pub fn faces(&self) -> &[u32] {
+        &self.faces
+    }
+
+    /// The positions in [`MeshBvh::faces`] of the faces of primitives `first..first + count`.
+    #[inline]
+    fn range(&self, first: usize, count: usize) -> std::ops::Range<usize> {
+        self.start[first] as usize..self.start[first + count] as usize
+    }
+
+    /// Where in [`MeshBvh::faces`] the leaf that holds primitives `first..first + count`
+    /// has its faces.
+    #[inline]
+    pub fn leaf_range(&self, first: u32, count: u32) -> std::ops::Range<usize> {
+        self.range(first as usize, count as usize)
+    }
+
+    /// The bounds of the `i`-th triangle of [`MeshBvh::faces`].
+    #[inline]
+    pub fn bounds(&self, i: usize) -> Aabb {
+        let t = &self.tris[i];
+        Aabb::new(t.v0.min(t.v1).min(t.v2), t.v0.max(t.v1).max(t.v2))
+    }
+
+    /// Whether nothing but the faces `ignore` accepts lies on `ray` within its
+    /// `[tmin, tmax]`.
+    #[inline]
+    pub fn misses(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> bool {
+        self.bvh.ray_traverse_miss(ray, |ray, k| {
+            for i in self.range(k, 1) {
+                let t = intersect(&self.tris[i], ray);
+                if t.is_finite() && !ignore(self.faces[i]) {
+                    return t;
+                }
+            }
+            f32::INFINITY
+        })
+    }
+
+    /// The nearest hit on `ray`: its distance and face.
+    pub fn closest(&self, ray: Ray) -> Option<(f32, u32)> {
+        let mut hit = obvhs::ray::RayHit::none();
+        let mut face = u32::MAX;
+        let found = self.bvh.ray_traverse(ray, &mut hit, |ray, k| {
+            let mut best = f32::INFINITY;
+            for i in self.range(k, 1) {
+                let t = intersect(&self.tris[i], ray);
+                // `ray.tmax` is the nearest hit so far: what the traversal keeps.
+                if t < best && t < ray.tmax {
+                    best = t;
+                    face = self.faces[i];
+                }
+            }
+            best
+        });
+        found.then_some((hit.t, face))
+    }
+
+    /// Calls `f(face, t)` for every hit on `ray` within its `[tmin, tmax]`.
+    pub fn each_hit(&self, ray: Ray, mut f: impl FnMut(u32, f32)) {
+        self.bvh.ray_traverse_anyhit(ray, |ray, k| {
+            for i in self.range(k, 1) {
+                let t = intersect(&self.tris[i], ray);
+                if t.is_finite() {
+                    f(self.faces[i], t);
+                }
+            }
+        });
+    }
+
+    /// Bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        self.bvh.nodes.capacity() * std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
+            + self.bvh.primitive_indices.capacity() * 4
+            + (self.faces.capacity() + self.start.capacity()) * 4
+            + self.tris.capacity() * std::mem::size_of::<Triangle>()
+    }
+
+    /// Number of BVH primitives (clusters).
+    pub fn clusters(&self) -> usize {
+        self.start.len() - 1
+    }
+}
+
+/// Interleaves the low 21 bits of `x`, `y`, `z`.
+fn morton(x: u32, y: u32, z: u32) -> u64 {
+    fn spread(v: u32) -> u64 {
+        let mut v = v as u64 & 0x1f_ffff;
+        v = (v | v << 32) & 0x1f_0000_0000_ffff;
+        v = (v | v << 16) & 0x1f_0000_ff00_00ff;
+        v = (v | v << 8) & 0x100f_00f0_0f00_f00f;
+        v = (v | v << 4) & 0x10c3_0c30_c30c_30c3;
+        v = (v | v << 2) & 0x1249_2492_4924_9249;
+        v
+    }
+    spread(x) | spread(y) << 1 | spread(z) << 2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn morton_interleaves_bits() {
+        assert_eq!(morton(1, 0, 0), 1);
+        assert_eq!(morton(0, 1, 0), 2);
+        assert_eq!(morton(0, 0, 1), 4);
+        assert_eq!(morton(3, 0, 0), 0b1001);
+        assert_eq!(morton(1 << 20, 0, 0), 1 << 60);
+        assert_eq!(morton(0x1f_ffff, 0x1f_ffff, 0x1f_ffff), (1 << 63) - 1);
+    }
+
+    /// Every triangle is in exactly one cluster, and a ray down onto each triangle's
+    /// centroid finds that triangle (or one at the same height) as the closest hit.
+    #[test]
+    fn every_face_once_and_found_by_rays() {
+        // A 13 × 11 grid of squares (286 triangles), z = x·y/100.
+        let (nx, ny) = (13u32, 11u32);
+        let mut positions = Vec::new();
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let (x, y) = (i as f32, j as f32);
+                positions.push(Vec3::new(x, y, x * y / 100.0));
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                let v = j * (nx + 1) + i;
+                triangles.push([v, v + 1, v + nx + 2]);
+                triangles.push([v, v + nx + 2, v + nx + 1]);
+            }
+        }
+        let bvh = MeshBvh::new(&positions, &triangles);
+        assert!(bvh.clusters() * CLUSTER >= triangles.len());
+        assert!(
+            bvh.clusters() < triangles.len() / 2,
+            "{} clusters",
+            bvh.clusters()
+        );
+        let mut seen = bvh.faces().to_vec();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..triangles.len() as u32).collect::<Vec<_>>());
+        for (f, t) in triangles.iter().enumerate() {
+            let c = t.iter().map(|&i| positions[i as usize]).sum::<Vec3>() / 3.0;
+            let ray = Ray::new(
+                Vec3A::new(c.x, c.y, 10.0),
+                Vec3A::new(0.0, 0.0, -1.0),
+                0.0,
+                f32::INFINITY,
+            );
+            let (t, hit) = bvh.closest(ray).expect("a hit");
+            assert_eq!(hit, f as u32);
+            assert!((10.0 - t - c.z).abs() < 1e-4);
+            // The same ray misses once that face is ignored only if it was the only one.
+            assert!(bvh.misses(ray, |g| g == f as u32));
+            assert!(!bvh.misses(ray, |_| false));
+            let mut all = Vec::new();
+            bvh.each_hit(ray, |g, _| all.push(g));
+            assert_eq!(all, vec![f as u32]);
+        }
+    }
+}
