@@ -118,6 +118,8 @@ impl Topology {
             });
         }
 
+        // 16 bytes a half-edge: gone before the winding walk and the normals take theirs.
+        drop(half);
         let mut topo = Topology {
             triangles: tris.clone(),
             normals: Vec::new(),

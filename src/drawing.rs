@@ -122,7 +122,7 @@ pub struct Stats {
     /// Edges and pieces proven hidden by the occlusion buffer, without a ray.
     pub proven_hidden: usize,
     /// Pieces known hidden without a ray: they start where the edge crosses a contour
-    /// in front into the side of the face beside it.
+    /// in front into the side of the face beside it, or end where it crosses out of it.
     pub entered_hidden: usize,
     /// Per-stage times.
     pub timings_ms: Timings,

@@ -89,6 +89,10 @@ pub fn intersect(tri: &Triangle, ray: &Ray) -> f32 {
     }
 }
 
+/// Per worker: contour ids near the edge, split parameters, and the splits where the
+/// edge enters and leaves a contour's covering face.
+type Scratch = (Vec<u32>, Vec<f32>, Vec<f32>, Vec<f32>);
+
 /// The result of the visibility stage.
 #[derive(Clone, Debug, Default)]
 pub struct Visibility {
@@ -100,7 +104,7 @@ pub struct Visibility {
     /// Edges and pieces the occlusion buffer proved hidden without a ray.
     pub proven_hidden: usize,
     /// Pieces known hidden without a ray because the edge crossed a contour in front
-    /// into the side of the face that lies beside it.
+    /// into (or out of) the side of the face that lies beside it.
     pub entered_hidden: usize,
 }
 
@@ -260,8 +264,8 @@ pub fn resolve(
         .candidates
         .par_iter()
         .map_init(
-            || (Vec::new(), Vec::new(), Vec::new()),
-            |(ids, splits, entering): &mut (Vec<u32>, Vec<f32>, Vec<f32>), cand| {
+            || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+            |(ids, splits, entering, leaving): &mut Scratch, cand| {
                 let edge_v = lines.ends(cand.edge);
                 let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
                 // A smooth contour lies on faces that may be behind the surface near
@@ -302,6 +306,7 @@ pub fn resolve(
                 splits.push(tl);
                 splits.push(th);
                 entering.clear();
+                leaving.clear();
 
                 // 1. Image-space crossings with contours.
                 ids.clear();
@@ -329,7 +334,9 @@ pub fn resolve(
                         // Crossing a contour in front into the side its covering face
                         // lies on: the edge goes behind that face, and stays behind the
                         // surface until the next split (the covered region ends only
-                        // at a contour or where the edge pierces the surface). A clean
+                        // at a contour or where the edge pierces the surface). Crossing
+                        // out of that side: the edge was behind the face up to here,
+                        // so the piece before is hidden, for the same reason. A clean
                         // crossing only: inside both segments, not along them.
                         // (Not for a smooth contour: it lies up to a chord error
                         // behind the surface it was interpolated from.)
@@ -343,6 +350,8 @@ pub fn resolve(
                                 && turn.abs() > 1e-3 * sd.length() * (b - a).length();
                             if clean && turn.signum() == side.signum() {
                                 entering.push(t);
+                            } else if clean {
+                                leaving.push(t);
                             }
                         }
                     }
@@ -355,8 +364,9 @@ pub fn resolve(
                 });
 
                 splits.sort_unstable_by(f32::total_cmp);
-                // An entering split decides the piece after it only when no other split
-                // lies near it (the merge below could move the piece's start).
+                // An entering split decides the piece after it, a leaving split the
+                // piece before it, only when no other split lies near it (the merge
+                // below could move the piece's ends).
                 let isolated = |t: f32| {
                     let k = splits.partition_point(|&x| x < t);
                     let near = 4.0 * SPLIT_EPS;
@@ -365,6 +375,7 @@ pub fn resolve(
                         && splits.get(k) == Some(&t)
                 };
                 entering.retain(|&t| isolated(t));
+                leaving.retain(|&t| isolated(t));
                 let mut pieces: Vec<Piece> = Vec::new();
                 let (mut rays, mut proven, mut entered) = (0, 0, 0);
                 let mut start = splits[0];
@@ -386,7 +397,7 @@ pub fn resolve(
                         }
                     }
                     let mid = p.lerp(q, 0.5 * (start + t));
-                    let visible = if entering.contains(&start) {
+                    let visible = if entering.contains(&start) || leaving.contains(&t) {
                         entered += 1;
                         false
                     } else if occlusion

@@ -917,7 +917,7 @@ fn model_stages(t: &linework::Timings) -> [(&'static str, f64); 5] {
 fn print_timings(s: &Stats, polylines: usize, started: Instant) {
     let t = &s.timings_ms;
     eprintln!(
-        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} proven hidden without a ray, {} hidden by entering a contour's face, {} polylines",
+        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
         s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.proven_hidden, s.entered_hidden, polylines
     );
     let view = [
