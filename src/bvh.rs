@@ -4,8 +4,8 @@
 //! Built over single triangles, obvhs' builder holds about 230 bytes a triangle at its
 //! peak (a binary BVH of 2n nodes of 48 bytes, then seven cost decisions per node while
 //! it collapses that into the wide one): on a scan that was most of the process's peak
-//! memory. Over clusters of up to [`CLUSTER`] triangles it holds a third to a quarter of
-//! that. A cluster takes the next triangle in Morton order only while their bounds stay
+//! memory. Over clusters of up to [`CLUSTER`] triangles (1.8 on average on the dragon and
+//! the AT-ST) it holds about half of that. A cluster takes the next triangle in Morton order only while their bounds stay
 //! compact ([`GROWTH`]), so that rays meet a cluster's box about as often as they met
 //! its triangles' boxes.
 //!
@@ -107,7 +107,7 @@ impl MeshBvh {
             *b = Aabb::new(b.min - margin, b.max + margin);
         }
 
-        let bvh = build_cwbvh(
+        let mut bvh = build_cwbvh(
             &boxes,
             // The fastest preset: on the dragon it builds in 2/3 of the time of
             // `very_fast_build` and the occlusion rays cost the same.
@@ -117,7 +117,6 @@ impl MeshBvh {
         drop(boxes);
 
         // Clusters in the order of the BVH's leaves: then primitive k is cluster k.
-        let mut bvh = bvh;
         let mut faces = Vec::with_capacity(order.len());
         let mut new_start = Vec::with_capacity(start.len());
         new_start.push(0u32);
