@@ -54,10 +54,7 @@ impl MeshBvh {
             };
         }
         let corners = |f: u32| triangles[f as usize].map(|i| Vec3A::from(positions[i as usize]));
-        let bounds = |f: u32| {
-            let [a, b, c] = corners(f);
-            Aabb::new(a.min(b).min(c), a.max(b).max(c))
-        };
+        let bounds = |f: u32| corner_bounds(corners(f));
         let (lo, hi) = positions
             .iter()
             .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
@@ -147,24 +144,18 @@ impl MeshBvh {
         &self.faces
     }
 
-    /// The positions in [`MeshBvh::faces`] of the faces of primitives `first..first + count`.
-    #[inline]
-    fn range(&self, first: usize, count: usize) -> std::ops::Range<usize> {
-        self.start[first] as usize..self.start[first + count] as usize
-    }
-
-    /// Where in [`MeshBvh::faces`] the leaf that holds primitives `first..first + count`
-    /// has its faces.
+    /// Where in [`MeshBvh::faces`] primitives `first..first + count` (a leaf's) have
+    /// their faces.
     #[inline]
     pub fn leaf_range(&self, first: u32, count: u32) -> std::ops::Range<usize> {
-        self.range(first as usize, count as usize)
+        self.start[first as usize] as usize..self.start[(first + count) as usize] as usize
     }
 
     /// The bounds of the `i`-th triangle of [`MeshBvh::faces`].
     #[inline]
     pub fn bounds(&self, i: usize) -> Aabb {
         let t = &self.tris[i];
-        Aabb::new(t.v0.min(t.v1).min(t.v2), t.v0.max(t.v1).max(t.v2))
+        corner_bounds([t.v0, t.v1, t.v2])
     }
 
     /// Whether nothing but the faces `ignore` accepts lies on `ray` within its
@@ -172,7 +163,7 @@ impl MeshBvh {
     #[inline]
     pub fn misses(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> bool {
         self.bvh.ray_traverse_miss(ray, |ray, k| {
-            for i in self.range(k, 1) {
+            for i in self.leaf_range(k as u32, 1) {
                 let t = intersect(&self.tris[i], ray);
                 if t.is_finite() && !ignore(self.faces[i]) {
                     return t;
@@ -188,7 +179,7 @@ impl MeshBvh {
         let mut face = u32::MAX;
         let found = self.bvh.ray_traverse(ray, &mut hit, |ray, k| {
             let mut best = f32::INFINITY;
-            for i in self.range(k, 1) {
+            for i in self.leaf_range(k as u32, 1) {
                 let t = intersect(&self.tris[i], ray);
                 // `ray.tmax` is the nearest hit so far: what the traversal keeps.
                 if t < best && t < ray.tmax {
@@ -204,7 +195,7 @@ impl MeshBvh {
     /// Calls `f(face, t)` for every hit on `ray` within its `[tmin, tmax]`.
     pub fn each_hit(&self, ray: Ray, mut f: impl FnMut(u32, f32)) {
         self.bvh.ray_traverse_anyhit(ray, |ray, k| {
-            for i in self.range(k, 1) {
+            for i in self.leaf_range(k as u32, 1) {
                 let t = intersect(&self.tris[i], ray);
                 if t.is_finite() {
                     f(self.faces[i], t);
@@ -213,18 +204,16 @@ impl MeshBvh {
         });
     }
 
-    /// Bytes held.
-    pub fn heap_bytes(&self) -> usize {
-        self.bvh.nodes.capacity() * std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
-            + self.bvh.primitive_indices.capacity() * 4
-            + (self.faces.capacity() + self.start.capacity()) * 4
-            + self.tris.capacity() * std::mem::size_of::<Triangle>()
-    }
-
     /// Number of BVH primitives (clusters).
     pub fn clusters(&self) -> usize {
         self.start.len() - 1
     }
+}
+
+/// The box of a triangle's corners.
+#[inline]
+fn corner_bounds([a, b, c]: [Vec3A; 3]) -> Aabb {
+    Aabb::new(a.min(b).min(c), a.max(b).max(c))
 }
 
 /// Interleaves the low 21 bits of `x`, `y`, `z`.

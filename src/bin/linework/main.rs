@@ -891,7 +891,7 @@ fn print_view_timings(
     for ((name, _), (s, polylines)) in views.iter().zip(results) {
         let t = &s.timings_ms;
         eprintln!(
-            "  {name:<14}{:>8.1} ms per view (classify → chain), write {:.1} ms: {} candidate edges, {} rays, {} proven hidden, {} entered hidden, {polylines} polylines",
+            "  {name:<14}{:>8.1} ms per view (classify → chain), write {:.1} ms: {} candidate edges, {} rays, {} proven hidden, {} hidden by crossing a contour's face, {polylines} polylines",
             t.classify + t.visibility + t.chain,
             t.write,
             s.candidate_edges,
