@@ -170,6 +170,11 @@ impl Topology {
         two.iter().copied().chain(many.iter().map(|&(_, f)| f))
     }
 
+    /// The faces around each vertex (see [`VertexFaces`]).
+    pub fn vertex_faces(&self, vertices: usize) -> VertexFaces {
+        VertexFaces::new(&self.triangles, vertices)
+    }
+
     /// Number of edges of each topological kind: (boundary, manifold, inconsistent, non-manifold).
     pub fn edge_counts(&self) -> [usize; 4] {
         let mut c = [0; 4];
@@ -408,5 +413,45 @@ mod tests {
                 assert!(n.dot(c) > 0.0, "face {f} points inward ({flip:?})");
             }
         }
+    }
+}
+
+/// The corners at each vertex, in compressed rows: vertex `v`'s are
+/// `corners[start[v]..start[v + 1]]`, each the other two vertices of a face around it in
+/// the face's winding order (`v`, then `a`, then `b`).
+#[derive(Clone, Debug, Default)]
+pub struct VertexFaces {
+    start: Vec<u32>,
+    corners: Vec<[u32; 2]>,
+}
+
+impl VertexFaces {
+    /// Counts, then fills (a counting sort of the 3n corners).
+    pub fn new(triangles: &[[u32; 3]], vertices: usize) -> VertexFaces {
+        let mut start = vec![0u32; vertices + 1];
+        for t in triangles {
+            for &v in t {
+                start[v as usize + 1] += 1;
+            }
+        }
+        for i in 1..start.len() {
+            start[i] += start[i - 1];
+        }
+        let mut fill = start.clone();
+        let mut corners = vec![[0u32; 2]; 3 * triangles.len()];
+        for t in triangles {
+            for i in 0..3 {
+                let v = t[i] as usize;
+                corners[fill[v] as usize] = [t[(i + 1) % 3], t[(i + 2) % 3]];
+                fill[v] += 1;
+            }
+        }
+        VertexFaces { start, corners }
+    }
+
+    /// The corners at vertex `v`.
+    #[inline]
+    pub fn of(&self, v: u32) -> &[[u32; 2]] {
+        &self.corners[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
     }
 }

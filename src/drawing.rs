@@ -124,6 +124,9 @@ pub struct Stats {
     /// Pieces known hidden without a ray: they start where the edge crosses a contour
     /// in front into the side of the face beside it, or end where it crosses out of it.
     pub entered_hidden: usize,
+    /// Pieces that took the answer of a piece they meet at a vertex where nothing
+    /// changes, without a ray of their own.
+    pub shared_rays: usize,
     /// Per-stage times.
     pub timings_ms: Timings,
 }

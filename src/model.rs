@@ -47,6 +47,10 @@ pub struct LineOptions {
     /// Chains stop where one object (part) meets another and every polyline names its
     /// object, so that outputs can group lines by part. Default: false.
     pub group_by_object: bool,
+    /// Pieces that meet at a vertex where nothing changes share one ray (see
+    /// [`crate::visibility`]); off, every piece casts its own. The same drawing up to
+    /// pieces whose own ray is numerically doubtful; off is for checking. Default: true.
+    pub shared_rays: bool,
 }
 
 impl Default for LineOptions {
@@ -60,6 +64,7 @@ impl Default for LineOptions {
             border_by: BorderBy::Object,
             contours: Contours::Mesh,
             group_by_object: false,
+            shared_rays: true,
         }
     }
 }
@@ -79,6 +84,8 @@ pub struct Model {
     piercings: PiercingCache,
     /// The intersection lines, computed the first time a view asks for them.
     intersections: std::sync::OnceLock<IntersectionLines>,
+    /// The faces around each vertex, built the first time a view asks.
+    vertex_faces: std::sync::OnceLock<crate::adjacency::VertexFaces>,
     /// Per-corner normals for the last crease angle smooth contours were drawn with.
     wedges: Mutex<Option<Arc<Wedges>>>,
     /// Unique in the process: what caches of this model's data (the GPU's fill
@@ -193,6 +200,7 @@ impl Model {
             component_bounds,
             piercings,
             intersections: Default::default(),
+            vertex_faces: Default::default(),
             wedges: Default::default(),
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
@@ -270,11 +278,19 @@ impl Model {
 
         let t = Instant::now();
         let keep_hidden = lines.hidden != HiddenLines::Hide;
-        let vis = resolve(&view_lines, cam, &cls, keep_hidden, lines.occlusion);
+        let vis = resolve(
+            &view_lines,
+            cam,
+            &cls,
+            keep_hidden,
+            lines.occlusion,
+            lines.shared_rays,
+        );
         stats.timings_ms.visibility = ms(t.elapsed());
         stats.rays = vis.rays;
         stats.proven_hidden = vis.proven_hidden;
         stats.entered_hidden = vis.entered_hidden;
+        stats.shared_rays = vis.joined;
 
         let t = Instant::now();
         let mut polylines =
@@ -351,6 +367,11 @@ impl Model {
         self.bvh.misses(ray, ignore)
     }
 }
+
+/// How near an edge's end a triangle must pass (relative to the model's size) to count
+/// as touching it: the end then joins no other edge's visibility (see
+/// [`crate::visibility`]).
+pub const TOUCH_REL: f32 = 1e-4;
 
 /// A model's intersection segments, with where each is pierced by a third triangle.
 pub struct IntersectionLines {
@@ -590,7 +611,7 @@ impl<'a> Lines<'a> {
                     || {
                         let (p, q) = self.points(id);
                         let faces = ix.lines.faces[k as usize];
-                        let mut ts = model.segment_piercings(p, q, |f| faces.contains(&f));
+                        let mut ts = model.segment_piercings(p, q, 0.0, |f| faces.contains(&f));
                         ts.retain(|&t| t > 0.0 && t < 1.0);
                         ts
                     },
@@ -611,7 +632,7 @@ impl<'a> Lines<'a> {
                             .filter(|t| t.is_finite())
                             .collect()
                     }
-                    None => model.segment_piercings(p, q, |g| self.in_ring(g, ring)),
+                    None => model.segment_piercings(p, q, 0.0, |g| self.in_ring(g, ring)),
                 };
                 ts.retain(|&t| t > 0.0 && t < 1.0);
                 f(&ts)
@@ -685,9 +706,16 @@ impl Model {
         lists.clear();
     }
 
-    /// Calls `f` with the parameters `t ∈ [0, 1]` along edge `edge` where it pierces a
-    /// triangle that shares no vertex with it (a BVH segment query, made once per edge
-    /// and kept).
+    /// The faces around each vertex, built on the first call and kept.
+    pub fn vertex_faces(&self) -> &crate::adjacency::VertexFaces {
+        self.vertex_faces
+            .get_or_init(|| self.topology.vertex_faces(self.mesh.positions.len()))
+    }
+
+    /// Calls `f` with the parameters `t` along edge `edge` where it pierces a triangle
+    /// that shares no vertex with it (a BVH segment query, made once per edge and kept):
+    /// those in `[0, 1]`, and those up to [`TOUCH_REL`] of the model's size beyond either
+    /// end (a triangle the end vertex touches).
     pub fn with_piercings<R>(&self, edge: u32, f: impl FnOnce(&[f32]) -> R) -> R {
         self.piercings.with(
             edge,
@@ -697,7 +725,8 @@ impl Model {
                     self.mesh.positions[e.v[0] as usize],
                     self.mesh.positions[e.v[1] as usize],
                 );
-                self.segment_piercings(p, q, |f| {
+                let beyond = TOUCH_REL * self.mesh.diagonal as f32 / p.distance(q).max(1e-30);
+                self.segment_piercings(p, q, beyond.min(0.5), |f| {
                     let tri = self.topology.triangles[f as usize];
                     tri.contains(&e.v[0]) || tri.contains(&e.v[1])
                 })
@@ -706,19 +735,28 @@ impl Model {
         )
     }
 
-    /// The parameters `t` along p→q where it passes through a triangle that `skip` does
-    /// not rule out (a BVH segment query).
+    /// The parameters `t ∈ [−beyond, 1 + beyond]` along p→q where it passes through a
+    /// triangle that `skip` does not rule out (a BVH segment query).
     pub(crate) fn segment_piercings(
         &self,
         p: Vec3,
         q: Vec3,
+        beyond: f32,
         skip: impl Fn(u32) -> bool,
     ) -> Vec<f32> {
         let mut ts = Vec::new();
-        let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
+        // obvhs' box test starts at t = 1e-4 whatever the ray's own start: begin the
+        // ray that much before the part wanted.
+        let lead = if beyond > 0.0 { beyond + 2e-4 } else { 0.0 };
+        let ray = Ray::new(
+            Vec3A::from(p - lead * (q - p)),
+            Vec3A::from(q - p),
+            lead - beyond,
+            1.0 + lead + beyond,
+        );
         self.bvh.each_hit(ray, |f, t| {
             if !skip(f) {
-                ts.push(t);
+                ts.push(t - lead);
             }
         });
         ts

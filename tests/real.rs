@@ -446,6 +446,78 @@ fn occlusion_buffer_changes_nothing() {
     }
 }
 
+/// Pieces that share a ray where they meet at a clean vertex draw what one ray per
+/// piece draws, up to the few pieces whose own ray is numerically doubtful (a ray that
+/// slips through a crack between two triangles, a surface within the rays' offset):
+/// per view, the seen and the hidden length of every kind agree within 0.2 %, while the
+/// rays drop by a quarter or more.
+#[test]
+fn shared_rays_change_next_to_nothing() {
+    let views = [
+        CameraOptions::default(),
+        CameraOptions {
+            view: ViewPreset::Front,
+            ..Default::default()
+        },
+        CameraOptions {
+            perspective_fov_deg: Some(50.0),
+            ..Default::default()
+        },
+        CameraOptions {
+            eye: Some(DVec3::new(-3.0, 2.0, -1.5)),
+            ..Default::default()
+        },
+    ];
+    let (mut rays, mut shared_rays, mut shared) = (0, 0, 0);
+    for name in [
+        "stanford-bunny.obj",
+        "fandisk.obj",
+        "rocker-arm.obj",
+        "spot.obj",
+        "ldraw-car.obj",
+        "ldraw-part-3649-split.obj",
+        "ldraw-30051-x-wing-mini.obj",
+    ] {
+        let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
+        let diag = m.mesh.diagonal;
+        for (k, view) in views.iter().enumerate() {
+            let mut view = view.clone();
+            view.eye = view.eye.map(|e| m.mesh.center + e * diag);
+            let draw = |shared_rays| {
+                let lines = linework::LineOptions {
+                    hidden: HiddenLines::Dashed,
+                    shared_rays,
+                    ..Default::default()
+                };
+                m.draw(&view, &lines).unwrap()
+            };
+            let (on, off) = (draw(true), draw(false));
+            assert_eq!(off.stats.shared_rays, 0);
+            assert!(on.stats.rays <= off.stats.rays, "{name}, view {k}");
+            rays += off.stats.rays;
+            shared_rays += on.stats.rays;
+            shared += on.stats.shared_rays;
+            for visible in [true, false] {
+                let total = off.length(None, visible).max(1.0);
+                for kind in LineKind::ALL {
+                    let (a, b) = (
+                        on.length(Some(kind), visible),
+                        off.length(Some(kind), visible),
+                    );
+                    assert!(
+                        (a - b).abs() <= 2e-3 * total,
+                        "{name}, view {k}, {kind:?} seen {visible}: {a} px shared, {b} px one ray each"
+                    );
+                }
+            }
+        }
+    }
+    eprintln!(
+        "rays: {rays} one per piece, {shared_rays} shared ({shared} pieces took a neighbour's)"
+    );
+    assert!(shared_rays * 4 < rays * 3, "{shared_rays} of {rays}");
+}
+
 /// One `Model` drawn from several threads at once gives what it gives one view at a
 /// time (the piercing cache fills concurrently).
 #[test]

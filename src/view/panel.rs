@@ -307,6 +307,7 @@ fn side_panel(
                 ("welded vertices", s.welded_vertices.to_string()),
                 ("candidate edges", s.candidate_edges.to_string()),
                 ("rays", s.rays.to_string()),
+                ("sharing a ray", s.shared_rays.to_string()),
                 ("proven hidden", s.proven_hidden.to_string()),
                 (
                     "per view",

@@ -891,11 +891,12 @@ fn print_view_timings(
     for ((name, _), (s, polylines)) in views.iter().zip(results) {
         let t = &s.timings_ms;
         eprintln!(
-            "  {name:<14}{:>8.1} ms per view (classify → chain), write {:.1} ms: {} candidate edges, {} rays, {} proven hidden, {} hidden by crossing a contour's face, {polylines} polylines",
+            "  {name:<14}{:>8.1} ms per view (classify → chain), write {:.1} ms: {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden, {} hidden by crossing a contour's face, {polylines} polylines",
             t.classify + t.visibility + t.chain,
             t.write,
             s.candidate_edges,
             s.rays,
+            s.shared_rays,
             s.proven_hidden,
             s.entered_hidden
         );
@@ -917,8 +918,8 @@ fn model_stages(t: &linework::Timings) -> [(&'static str, f64); 5] {
 fn print_timings(s: &Stats, polylines: usize, started: Instant) {
     let t = &s.timings_ms;
     eprintln!(
-        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
-        s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.proven_hidden, s.entered_hidden, polylines
+        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
+        s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.shared_rays, s.proven_hidden, s.entered_hidden, polylines
     );
     let view = [
         ("classify", t.classify),

@@ -14,6 +14,13 @@
 //! and then one ray per piece, from its 3D midpoint toward the eye, against the BVH of all
 //! triangles (ignoring the edge's own faces, starting a small offset relative to the model
 //! size away from the surface) decides the whole piece. No sampling, no depth buffer.
+//!
+//! Fewer rays, each shortcut exact where it is taken and the ray cast where it is not
+//! sure: an occlusion buffer proves pieces hidden ([`Occlusion`]); crossing a contour
+//! into the side of the face that covers what is behind it hides the piece after (and
+//! crossing out of it, the piece before); and pieces of different edges that meet at a
+//! vertex where nothing changes share one ray (`visibility/links.rs`), so a chain of edges with no
+//! split along it costs one ray, not one per edge.
 
 use glam::{Vec2, Vec3};
 use obvhs::ray::Ray;
@@ -23,8 +30,12 @@ use rayon::prelude::*;
 use crate::adjacency::EdgeTopology;
 use crate::camera::{Camera, NEAR_REL};
 use crate::classify::{Classification, LineKind};
-use crate::model::{LineSource, Lines};
+use crate::model::{LineSource, Lines, TOUCH_REL};
 use crate::occlusion::OcclusionBuffer;
+use grid::{crossings, Grid};
+
+mod grid;
+mod links;
 
 /// A part of an edge, between two parameters along it, with one visibility.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +66,9 @@ const OCCLUSION_CELLS_PER_CANDIDATE: f64 = 64.0;
 const OCCLUSION_MIN_RATIO: usize = 4;
 /// Split points closer than this (in edge parameter) are merged.
 const SPLIT_EPS: f32 = 1e-6;
+/// An end of an edge joins the pieces it meets at its vertex only when no contour, and
+/// no split of its own, lies nearer than this (pixels) to the vertex in the image.
+const JOIN_TOL_PX: f32 = 0.05;
 
 /// Barycentric slack of [`intersect`]: a ray through a shared edge or vertex hits at least
 /// one of the triangles there.
@@ -91,7 +105,7 @@ pub fn intersect(tri: &Triangle, ray: &Ray) -> f32 {
 
 /// Per worker: contour ids near the edge, split parameters, and the splits where the
 /// edge enters and leaves a contour's covering face.
-type Scratch = (Vec<u32>, Vec<f32>, Vec<f32>, Vec<f32>);
+type Scratch = (Vec<u32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<Part>);
 
 /// The result of the visibility stage.
 #[derive(Clone, Debug, Default)]
@@ -106,6 +120,9 @@ pub struct Visibility {
     /// Pieces known hidden without a ray because the edge crossed a contour in front
     /// into (or out of) the side of the face that lies beside it.
     pub entered_hidden: usize,
+    /// Pieces that took the answer of a piece they meet at a vertex where nothing
+    /// changes, without a ray of their own.
+    pub joined: usize,
 }
 
 /// A projected contour edge: its image a→b is the part `[tl, th]` of the 3D edge, with
@@ -123,6 +140,16 @@ struct Segment {
     /// covers what is behind it there (a silhouette's front face, a boundary's one
     /// face), where that is clear-cut: the side an edge enters when it is hidden.
     cover: Option<Vec2>,
+}
+
+impl Segment {
+    /// Whether the segment passes within [`JOIN_TOL_PX`] of image point `p`.
+    #[inline]
+    fn passes_near(&self, p: Vec2) -> bool {
+        let ab = self.b - self.a;
+        let h = ((p - self.a).dot(ab) / ab.length_squared().max(1e-30)).clamp(0.0, 1.0);
+        p.distance_squared(self.a + h * ab) <= JOIN_TOL_PX * JOIN_TOL_PX
+    }
 }
 
 /// 3D fraction along a projected segment for image fraction `s`, with homogeneous `w`
@@ -159,6 +186,7 @@ pub fn resolve(
     cls: &Classification,
     keep_hidden: bool,
     occlusion: Occlusion,
+    shared_rays: bool,
 ) -> Visibility {
     let model = lines.model;
     let mesh = &model.mesh;
@@ -260,38 +288,35 @@ pub fn resolve(
         })
         .collect();
     let grid = Grid::new(&segments);
-    let results: Vec<(Vec<Piece>, usize, usize, usize)> = cls
+    let splits: Vec<Split> = cls
         .candidates
         .par_iter()
         .map_init(
-            || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-            |(ids, splits, entering, leaving): &mut Scratch, cand| {
+            || (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+            |(ids, splits, entering, leaving, parts): &mut Scratch, cand| {
                 let edge_v = lines.ends(cand.edge);
                 let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
                 // A smooth contour lies on faces that may be behind the surface near
                 // it in the image: the occlusion buffer cannot vouch for it.
-                let smooth = matches!(lines.source(cand.edge), LineSource::Smooth(_));
+                let source = lines.source(cand.edge);
+                let smooth = matches!(source, LineSource::Smooth(_));
                 let occlusion = occlusion.as_ref().filter(|_| !smooth);
                 let Some((tl, th)) = clip_near(camera, p, q, near) else {
-                    return (Vec::new(), 0, 0, 0);
+                    return Split::default();
                 };
-                let piece = |t0, t1, visible| Piece {
-                    edge: cand.edge,
-                    kind: cand.kind,
-                    t0,
-                    t1,
-                    visible,
-                };
-                // The whole edge as one hidden piece (or nothing when hidden lines go).
-                let hidden_whole = || {
-                    if keep_hidden {
-                        vec![piece(tl, th, false)]
-                    } else {
-                        Vec::new()
-                    }
+                // The whole edge as one hidden piece.
+                let hidden_whole = |proven| Split {
+                    parts: Parts::One(Part {
+                        t0: tl,
+                        t1: th,
+                        mid: 0.5 * (tl + th),
+                        hidden: true,
+                    }),
+                    proven,
+                    ..Split::default()
                 };
                 if cand.self_hidden {
-                    return (hidden_whole(), 0, 0, 0);
+                    return hidden_whole(0);
                 }
                 let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
                 let (a, wa) = camera.project(pa);
@@ -300,21 +325,54 @@ pub fn resolve(
                 if occlusion
                     .is_some_and(|o| o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0))
                 {
-                    return (hidden_whole(), 0, 1, 0);
+                    return hidden_whole(1);
                 }
                 splits.clear();
                 splits.push(tl);
                 splits.push(th);
                 entering.clear();
                 leaving.clear();
+                let image_len = (b - a).length();
+                // Only a mesh edge's unclipped end can share its visibility with the
+                // edges it meets there, and only when nothing happens right at it.
+                let mut joins = [
+                    matches!(source, LineSource::Edge(_)) && tl == 0.0,
+                    matches!(source, LineSource::Edge(_)) && th == 1.0,
+                ];
+                let end_dt = (4.0 * SPLIT_EPS).max(JOIN_TOL_PX / image_len.max(1e-30) * (th - tl));
+                let near_end = |joins: &mut [bool; 2], t: f32, dt: f32| {
+                    if t <= tl + dt {
+                        joins[0] = false;
+                    }
+                    if t >= th - dt {
+                        joins[1] = false;
+                    }
+                };
 
                 // 1. Image-space crossings with contours.
                 ids.clear();
-                grid.visit(a, b, |cell| ids.extend_from_slice(grid.cell(cell)));
+                // (Padded to find the contours near the ends as well.)
+                grid.visit_padded(a, b, JOIN_TOL_PX, |cell| {
+                    ids.extend_from_slice(grid.cell(cell))
+                });
                 ids.sort_unstable();
                 ids.dedup();
+                let depths = [camera.depth(pa), camera.depth(pb)];
                 for &s_id in ids.iter() {
                     let s = &segments[s_id as usize];
+                    // A contour that passes right by an end (not one of that vertex's
+                    // own edges), and not behind it, keeps the end from joining.
+                    for (k, end) in [a, b].into_iter().enumerate() {
+                        if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end) {
+                            let (c, d) = (
+                                mesh.positions[s.v[0] as usize],
+                                mesh.positions[s.v[1] as usize],
+                            );
+                            let behind =
+                                |t: f32| camera.depth(c.lerp(d, t)) > depths[k] + depth_eps;
+                            joins[k] = behind(s.tl) && behind(s.th);
+                        }
+                    }
                     if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
                         continue;
                     }
@@ -331,6 +389,7 @@ pub fn resolve(
                             continue;
                         }
                         splits.push(t);
+                        near_end(&mut joins, t, end_dt);
                         // Crossing a contour in front into the side its covering face
                         // lies on: the edge goes behind that face, and stays behind the
                         // surface until the next split (the covered region ends only
@@ -358,9 +417,17 @@ pub fn resolve(
                 }
 
                 // 2. Piercings (view-independent, kept in the model), within the part
-                // of the edge before the near plane.
+                // of the edge before the near plane. A mesh edge's list also holds the
+                // triangles its ends touch, just beyond them; a triangle that touches
+                // an end, or passes within [`TOUCH_REL`] of it, splits nothing there
+                // (the piece it would cut off is far below a pixel).
+                let touch_dt = TOUCH_REL * diag / p.distance(q).max(1e-30);
                 lines.with_piercings(cand.edge, |ts| {
-                    splits.extend(ts.iter().filter(|&&t| t >= tl && t <= th));
+                    for &t in ts {
+                        near_end(&mut joins, t, end_dt.max(touch_dt));
+                    }
+                    let (lo, hi) = (tl.max(touch_dt), th.min(1.0 - touch_dt));
+                    splits.extend(ts.iter().filter(|&&t| t > lo && t < hi));
                 });
 
                 splits.sort_unstable_by(f32::total_cmp);
@@ -376,13 +443,11 @@ pub fn resolve(
                 };
                 entering.retain(|&t| isolated(t));
                 leaving.retain(|&t| isolated(t));
-                let mut pieces: Vec<Piece> = Vec::new();
-                let (mut rays, mut proven, mut entered) = (0, 0, 0);
+                parts.clear();
+                let (mut proven, mut entered) = (0, 0);
                 let mut start = splits[0];
-                let own = lines.own(cand.edge);
                 // A piece this much shorter than a pixel in the image cannot be seen: it
                 // takes its predecessor's answer instead of a ray of its own.
-                let image_len = (b - a).length();
                 let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
                 for (k, &t) in splits[1..].iter().enumerate() {
                     if t - start <= SPLIT_EPS {
@@ -390,52 +455,196 @@ pub fn resolve(
                     }
                     let last_split = k + 2 == splits.len();
                     if t - start < min_dt && !last_split {
-                        if let Some(last) = pieces.last_mut() {
+                        if let Some(last) = parts.last_mut() {
                             last.t1 = t;
                             start = t;
                             continue;
                         }
                     }
-                    let mid = p.lerp(q, 0.5 * (start + t));
-                    let visible = if entering.contains(&start) || leaving.contains(&t) {
+                    let mid_t = 0.5 * (start + t);
+                    let mid = p.lerp(q, mid_t);
+                    let hidden = if entering.contains(&start) || leaving.contains(&t) {
                         entered += 1;
-                        false
+                        true
                     } else if occlusion
                         .is_some_and(|o| o.hides_point(camera.project(mid).0, camera.depth(mid)))
                     {
                         proven += 1;
-                        false
+                        true
                     } else {
-                        rays += 1;
-                        lines.is_visible(camera, &own, mid)
+                        false
                     };
-                    match pieces.last_mut() {
-                        Some(last) if last.visible == visible => last.t1 = t,
-                        _ => pieces.push(piece(start, t, visible)),
-                    }
+                    parts.push(Part {
+                        t0: start,
+                        t1: t,
+                        mid: mid_t,
+                        hidden,
+                    });
                     start = t;
                 }
-                if let Some(last) = pieces.last_mut() {
+                if let Some(last) = parts.last_mut() {
                     // Absorb a sliver left at the end by the epsilon merge.
                     last.t1 = th;
                 }
-                if !keep_hidden {
-                    pieces.retain(|p| p.visible);
+                Split {
+                    parts: match parts.as_slice() {
+                        [one] => Parts::One(*one),
+                        many => Parts::Many(many.to_vec()),
+                    },
+                    joins,
+                    v: edge_v,
+                    proven,
+                    entered,
                 }
-                (pieces, rays, proven, entered)
             },
         )
         .collect();
-    let rays = results.iter().map(|r| r.1).sum();
-    let proven_hidden = results.iter().map(|r| r.2).sum();
-    let entered_hidden = results.iter().map(|r| r.3).sum();
-    let pieces = results.into_iter().flat_map(|r| r.0).collect();
+
+    // 3. Pieces that meet at a vertex where nothing changes share one answer. Only
+    // candidates with a part still to decide, or an end that may join, take part (not
+    // the many an occlusion buffer proves hidden whole): their parts are the nodes.
+    let mut first = vec![u32::MAX; splits.len()];
+    let mut owner: Vec<u32> = Vec::new();
+    let mut ends: Vec<End> = Vec::new();
+    for (c, s) in splits.iter().enumerate() {
+        let parts = s.parts();
+        if parts.is_empty() || !(s.joins[0] || s.joins[1] || parts.iter().any(|p| !p.hidden)) {
+            continue;
+        }
+        let base = owner.len() as u32;
+        first[c] = base;
+        owner.extend(std::iter::repeat_n(c as u32, parts.len()));
+        for (k, node) in [(0, base), (1, owner.len() as u32 - 1)] {
+            if s.joins[k] {
+                ends.push(End {
+                    vertex: s.v[k],
+                    other: s.v[1 - k],
+                    part: node,
+                });
+            }
+        }
+    }
+    let part_at = |k: u32| {
+        let c = owner[k as usize] as usize;
+        (c, &splits[c].parts()[(k - first[c]) as usize])
+    };
+    let hidden: Vec<bool> = (0..owner.len() as u32)
+        .map(|k| part_at(k).1.hidden)
+        .collect();
+    let pairs = if shared_rays {
+        links::joins(lines, camera, ends)
+    } else {
+        Vec::new()
+    };
+    let groups = links::Groups::new(hidden, pairs);
+
+    // 4. One ray per group that no shortcut decided.
+    let answers = groups.resolve(|k| {
+        let (c, part) = part_at(k);
+        let edge = cls.candidates[c].edge;
+        let (p, q) = lines.points(edge);
+        lines.is_visible(camera, &lines.own(edge), p.lerp(q, part.mid))
+    });
+
+    // 5. The pieces, consecutive ones of an edge merged where their answers agree.
+    let mut pieces: Vec<Piece> = Vec::new();
+    for (c, (s, cand)) in splits.iter().zip(&cls.candidates).enumerate() {
+        let parts = s.parts();
+        let at = pieces.len();
+        if first[c] == u32::MAX {
+            // Hidden all along.
+            if keep_hidden && !parts.is_empty() {
+                pieces.push(Piece {
+                    edge: cand.edge,
+                    kind: cand.kind,
+                    t0: parts[0].t0,
+                    t1: parts[parts.len() - 1].t1,
+                    visible: false,
+                });
+            }
+            continue;
+        }
+        for (k, part) in parts.iter().enumerate() {
+            let visible = answers.visible(first[c] + k as u32);
+            if pieces.len() > at && pieces[pieces.len() - 1].visible == visible {
+                pieces.last_mut().unwrap().t1 = part.t1;
+            } else {
+                pieces.push(Piece {
+                    edge: cand.edge,
+                    kind: cand.kind,
+                    t0: part.t0,
+                    t1: part.t1,
+                    visible,
+                });
+            }
+        }
+        if !keep_hidden {
+            let mut k = at;
+            for i in at..pieces.len() {
+                if pieces[i].visible {
+                    pieces[k] = pieces[i];
+                    k += 1;
+                }
+            }
+            pieces.truncate(k);
+        }
+    }
     Visibility {
         pieces,
-        rays,
-        proven_hidden,
-        entered_hidden,
+        rays: answers.rays,
+        joined: answers.joined,
+        proven_hidden: splits.iter().map(|s| s.proven).sum(),
+        entered_hidden: splits.iter().map(|s| s.entered).sum(),
     }
+}
+
+/// A piece before its visibility is known: `hidden` when a shortcut proved it so;
+/// otherwise the ray from its point at `mid` decides, or that of a piece it joins.
+#[derive(Clone, Copy, Debug)]
+struct Part {
+    t0: f32,
+    t1: f32,
+    mid: f32,
+    hidden: bool,
+}
+
+/// A candidate's parts: most have one, many none (no allocation for either).
+#[derive(Default)]
+enum Parts {
+    #[default]
+    None,
+    One(Part),
+    Many(Vec<Part>),
+}
+
+/// One candidate, split.
+#[derive(Default)]
+struct Split {
+    parts: Parts,
+    /// Per end: may its piece share the answer of the pieces it meets there?
+    joins: [bool; 2],
+    /// The edge's end vertices.
+    v: [u32; 2],
+    proven: usize,
+    entered: usize,
+}
+
+impl Split {
+    fn parts(&self) -> &[Part] {
+        match &self.parts {
+            Parts::None => &[],
+            Parts::One(p) => std::slice::from_ref(p),
+            Parts::Many(v) => v,
+        }
+    }
+}
+
+/// The end of a candidate edge at a vertex, with the part that ends there.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct End {
+    vertex: u32,
+    other: u32,
+    part: u32,
 }
 
 /// The part `[t0, t1]` of the edge p→q in front of the near plane (perspective), or the
@@ -450,134 +659,5 @@ pub(crate) fn clip_near(camera: &Camera, p: Vec3, q: Vec3, near: f32) -> Option<
         (false, false) => None,
         (true, false) => Some((0.0, (wp - near) / (wp - wq))),
         (false, true) => Some(((near - wp) / (wq - wp), 1.0)),
-    }
-}
-
-/// Where a→b meets segment c→d: a proper crossing, an end of c→d touching a→b
-/// (T-junction), or the ends of an overlap when the two are collinear. Yields the fraction
-/// along a→b and the fraction along c→d.
-fn crossings(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> impl Iterator<Item = (f32, f32)> {
-    let r = b - a;
-    let s = d - c;
-    let denom = r.perp_dot(s);
-    let qp = c - a;
-    let rr = r.length_squared();
-    let scale = rr.sqrt() * s.length();
-    let mut out = [(f32::NAN, f32::NAN); 2];
-    if rr > 0.0 && denom.abs() > 1e-7 * scale {
-        let t = qp.perp_dot(s) / denom;
-        let u = qp.perp_dot(r) / denom;
-        if (0.0..=1.0).contains(&u) && t > 0.0 && t < 1.0 {
-            out[0] = (t, u);
-        }
-    } else if rr > 0.0 && qp.perp_dot(r).abs() <= 1e-6 * rr {
-        // Collinear: split where the other segment's ends fall on this one.
-        for (k, e) in [c, d].into_iter().enumerate() {
-            let t = (e - a).dot(r) / rr;
-            if t > 0.0 && t < 1.0 {
-                out[k] = (t, k as f32);
-            }
-        }
-    }
-    out.into_iter().filter(|t| !t.0.is_nan())
-}
-
-/// A uniform grid over projected segments (compressed rows: `start[c]..start[c+1]`).
-struct Grid {
-    origin: Vec2,
-    inv_cell: f32,
-    nx: i32,
-    ny: i32,
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl Grid {
-    fn new(segments: &[Segment]) -> Grid {
-        let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-        for s in segments {
-            lo = lo.min(s.a.min(s.b));
-            hi = hi.max(s.a.max(s.b));
-        }
-        if segments.is_empty() {
-            lo = Vec2::ZERO;
-            hi = Vec2::ONE;
-        }
-        // Cell ≈ median segment length, with at most ~4 cells per segment overall.
-        let mut lengths: Vec<f32> = segments.iter().map(|s| (s.b - s.a).length()).collect();
-        let median = if lengths.is_empty() {
-            1.0
-        } else {
-            let m = lengths.len() / 2;
-            *lengths.select_nth_unstable_by(m, f32::total_cmp).1
-        };
-        let extent = (hi - lo).max(Vec2::splat(1e-3));
-        let max_cells = (segments.len() as f32 * 4.0).max(16.0);
-        let min_cell = (extent.x * extent.y / max_cells).sqrt();
-        let cell = median.max(min_cell).max(1e-3);
-        let nx = ((extent.x / cell).ceil() as i32).clamp(1, 1 << 14);
-        let ny = ((extent.y / cell).ceil() as i32).clamp(1, 1 << 14);
-        let mut grid = Grid {
-            origin: lo,
-            inv_cell: 1.0 / cell,
-            nx,
-            ny,
-            start: vec![0; (nx * ny) as usize + 1],
-            items: Vec::new(),
-        };
-        // Two passes: count, then fill.
-        let mut counts = vec![0u32; (nx * ny) as usize + 1];
-        for s in segments {
-            grid.visit(s.a, s.b, |c| counts[c + 1] += 1);
-        }
-        for i in 1..counts.len() {
-            counts[i] += counts[i - 1];
-        }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; *counts.last().unwrap() as usize];
-        for (id, s) in segments.iter().enumerate() {
-            grid.visit(s.a, s.b, |c| {
-                items[fill[c] as usize] = id as u32;
-                fill[c] += 1;
-            });
-        }
-        grid.start = counts;
-        grid.items = items;
-        grid
-    }
-
-    fn cell(&self, c: usize) -> &[u32] {
-        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
-    }
-
-    /// Calls `f` for every cell the segment a→b passes through (a conservative
-    /// supercover: column by column, the rows the segment spans there, padded a little).
-    fn visit(&self, a: Vec2, b: Vec2, mut f: impl FnMut(usize)) {
-        let pa = (a - self.origin) * self.inv_cell;
-        let pb = (b - self.origin) * self.inv_cell;
-        if !(pa.is_finite() && pb.is_finite()) {
-            return;
-        }
-        let (p, q) = if pa.x <= pb.x { (pa, pb) } else { (pb, pa) };
-        const PAD: f32 = 1e-3;
-        let clampx = |x: f32| (x.floor() as i32).clamp(0, self.nx - 1);
-        let clampy = |y: f32| (y.floor() as i32).clamp(0, self.ny - 1);
-        let (cx0, cx1) = (clampx(p.x - PAD), clampx(q.x + PAD));
-        let dx = q.x - p.x;
-        for cx in cx0..=cx1 {
-            let (y0, y1) = if dx <= 1e-6 {
-                (p.y, q.y)
-            } else {
-                let xa = (cx as f32).max(p.x);
-                let xb = ((cx + 1) as f32).min(q.x);
-                let ya = p.y + (q.y - p.y) * ((xa - p.x) / dx);
-                let yb = p.y + (q.y - p.y) * ((xb - p.x) / dx);
-                (ya, yb)
-            };
-            let (ylo, yhi) = (y0.min(y1), y0.max(y1));
-            for cy in clampy(ylo - PAD)..=clampy(yhi + PAD) {
-                f((cy * self.nx + cx) as usize);
-            }
-        }
     }
 }
