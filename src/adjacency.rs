@@ -416,13 +416,12 @@ mod tests {
     }
 }
 
-/// The corners at each vertex, in compressed rows: vertex `v`'s are
-/// `corners[start[v]..start[v + 1]]`, each the other two vertices of a face around it in
-/// the face's winding order (`v`, then `a`, then `b`).
+/// The faces around each vertex, in compressed rows: vertex `v`'s are
+/// `faces[start[v]..start[v + 1]]`, in increasing order.
 #[derive(Clone, Debug, Default)]
 pub struct VertexFaces {
     start: Vec<u32>,
-    corners: Vec<[u32; 2]>,
+    faces: Vec<u32>,
 }
 
 impl VertexFaces {
@@ -438,20 +437,19 @@ impl VertexFaces {
             start[i] += start[i - 1];
         }
         let mut fill = start.clone();
-        let mut corners = vec![[0u32; 2]; 3 * triangles.len()];
-        for t in triangles {
-            for i in 0..3 {
-                let v = t[i] as usize;
-                corners[fill[v] as usize] = [t[(i + 1) % 3], t[(i + 2) % 3]];
-                fill[v] += 1;
+        let mut faces = vec![0u32; 3 * triangles.len()];
+        for (f, t) in triangles.iter().enumerate() {
+            for &v in t {
+                faces[fill[v as usize] as usize] = f as u32;
+                fill[v as usize] += 1;
             }
         }
-        VertexFaces { start, corners }
+        VertexFaces { start, faces }
     }
 
-    /// The corners at vertex `v`.
+    /// The faces around vertex `v`.
     #[inline]
-    pub fn of(&self, v: u32) -> &[[u32; 2]] {
-        &self.corners[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+    pub fn of(&self, v: u32) -> &[u32] {
+        &self.faces[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
     }
 }

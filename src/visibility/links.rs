@@ -27,17 +27,17 @@ const MARGIN: f32 = 1e-3;
 pub(super) fn joins(lines: &Lines, camera: &Camera, mut ends: Vec<End>) -> Vec<(u32, u32)> {
     ends.par_sort_unstable_by_key(|e| (e.vertex, e.part));
     let model = lines.model;
-    let positions = &model.mesh.positions;
-    let corners = model.vertex_faces();
+    let (positions, triangles) = (&model.mesh.positions, &model.topology.triangles);
+    let faces = model.vertex_faces();
     ends.par_chunk_by(|a, b| a.vertex == b.vertex)
         .filter(|ends| ends.len() > 1)
         .flat_map_iter(|ends| {
             let v = ends[0].vertex;
             let pv = positions[v as usize];
-            let fan = corners.of(v);
+            let fan = faces.of(v);
             let mut open = ends
                 .iter()
-                .filter(move |e| fan_clear(positions, camera, fan, pv, e.other))
+                .filter(move |e| fan_clear(positions, triangles, camera, fan, v, pv, e.other))
                 .map(|e| e.part);
             let head = open.next();
             open.map(move |p| (head.unwrap(), p))
@@ -45,21 +45,32 @@ pub(super) fn joins(lines: &Lines, camera: &Camera, mut ends: Vec<End>) -> Vec<(
         .collect()
 }
 
-/// Whether no face around vertex `v` (at `pv`, its corners `fan`), other than the
+/// Whether no face around vertex `v` (at `pv`, its faces `fan`), other than the
 /// edge's own, can hide the edge `v → w` right beside `pv`: the ray toward the eye from
 /// `pv + δ·(pw − pv)`, for small δ, meets the plane of face (v, a, b) at `pv + δ·g`,
 /// with `g = d + λ·r` (`d` the edge's direction, `r` toward the eye,
 /// `λ = −n·d / n·r`); it hits the face when `λ > 0` (the plane is in front) and `g`
 /// lies inside the face's corner at `v` (`g = α·(a − v) + β·(b − v)` with `α, β > 0`).
 /// Doubtful cases (faces seen edge-on, an edge in a face's plane, `g` on the corner's
-/// sides) count as covering. The edge's own faces are those with `w` as a corner.
-fn fan_clear(positions: &[Vec3], camera: &Camera, fan: &[[u32; 2]], pv: Vec3, w: u32) -> bool {
+/// sides) count as covering. The edge's own faces are those with `w` as a vertex.
+fn fan_clear(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    camera: &Camera,
+    fan: &[u32],
+    v: u32,
+    pv: Vec3,
+    w: u32,
+) -> bool {
     let d = (positions[w as usize] - pv).normalize_or_zero();
     let r = camera.toward_eye(pv).0;
     if d == Vec3::ZERO || d.dot(r).abs() > 1.0 - 1e-6 {
         return false;
     }
-    for &[a, b] in fan {
+    for &f in fan {
+        let t = triangles[f as usize];
+        let i = (t[1] == v) as usize + 2 * (t[2] == v) as usize;
+        let (a, b) = (t[(i + 1) % 3], t[(i + 2) % 3]);
         if a == w || b == w {
             continue;
         }
@@ -210,8 +221,16 @@ mod tests {
             4.0,
         )
         .unwrap();
-        let corners = VertexFaces::new(&triangles, positions.len());
-        fan_clear(&positions, &camera, corners.of(0), Vec3::ZERO, 1)
+        let faces = VertexFaces::new(&triangles, positions.len());
+        fan_clear(
+            &positions,
+            &triangles,
+            &camera,
+            faces.of(0),
+            0,
+            Vec3::ZERO,
+            1,
+        )
     }
 
     #[test]

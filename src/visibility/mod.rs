@@ -305,18 +305,18 @@ pub fn resolve(
                     return Split::default();
                 };
                 // The whole edge as one hidden piece.
-                let hidden_whole = |proven| Split {
+                let hidden_whole = |proven: bool| Split {
                     parts: Parts::One(Part {
                         t0: tl,
                         t1: th,
                         mid: 0.5 * (tl + th),
                         hidden: true,
                     }),
-                    proven,
+                    proven: proven as u16,
                     ..Split::default()
                 };
                 if cand.self_hidden {
-                    return hidden_whole(0);
+                    return hidden_whole(false);
                 }
                 let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
                 let (a, wa) = camera.project(pa);
@@ -325,7 +325,7 @@ pub fn resolve(
                 if occlusion
                     .is_some_and(|o| o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0))
                 {
-                    return hidden_whole(1);
+                    return hidden_whole(true);
                 }
                 splits.clear();
                 splits.push(tl);
@@ -489,12 +489,11 @@ pub fn resolve(
                 Split {
                     parts: match parts.as_slice() {
                         [one] => Parts::One(*one),
-                        many => Parts::Many(many.to_vec()),
+                        many => Parts::Many(many.into()),
                     },
                     joins,
-                    v: edge_v,
-                    proven,
-                    entered,
+                    proven: proven.min(u16::MAX as usize) as u16,
+                    entered: entered.min(u16::MAX as usize) as u16,
                 }
             },
         )
@@ -511,14 +510,15 @@ pub fn resolve(
         if parts.is_empty() || !(s.joins[0] || s.joins[1] || parts.iter().any(|p| !p.hidden)) {
             continue;
         }
+        let v = lines.ends(cls.candidates[c].edge);
         let base = owner.len() as u32;
         first[c] = base;
         owner.extend(std::iter::repeat_n(c as u32, parts.len()));
         for (k, node) in [(0, base), (1, owner.len() as u32 - 1)] {
             if s.joins[k] {
                 ends.push(End {
-                    vertex: s.v[k],
-                    other: s.v[1 - k],
+                    vertex: v[k],
+                    other: v[1 - k],
                     part: node,
                 });
             }
@@ -593,8 +593,8 @@ pub fn resolve(
         pieces,
         rays: answers.rays,
         joined: answers.joined,
-        proven_hidden: splits.iter().map(|s| s.proven).sum(),
-        entered_hidden: splits.iter().map(|s| s.entered).sum(),
+        proven_hidden: splits.iter().map(|s| s.proven as usize).sum(),
+        entered_hidden: splits.iter().map(|s| s.entered as usize).sum(),
     }
 }
 
@@ -614,7 +614,7 @@ enum Parts {
     #[default]
     None,
     One(Part),
-    Many(Vec<Part>),
+    Many(Box<[Part]>),
 }
 
 /// One candidate, split.
@@ -623,10 +623,8 @@ struct Split {
     parts: Parts,
     /// Per end: may its piece share the answer of the pieces it meets there?
     joins: [bool; 2],
-    /// The edge's end vertices.
-    v: [u32; 2],
-    proven: usize,
-    entered: usize,
+    proven: u16,
+    entered: u16,
 }
 
 impl Split {
