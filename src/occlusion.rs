@@ -22,6 +22,9 @@ use crate::visibility::RAY_OFFSET_REL;
 /// The smallest buffer worth building, in cells along the longer image side.
 const MIN_SIDE: f32 = 128.0;
 
+/// Cells a side of the blocks of [`OcclusionBuffer::block_max`].
+const BLOCK: usize = 4;
+
 /// Corners closer than this to a triangle's edge (in cells) do not count as inside it.
 const INSIDE_MARGIN: f32 = 1e-3;
 
@@ -34,6 +37,11 @@ pub struct OcclusionBuffer {
     /// Per cell (row-major): the least over triangles covering the whole cell of their
     /// largest depth in it; `f32::INFINITY` where no triangle covers it.
     depth: Vec<f32>,
+    /// Per block of [`BLOCK`] × [`BLOCK`] cells (row-major, `bx` blocks a row): the
+    /// largest of its cells' depths, so that a segment deep behind everything around it
+    /// is proven hidden without walking its cells.
+    block_max: Vec<f32>,
+    bx: usize,
     /// How much deeper than the buffer a point must be to count as hidden: twice the
     /// ray offset, so that the ray test would meet the occluder past its starting offset.
     margin: f32,
@@ -136,11 +144,27 @@ impl OcclusionBuffer {
                 .zip(other.par_iter())
                 .for_each(|(a, &b)| *a = a.min(b));
         }
+        let (bx, by) = (nx.div_ceil(BLOCK), ny.div_ceil(BLOCK));
+        let block_max = (0..bx * by)
+            .into_par_iter()
+            .map(|k| {
+                let (i, j) = (k % bx * BLOCK, k / bx * BLOCK);
+                let mut most = f32::NEG_INFINITY;
+                for row in j..(j + BLOCK).min(ny) {
+                    for &d in &depth[row * nx + i..row * nx + (i + BLOCK).min(nx)] {
+                        most = most.max(d);
+                    }
+                }
+                most
+            })
+            .collect();
         Some(OcclusionBuffer {
             nx,
             ny,
             cells_per_px,
             depth,
+            block_max,
+            bx,
             margin: 2.0 * RAY_OFFSET_REL * diagonal,
             perspective,
         })
@@ -180,6 +204,27 @@ impl OcclusionBuffer {
         if self.depth[mid.y as usize * self.nx + mid.x as usize] >= dm - margin {
             return false;
         }
+        // Deeper than every cell of the blocks its box touches: hidden, without the walk.
+        // (The segment is least deep at one of its ends, in either projection.)
+        let least = da.min(db) - margin;
+        // (The box padded as the walk below pads its cells.)
+        const PAD: f32 = 1e-3;
+        let (lo, hi) = ((a.min(b) - PAD).max(Vec2::ZERO), a.max(b) + PAD);
+        let (i0, i1) = (
+            lo.x as usize / BLOCK,
+            (hi.x as usize / BLOCK).min(self.bx - 1),
+        );
+        let by = self.block_max.len() / self.bx;
+        let (j0, j1) = (lo.y as usize / BLOCK, (hi.y as usize / BLOCK).min(by - 1));
+        if (i1 - i0 + 1) * (j1 - j0 + 1) <= 9
+            && (j0..=j1).all(|j| {
+                self.block_max[j * self.bx + i0..=j * self.bx + i1]
+                    .iter()
+                    .all(|&d| d < least)
+            })
+        {
+            return true;
+        }
         // Depth at image fraction s: linear in orthographic views; in perspective 1/depth
         // is the linear one.
         let depth_at = |s: f32| {
@@ -196,7 +241,6 @@ impl OcclusionBuffer {
         let (a, b) = (swap(a), swap(b));
         let span = b.x - a.x;
         let (lo, hi) = (a.x.min(b.x), a.x.max(b.x));
-        const PAD: f32 = 1e-3;
         for c in (lo as usize)..=(hi as usize) {
             // The part of the segment whose major coordinate lies in [c, c + 1].
             let (s0, s1) = if span.abs() < 1e-9 {
