@@ -170,11 +170,6 @@ impl Topology {
         two.iter().copied().chain(many.iter().map(|&(_, f)| f))
     }
 
-    /// The faces around each vertex (see [`VertexFaces`]).
-    pub fn vertex_faces(&self, vertices: usize) -> VertexFaces {
-        VertexFaces::new(&self.triangles, vertices)
-    }
-
     /// Number of edges of each topological kind: (boundary, manifold, inconsistent, non-manifold).
     pub fn edge_counts(&self) -> [usize; 4] {
         let mut c = [0; 4];
@@ -416,40 +411,25 @@ mod tests {
     }
 }
 
-/// The faces around each vertex, in compressed rows: vertex `v`'s are
-/// `faces[start[v]..start[v + 1]]`, in increasing order.
+/// The faces around each vertex, in increasing order.
 #[derive(Clone, Debug, Default)]
-pub struct VertexFaces {
-    start: Vec<u32>,
-    faces: Vec<u32>,
-}
+pub struct VertexFaces(crate::csr::Csr);
 
 impl VertexFaces {
-    /// Counts, then fills (a counting sort of the 3n corners).
+    /// A counting sort of the 3n corners.
     pub fn new(triangles: &[[u32; 3]], vertices: usize) -> VertexFaces {
-        let mut start = vec![0u32; vertices + 1];
-        for t in triangles {
-            for &v in t {
-                start[v as usize + 1] += 1;
+        VertexFaces(crate::csr::Csr::build(vertices, |emit| {
+            for (f, t) in triangles.iter().enumerate() {
+                for &v in t {
+                    emit(v as usize, f as u32);
+                }
             }
-        }
-        for i in 1..start.len() {
-            start[i] += start[i - 1];
-        }
-        let mut fill = start.clone();
-        let mut faces = vec![0u32; 3 * triangles.len()];
-        for (f, t) in triangles.iter().enumerate() {
-            for &v in t {
-                faces[fill[v as usize] as usize] = f as u32;
-                fill[v as usize] += 1;
-            }
-        }
-        VertexFaces { start, faces }
+        }))
     }
 
     /// The faces around vertex `v`.
     #[inline]
     pub fn of(&self, v: u32) -> &[u32] {
-        &self.faces[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+        self.0.row(v as usize)
     }
 }

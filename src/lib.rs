@@ -50,6 +50,7 @@ pub mod camera;
 pub mod chain;
 pub mod classify;
 pub mod contour;
+pub mod csr;
 pub mod drawing;
 pub mod error;
 pub mod inspect;

@@ -290,7 +290,7 @@ impl Model {
         stats.rays = vis.rays;
         stats.proven_hidden = vis.proven_hidden;
         stats.entered_hidden = vis.entered_hidden;
-        stats.shared_rays = vis.joined;
+        stats.shared_rays = vis.shared_rays;
 
         let t = Instant::now();
         let mut polylines =
@@ -708,8 +708,9 @@ impl Model {
 
     /// The faces around each vertex, built on the first call and kept.
     pub fn vertex_faces(&self) -> &crate::adjacency::VertexFaces {
-        self.vertex_faces
-            .get_or_init(|| self.topology.vertex_faces(self.mesh.positions.len()))
+        self.vertex_faces.get_or_init(|| {
+            crate::adjacency::VertexFaces::new(&self.topology.triangles, self.mesh.positions.len())
+        })
     }
 
     /// Calls `f` with the parameters `t` along edge `edge` where it pierces a triangle

@@ -37,11 +37,12 @@ pub struct OcclusionBuffer {
     /// Per cell (row-major): the least over triangles covering the whole cell of their
     /// largest depth in it; `f32::INFINITY` where no triangle covers it.
     depth: Vec<f32>,
-    /// Per block of [`BLOCK`] × [`BLOCK`] cells (row-major, `bx` blocks a row): the
+    /// Per block of [`BLOCK`] × [`BLOCK`] cells (row-major, `bx` × `by` blocks): the
     /// largest of its cells' depths, so that a segment deep behind everything around it
     /// is proven hidden without walking its cells.
     block_max: Vec<f32>,
     bx: usize,
+    by: usize,
     /// How much deeper than the buffer a point must be to count as hidden: twice the
     /// ray offset, so that the ray test would meet the occluder past its starting offset.
     margin: f32,
@@ -165,6 +166,7 @@ impl OcclusionBuffer {
             depth,
             block_max,
             bx,
+            by,
             margin: 2.0 * RAY_OFFSET_REL * diagonal,
             perspective,
         })
@@ -214,8 +216,10 @@ impl OcclusionBuffer {
             lo.x as usize / BLOCK,
             (hi.x as usize / BLOCK).min(self.bx - 1),
         );
-        let by = self.block_max.len() / self.bx;
-        let (j0, j1) = (lo.y as usize / BLOCK, (hi.y as usize / BLOCK).min(by - 1));
+        let (j0, j1) = (
+            lo.y as usize / BLOCK,
+            (hi.y as usize / BLOCK).min(self.by - 1),
+        );
         if (i1 - i0 + 1) * (j1 - j0 + 1) <= 9
             && (j0..=j1).all(|j| {
                 self.block_max[j * self.bx + i0..=j * self.bx + i1]

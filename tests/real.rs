@@ -375,12 +375,10 @@ fn min_length_drops_only_the_specks() {
     );
 }
 
-/// The occlusion buffer only saves rays: with it and without it, the same polylines, on
-/// assemblies seen from several views (orthographic and perspective), hidden lines kept.
-#[test]
-fn occlusion_buffer_changes_nothing() {
-    use linework::Occlusion;
-    let views = [
+/// Views of `m` that the equivalence tests below try: iso, front, top (640 × 480),
+/// perspective (50°), and an eye at (−3, 2, −1.5) model sizes from its centre.
+fn views_around(m: &Model) -> Vec<CameraOptions> {
+    vec![
         CameraOptions::default(),
         CameraOptions {
             view: ViewPreset::Front,
@@ -396,10 +394,17 @@ fn occlusion_buffer_changes_nothing() {
             ..Default::default()
         },
         CameraOptions {
-            eye: Some(DVec3::new(-3.0, 2.0, -1.5)),
+            eye: Some(m.mesh.center + DVec3::new(-3.0, 2.0, -1.5) * m.mesh.diagonal),
             ..Default::default()
         },
-    ];
+    ]
+}
+
+/// The occlusion buffer only saves rays: with it and without it, the same polylines, on
+/// assemblies seen from several views (orthographic and perspective), hidden lines kept.
+#[test]
+fn occlusion_buffer_changes_nothing() {
+    use linework::Occlusion;
     for name in [
         "ldraw-car.obj",
         "ldraw-part-3649-split.obj",
@@ -407,12 +412,8 @@ fn occlusion_buffer_changes_nothing() {
         "fandisk.obj",
     ] {
         let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
-        let diag = m.mesh.diagonal;
         let mut proven = 0;
-        for (k, view) in views.iter().enumerate() {
-            let mut view = view.clone();
-            // Eyes given relative to the model's size, about its centre.
-            view.eye = view.eye.map(|e| m.mesh.center + e * diag);
+        for (k, view) in views_around(&m).iter().enumerate() {
             for hidden in [HiddenLines::Dashed, HiddenLines::Hide] {
                 let draw = |occlusion| {
                     let lines = linework::LineOptions {
@@ -420,7 +421,7 @@ fn occlusion_buffer_changes_nothing() {
                         occlusion,
                         ..Default::default()
                     };
-                    m.draw(&view, &lines).unwrap()
+                    m.draw(view, &lines).unwrap()
                 };
                 let off = draw(Occlusion::Off);
                 assert_eq!(off.stats.proven_hidden, 0);
@@ -449,25 +450,10 @@ fn occlusion_buffer_changes_nothing() {
 /// Pieces that share a ray where they meet at a clean vertex draw what one ray per
 /// piece draws, up to the few pieces whose own ray is numerically doubtful (a ray that
 /// slips through a crack between two triangles, a surface within the rays' offset):
-/// per view, the seen and the hidden length of every kind agree within 0.2 %, while the
-/// rays drop by a quarter or more.
+/// per view (those of [`views_around`]), the seen and the hidden length of every kind
+/// agree within 0.2 %, while the rays drop by a quarter or more.
 #[test]
 fn shared_rays_change_next_to_nothing() {
-    let views = [
-        CameraOptions::default(),
-        CameraOptions {
-            view: ViewPreset::Front,
-            ..Default::default()
-        },
-        CameraOptions {
-            perspective_fov_deg: Some(50.0),
-            ..Default::default()
-        },
-        CameraOptions {
-            eye: Some(DVec3::new(-3.0, 2.0, -1.5)),
-            ..Default::default()
-        },
-    ];
     let (mut rays, mut shared_rays, mut shared) = (0, 0, 0);
     for name in [
         "stanford-bunny.obj",
@@ -479,17 +465,14 @@ fn shared_rays_change_next_to_nothing() {
         "ldraw-30051-x-wing-mini.obj",
     ] {
         let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
-        let diag = m.mesh.diagonal;
-        for (k, view) in views.iter().enumerate() {
-            let mut view = view.clone();
-            view.eye = view.eye.map(|e| m.mesh.center + e * diag);
+        for (k, view) in views_around(&m).iter().enumerate() {
             let draw = |shared_rays| {
                 let lines = linework::LineOptions {
                     hidden: HiddenLines::Dashed,
                     shared_rays,
                     ..Default::default()
                 };
-                m.draw(&view, &lines).unwrap()
+                m.draw(view, &lines).unwrap()
             };
             let (on, off) = (draw(true), draw(false));
             assert_eq!(off.stats.shared_rays, 0);

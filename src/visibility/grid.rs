@@ -4,6 +4,7 @@
 use glam::Vec2;
 
 use super::Segment;
+use crate::csr::Csr;
 
 /// Where a→b meets segment c→d: a proper crossing, an end of c→d touching a→b
 /// (T-junction), or the ends of an overlap when the two are collinear. Yields the fraction
@@ -34,14 +35,13 @@ pub(super) fn crossings(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> impl Iterator<Ite
     out.into_iter().filter(|t| !t.0.is_nan())
 }
 
-/// A uniform grid over projected segments (compressed rows: `start[c]..start[c+1]`).
+/// A uniform grid over projected segments: per cell, the segments passing through it.
 pub(super) struct Grid {
     origin: Vec2,
     inv_cell: f32,
     nx: i32,
     ny: i32,
-    start: Vec<u32>,
-    items: Vec<u32>,
+    cells: Csr,
 }
 
 impl Grid {
@@ -74,32 +74,18 @@ impl Grid {
             inv_cell: 1.0 / cell,
             nx,
             ny,
-            start: vec![0; (nx * ny) as usize + 1],
-            items: Vec::new(),
+            cells: Csr::default(),
         };
-        // Two passes: count, then fill.
-        let mut counts = vec![0u32; (nx * ny) as usize + 1];
-        for s in segments {
-            grid.visit(s.a, s.b, |c| counts[c + 1] += 1);
-        }
-        for i in 1..counts.len() {
-            counts[i] += counts[i - 1];
-        }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; *counts.last().unwrap() as usize];
-        for (id, s) in segments.iter().enumerate() {
-            grid.visit(s.a, s.b, |c| {
-                items[fill[c] as usize] = id as u32;
-                fill[c] += 1;
-            });
-        }
-        grid.start = counts;
-        grid.items = items;
+        grid.cells = Csr::build((nx * ny) as usize, |emit| {
+            for (id, s) in segments.iter().enumerate() {
+                grid.visit(s.a, s.b, |c| emit(c, id as u32));
+            }
+        });
         grid
     }
 
     pub(super) fn cell(&self, c: usize) -> &[u32] {
-        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
+        self.cells.row(c)
     }
 
     /// Calls `f` for every cell the segment a→b passes through (a conservative

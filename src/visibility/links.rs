@@ -111,8 +111,9 @@ fn fan_clear(
 /// whether a shortcut proved some part of the group hidden.
 pub(super) struct Groups {
     root: Vec<u32>,
-    hidden: Vec<bool>,
     group_hidden: Vec<bool>,
+    /// Parts no shortcut decided.
+    undecided: usize,
 }
 
 /// Every part's answer.
@@ -121,7 +122,7 @@ pub(super) struct Answers {
     /// Rays cast: one per group no shortcut decided.
     pub rays: usize,
     /// Parts decided by another part's ray or shortcut.
-    pub joined: usize,
+    pub shared: usize,
 }
 
 impl Answers {
@@ -160,8 +161,8 @@ impl Groups {
         }
         Groups {
             root,
-            hidden,
             group_hidden,
+            undecided: hidden.iter().filter(|&&h| !h).count(),
         }
     }
 
@@ -176,12 +177,11 @@ impl Groups {
             .map(|k| asks(k) && ray(k as u32))
             .collect();
         let rays = (0..n).filter(|&k| asks(k)).count();
-        let undecided = self.hidden.iter().filter(|&&h| !h).count();
         let visible = self.root.iter().map(|&r| seen[r as usize]).collect();
         Answers {
             visible,
             rays,
-            joined: undecided - rays,
+            shared: self.undecided - rays,
         }
     }
 }
@@ -255,7 +255,7 @@ mod tests {
         let mut asked = asked.into_inner().unwrap();
         asked.sort();
         assert_eq!(asked, [0, 5]);
-        assert_eq!((answers.rays, answers.joined), (2, 3));
+        assert_eq!((answers.rays, answers.shared), (2, 3));
         let seen: Vec<bool> = (0..6).map(|k| answers.visible(k)).collect();
         assert_eq!(seen, [true, true, true, false, false, false]);
     }

@@ -122,7 +122,7 @@ pub struct Visibility {
     pub entered_hidden: usize,
     /// Pieces that took the answer of a piece they meet at a vertex where nothing
     /// changes, without a ray of their own.
-    pub joined: usize,
+    pub shared_rays: usize,
 }
 
 /// A projected contour edge: its image a→b is the part `[tl, th]` of the 3D edge, with
@@ -578,21 +578,14 @@ pub fn resolve(
                 });
             }
         }
-        if !keep_hidden {
-            let mut k = at;
-            for i in at..pieces.len() {
-                if pieces[i].visible {
-                    pieces[k] = pieces[i];
-                    k += 1;
-                }
-            }
-            pieces.truncate(k);
-        }
+    }
+    if !keep_hidden {
+        pieces.retain(|p| p.visible);
     }
     Visibility {
         pieces,
         rays: answers.rays,
-        joined: answers.joined,
+        shared_rays: answers.shared,
         proven_hidden: splits.iter().map(|s| s.proven as usize).sum(),
         entered_hidden: splits.iter().map(|s| s.entered as usize).sum(),
     }

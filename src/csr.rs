@@ -1,0 +1,54 @@
+//! Compressed rows: lists of ids per row (a vertex, a grid cell) in two flat arrays,
+//! built by a counting sort. Row `r` is `items[start[r]..start[r + 1]]`.
+
+/// Lists of `u32` per row, in two flat arrays.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Csr {
+    /// Builds `rows` rows from the entries `each` hands to its callback as
+    /// `(row, item)`. `each` is called twice (count, then fill) and must hand the same
+    /// entries both times; within a row, items keep the order they were handed in.
+    pub fn build(rows: usize, each: impl Fn(&mut dyn FnMut(usize, u32))) -> Csr {
+        let mut start = vec![0u32; rows + 1];
+        each(&mut |r, _| start[r + 1] += 1);
+        for i in 1..start.len() {
+            start[i] += start[i - 1];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; start[rows] as usize];
+        each(&mut |r, item| {
+            items[fill[r] as usize] = item;
+            fill[r] += 1;
+        });
+        Csr { start, items }
+    }
+
+    /// The items of row `r`.
+    #[inline]
+    pub fn row(&self, r: usize) -> &[u32] {
+        &self.items[self.start[r] as usize..self.start[r + 1] as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_hold_their_items_in_order() {
+        let entries = [(2, 7), (0, 1), (2, 3), (0, 4)];
+        let csr = Csr::build(4, |emit| {
+            for &(r, i) in &entries {
+                emit(r, i);
+            }
+        });
+        assert_eq!(csr.row(0), [1, 4]);
+        assert_eq!(csr.row(1), [] as [u32; 0]);
+        assert_eq!(csr.row(2), [7, 3]);
+        assert_eq!(csr.row(3), [] as [u32; 0]);
+    }
+}
