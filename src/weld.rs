@@ -9,8 +9,7 @@
 //! centred on its bounding box (in `f64`) before it is converted to `f32`, so a model
 //! 1e5 units from the origin draws exactly like the same model at the origin.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::{Hash, Hasher};
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
@@ -208,28 +207,49 @@ fn drop_orphan_vertices(mesh: &mut WeldedMesh) {
 /// one face. Kept, each copy would make its edges non-manifold, and a million copies
 /// would put a million faces on one edge.
 fn drop_duplicate_triangles(mesh: &mut WeldedMesh) {
-    let mut keys: Vec<([u32; 3], u32)> = mesh
-        .triangles
-        .par_iter()
-        .enumerate()
-        .map(|(t, tri)| {
-            let mut k = *tri;
-            k.sort_unstable();
-            (k, t as u32)
+    // Copies share their smallest vertex: the triangles are bucketed by it (a counting
+    // sort, each bucket in triangle order), and only a bucket's triangles are compared.
+    let key = |t: usize| {
+        let mut k = mesh.triangles[t];
+        k.sort_unstable();
+        k
+    };
+    let by_min = crate::csr::Csr::build(mesh.positions.len(), |emit| {
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            emit(tri[0].min(tri[1]).min(tri[2]) as usize, t as u32);
+        }
+    });
+    let copies: Vec<u32> = (0..mesh.positions.len())
+        .into_par_iter()
+        .flat_map_iter(|v| {
+            let row = by_min.row(v);
+            let mut out = Vec::new();
+            if row.len() <= 32 {
+                for (k, &t) in row.iter().enumerate() {
+                    let kt = key(t as usize);
+                    if row[..k].iter().any(|&u| key(u as usize) == kt) {
+                        out.push(t);
+                    }
+                }
+            } else {
+                // A vertex with a big fan (a cone's apex, a million copies of one face).
+                let mut keys: Vec<([u32; 3], u32)> =
+                    row.iter().map(|&t| (key(t as usize), t)).collect();
+                keys.sort_unstable();
+                for run in keys.chunk_by(|a, b| a.0 == b.0) {
+                    out.extend(run[1..].iter().map(|&(_, t)| t));
+                }
+            }
+            out
         })
         .collect();
-    keys.par_sort_unstable();
-    let mut duplicate = vec![false; mesh.triangles.len()];
-    let mut any = false;
-    for run in keys.chunk_by(|a, b| a.0 == b.0) {
-        for &(_, t) in &run[1..] {
-            duplicate[t as usize] = true;
-            any = true;
-        }
-    }
-    drop(keys);
-    if !any {
+    drop(by_min);
+    if copies.is_empty() {
         return;
+    }
+    let mut duplicate = vec![false; mesh.triangles.len()];
+    for &t in &copies {
+        duplicate[t as usize] = true;
     }
     fn keep<T>(v: &mut Vec<T>, duplicate: &[bool]) {
         let mut i = 0;
@@ -241,7 +261,7 @@ fn drop_duplicate_triangles(mesh: &mut WeldedMesh) {
     keep(&mut mesh.triangles, &duplicate);
     keep(&mut mesh.triangle_objects, &duplicate);
     keep(&mut mesh.triangle_materials, &duplicate);
-    mesh.duplicate_triangles = duplicate.iter().filter(|&&d| d).count();
+    mesh.duplicate_triangles = copies.len();
 }
 
 /// Pairs of used points to join: all pairs closer than `tol` (identical points in
@@ -286,39 +306,69 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
     if !duplicate.is_empty() {
         order.retain(|&(_, i)| !duplicate[i as usize]);
     }
-    let is_duplicate = |i: usize| duplicate.get(i).copied().unwrap_or(false);
-    let mut grid: HashMap<(i64, i64, i64), (u32, u32), FxBuild> = HashMap::default();
-    grid.reserve(order.len());
-    let mut start = 0;
-    for cell in order.chunk_by(|a, b| a.0 == b.0) {
-        grid.insert(cell[0].0, (start as u32, (start + cell.len()) as u32));
-        start += cell.len();
+    // The occupied cells in key order, and a bitmap of them by hash: most neighbour
+    // cells a point looks into are empty (on a scan almost every point has a cell of
+    // its own), and the bitmap (a bit per two cells, a few hundred kilobytes) says so
+    // without a search of the cell table.
+    let mut cells: Vec<((i64, i64, i64), u32)> = Vec::with_capacity(order.len());
+    for (k, (key, _)) in order.iter().enumerate() {
+        if cells.last().is_none_or(|c| c.0 != *key) {
+            cells.push((*key, k as u32));
+        }
     }
+    let ncells = cells.len();
+    cells.push(((i64::MAX, i64::MAX, i64::MAX), order.len() as u32));
+    let bits_log = (usize::BITS - (2 * ncells).leading_zeros()).max(6);
+    let slot = |key: (i64, i64, i64)| {
+        let mut h = FxHasher::default();
+        key.hash(&mut h);
+        h.finish() >> (64 - bits_log)
+    };
+    let mut occupied = vec![0u64; (1usize << bits_log) / 64];
+    for c in &cells[..ncells] {
+        let b = slot(c.0);
+        occupied[(b / 64) as usize] |= 1 << (b % 64);
+    }
+    let range_of = |key: (i64, i64, i64)| {
+        let b = slot(key);
+        if occupied[(b / 64) as usize] & (1 << (b % 64)) == 0 {
+            return None;
+        }
+        let c = cells[..ncells].binary_search_by(|c| c.0.cmp(&key)).ok()?;
+        Some(cells[c].1 as usize..cells[c + 1].1 as usize)
+    };
     let tol2 = tol * tol;
-    let close: Vec<(u32, u32)> = (0..points.len())
+    let close: Vec<(u32, u32)> = (0..ncells)
         .into_par_iter()
-        .filter(|&i| used[i] && !is_duplicate(i))
-        .flat_map_iter(|i| {
-            let p = points[i];
-            let (kx, ky, kz) = key(p);
+        .flat_map_iter(|c| {
+            let (key, own) = (cells[c].0, cells[c].1 as usize..cells[c + 1].1 as usize);
+            let (kx, ky, kz) = key;
             let base = DVec3::new(kx as f64, ky as f64, kz as f64) * cell;
-            // Per axis: which neighbour offsets can hold a point within tol.
-            let range = |x: f64, b: f64| {
-                let lo = if x - b <= tol { -1 } else { 0 };
-                let hi = if b + cell - x <= tol { 1 } else { 0 };
-                lo..=hi
-            };
             let mut out = Vec::new();
-            for dx in range(p.x, base.x) {
-                for dy in range(p.y, base.y) {
-                    for dz in range(p.z, base.z) {
-                        if let Some(&(lo, hi)) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
-                            for &(_, j) in &order[lo as usize..hi as usize] {
-                                if (j as usize) > i
-                                    && points[j as usize].distance_squared(p) <= tol2
-                                {
-                                    out.push((i as u32, j));
-                                }
+            for &(_, i) in &order[own.clone()] {
+                let p = points[i as usize];
+                let near = |out: &mut Vec<(u32, u32)>, r: std::ops::Range<usize>| {
+                    for &(_, j) in &order[r] {
+                        if j > i && points[j as usize].distance_squared(p) <= tol2 {
+                            out.push((i, j));
+                        }
+                    }
+                };
+                near(&mut out, own.clone());
+                // Per axis: which neighbour offsets can hold a point within tol.
+                let range = |x: f64, b: f64| {
+                    let lo = if x - b <= tol { -1 } else { 0 };
+                    let hi = if b + cell - x <= tol { 1 } else { 0 };
+                    lo..=hi
+                };
+                for dx in range(p.x, base.x) {
+                    for dy in range(p.y, base.y) {
+                        for dz in range(p.z, base.z) {
+                            if (dx, dy, dz) == (0, 0, 0) {
+                                continue;
+                            }
+                            if let Some(r) = range_of((kx + dx, ky + dy, kz + dz)) {
+                                near(&mut out, r);
                             }
                         }
                     }
@@ -375,8 +425,6 @@ impl Hasher for FxHasher {
     }
 }
 
-pub(crate) type FxBuild = BuildHasherDefault<FxHasher>;
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -421,6 +469,76 @@ mod tests {
         assert_eq!(w.positions.len(), 4);
         assert!((w.center - DVec3::new(1e5 + 0.5, 1e5 + 0.5, 1e5)).length() < 1e-9);
         assert!(w.positions.iter().all(|p| p.abs().max_element() <= 0.5));
+    }
+
+    /// The grid finds exactly the pairs within tolerance that trying all pairs finds:
+    /// points in clumps straddling cell sides and corners, identical copies (crowded
+    /// cells), and lone points.
+    #[test]
+    fn close_pairs_are_all_pairs_within_tolerance() {
+        let tol = 0.01;
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut points = Vec::new();
+        for _ in 0..300 {
+            // Clump centres on the cell lattice (4 × tol) and off it.
+            let on_lattice = next() < 0.5;
+            let c = DVec3::new(next(), next(), next());
+            let c = if on_lattice { (c / (4.0 * tol)).round() * (4.0 * tol) } else { c };
+            for _ in 0..(1 + (next() * 4.0) as usize) {
+                let d = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * (1.5 * tol);
+                points.push(c + d);
+            }
+        }
+        for _ in 0..40 {
+            points.push(points[5]);
+        }
+        let used = vec![true; points.len()];
+        let components = |pairs: &[(u32, u32)]| {
+            let mut parent: Vec<u32> = (0..points.len() as u32).collect();
+            for &(a, b) in pairs {
+                union(&mut parent, a, b);
+            }
+            (0..points.len() as u32).map(|i| find(&mut parent, i)).collect::<Vec<_>>()
+        };
+        let mut brute = Vec::new();
+        for i in 0..points.len() {
+            for j in i + 1..points.len() {
+                if points[i].distance_squared(points[j]) <= tol * tol {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        assert!(brute.len() > 300, "{} pairs: too few to test", brute.len());
+        assert_eq!(components(&close_pairs(&points, &used, tol)), components(&brute));
+    }
+
+    /// Copies of a face are dropped whatever their winding and wherever they are, in
+    /// small fans and in a fan too big to compare pair by pair.
+    #[test]
+    fn duplicate_triangles_drop_but_the_first() {
+        let mut p = vec![DVec3::ZERO];
+        let mut tris = Vec::new();
+        for k in 0..50 {
+            let a = k as f64 * 0.1;
+            p.push(DVec3::new(a.cos(), a.sin(), 0.0));
+        }
+        for k in 1..50u32 {
+            tris.push([0, k, k + 1]);
+        }
+        // Copies: one in the big fan around vertex 0, two of a triangle away from it.
+        tris.push([7, 0, 6]);
+        tris.push([3, 4, 5]);
+        tris.push([5, 4, 3]);
+        tris.push([4, 5, 3]);
+        let m = Mesh::from_triangles(p, tris);
+        let w = weld(&m, &WeldOptions { relative_tolerance: None }).unwrap();
+        assert_eq!(w.duplicate_triangles, 3);
+        assert_eq!(w.triangles.len(), 49 + 1);
+        assert_eq!(w.triangles[49], [3, 4, 5]);
     }
 
     #[test]
