@@ -151,6 +151,12 @@ impl MeshBvh {
         self.start[first as usize] as usize..self.start[(first + count) as usize] as usize
     }
 
+    /// The `i`-th triangle of [`MeshBvh::faces`].
+    #[inline]
+    pub fn triangle(&self, i: usize) -> &Triangle {
+        &self.tris[i]
+    }
+
     /// The bounds of the `i`-th triangle of [`MeshBvh::faces`].
     #[inline]
     pub fn bounds(&self, i: usize) -> Aabb {

@@ -11,8 +11,9 @@
 //! sides of the other's plane.
 
 use crate::bvh::MeshBvh;
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec3A};
 use obvhs::aabb::Aabb;
+use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 
 /// The intersection segments of a mesh.
@@ -68,21 +69,34 @@ pub fn find(
     for d in &decoded {
         start.push(start.last().unwrap() + d.len() as u32);
     }
+    // The corners' vertex ids in the BVH's order, beside its triangles: the walk meets
+    // the pairs leaf by leaf, and most of them share a vertex (neighbours) or lie
+    // clear of each other's plane, which these two decide without touching the mesh.
+    let ids: Vec<[u32; 3]> = bvh
+        .faces()
+        .par_iter()
+        .map(|&f| triangles[f as usize])
+        .collect();
     let walk = Walk {
         bvh,
         kids: decoded.into_iter().flatten().collect(),
         start,
-        test: &|ta: u32, tb: u32, out: &mut Vec<Found>| {
-            let (tria, trib) = (triangles[ta as usize], triangles[tb as usize]);
+        test: &|i: usize, j: usize, out: &mut Vec<Found>| {
+            let (tria, trib) = (ids[i], ids[j]);
             if tria.iter().any(|v| trib.contains(v)) {
                 return;
             }
+            if clear_of_planes(bvh.triangle(i), bvh.triangle(j)) {
+                return;
+            }
+            let (ta, tb) = (bvh.faces()[i], bvh.faces()[j]);
             if let Some(seg) = segment(positions, [ta, tb], [tria, trib], face_edges) {
                 out.push((seg.0, seg.1, [ta.min(tb), ta.max(tb)]));
             }
         },
     };
-    let found = walk.node_with_itself(0, 0);
+    let mut found = Vec::new();
+    walk.node_with_itself(0, 0, &mut found);
 
     // Name the end points.
     let mut keys: Vec<(Key, u32)> = found
@@ -140,7 +154,8 @@ struct Walk<'a> {
     /// `kids[start[n]..start[n + 1]]`.
     kids: Vec<(Child, Aabb)>,
     start: Vec<u32>,
-    test: &'a (dyn Fn(u32, u32, &mut Vec<Found>) + Sync),
+    /// Tests the pair of triangles `i`, `j` of the BVH's order.
+    test: &'a (dyn Fn(usize, usize, &mut Vec<Found>) + Sync),
 }
 
 /// Levels of the walk that split into parallel tasks.
@@ -152,50 +167,50 @@ impl Walk<'_> {
         self.kids[s as usize..e as usize].iter().copied()
     }
 
-    fn node_with_itself(&self, node: u32, depth: u32) -> Vec<Found> {
-        let kids: Vec<(Child, Aabb)> = self.children(node).collect();
+    /// The pairs within node `node` (at `depth`), added to `out`.
+    fn node_with_itself(&self, node: u32, depth: u32, out: &mut Vec<Found>) {
+        let (s, e) = (self.start[node as usize], self.start[node as usize + 1]);
+        let kids = &self.kids[s as usize..e as usize];
         // A child with itself, or a pair of overlapping children.
-        type Task = (Child, Aabb, Option<(Child, Aabb)>);
-        let mut tasks: Vec<Task> = Vec::new();
-        for (i, &(a, ab)) in kids.iter().enumerate() {
-            tasks.push((a, ab, None));
-            for &(b, bb) in &kids[i + 1..] {
-                if ab.intersect_aabb(&bb) {
-                    tasks.push((a, ab, Some((b, bb))));
+        let run = |i: usize, j: usize, out: &mut Vec<Found>| {
+            let (a, b) = (kids[i], kids[j]);
+            if i == j {
+                match a.0 {
+                    Child::Node(n) => self.node_with_itself(n, depth + 1, out),
+                    Child::Leaf(s, c) => self.leaf_with_itself(s, c, out),
                 }
+            } else if a.1.intersect_aabb(&b.1) {
+                self.pair(a, b, out);
             }
-        }
-        let run = |&(a, ab, b): &Task| {
-            let mut out = Vec::new();
-            match b {
-                None => match a {
-                    Child::Node(n) => out = self.node_with_itself(n, depth + 1),
-                    Child::Leaf(s, c) => self.leaf_with_itself(s, c, &mut out),
-                },
-                Some((b, bb)) => self.pair((a, ab), (b, bb), &mut out),
-            }
-            out
         };
+        let tasks = (0..kids.len()).flat_map(|i| (i..kids.len()).map(move |j| (i, j)));
         if depth < PARALLEL_DEPTH {
-            tasks.par_iter().map(run).flatten().collect()
+            let tasks: Vec<(usize, usize)> = tasks.collect();
+            let found: Vec<Vec<Found>> = tasks
+                .par_iter()
+                .map(|&(i, j)| {
+                    let mut out = Vec::new();
+                    run(i, j, &mut out);
+                    out
+                })
+                .collect();
+            out.extend(found.into_iter().flatten());
         } else {
-            tasks.iter().flat_map(run).collect()
+            for (i, j) in tasks {
+                run(i, j, out);
+            }
         }
     }
 
     fn leaf_with_itself(&self, start: u32, count: u32, out: &mut Vec<Found>) {
         let range = self.bvh.leaf_range(start, count);
         for i in range.clone() {
+            let bi = self.bvh.bounds(i);
             for j in i + 1..range.end {
-                self.prims(i, j, out);
+                if bi.intersect_aabb(&self.bvh.bounds(j)) {
+                    (self.test)(i, j, out);
+                }
             }
-        }
-    }
-
-    /// Triangles `i` and `j` of the BVH's order, if their bounds overlap.
-    fn prims(&self, i: usize, j: usize, out: &mut Vec<Found>) {
-        if self.bvh.bounds(i).intersect_aabb(&self.bvh.bounds(j)) {
-            (self.test)(self.bvh.faces()[i], self.bvh.faces()[j], out);
         }
     }
 
@@ -211,12 +226,26 @@ impl Walk<'_> {
     fn pair(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
         match (a.0, b.0) {
             (Child::Leaf(sa, ca), Child::Leaf(sb, cb)) => {
+                // The second leaf's boxes once (a leaf is a cluster or two, of at most
+                // `CLUSTER` triangles each), not once per triangle of the first.
+                let rb = self.bvh.leaf_range(sb, cb);
+                let mut boxes = [Aabb::INVALID; 2 * crate::bvh::CLUSTER];
+                let few = rb.len() <= boxes.len();
+                if few {
+                    for (k, j) in rb.clone().enumerate() {
+                        boxes[k] = self.bvh.bounds(j);
+                    }
+                }
                 for i in self.bvh.leaf_range(sa, ca) {
-                    if !self.bvh.bounds(i).intersect_aabb(&b.1) {
+                    let bi = self.bvh.bounds(i);
+                    if !bi.intersect_aabb(&b.1) {
                         continue;
                     }
-                    for j in self.bvh.leaf_range(sb, cb) {
-                        self.prims(i, j, out);
+                    for (k, j) in rb.clone().enumerate() {
+                        let bj = if few { boxes[k] } else { self.bvh.bounds(j) };
+                        if bi.intersect_aabb(&bj) {
+                            (self.test)(i, j, out);
+                        }
                     }
                 }
             }
@@ -237,6 +266,25 @@ impl Walk<'_> {
             (Child::Leaf(..), Child::Node(_)) => self.open_b(a, b, out),
         }
     }
+}
+
+/// Whether the corners of one triangle lie all on one side of the other's plane, by a
+/// margin that no rounding of [`segment`]'s exact (f64) test can cross: then that test
+/// finds no crossing either. A cheap f32 filter; `false` means "test it".
+#[inline]
+fn clear_of_planes(a: &Triangle, b: &Triangle) -> bool {
+    let side = |q: &Triangle, p: &Triangle| {
+        let (e1, e2) = (q.v1 - q.v0, q.v2 - q.v0);
+        let n = e1.cross(e2);
+        let s = [p.v0, p.v1, p.v2].map(|c| n.dot(c - q.v0));
+        // |n|·|p − q0| bounds |s|, and the f32 rounding of each step is a few ulps of
+        // that (L1 norms bound the L2 ones from above).
+        let l1 = |v: Vec3A| v.abs().element_sum();
+        let reach = [p.v0, p.v1, p.v2].map(|c| l1(c - q.v0));
+        let tol = 1e-5 * l1(e1) * l1(e2) * reach[0].max(reach[1]).max(reach[2]);
+        s.iter().all(|&x| x > tol) || s.iter().all(|&x| x < -tol)
+    };
+    side(a, b) || side(b, a)
 }
 
 /// Where the triangle `tri` (corners `p`) crosses the plane `(n, d)`: the end points of
@@ -366,6 +414,48 @@ mod tests {
         for p in &ix.points {
             assert!((p.x - 0.5).abs() < 1e-6 && p.z.abs() < 1e-6, "{p}");
         }
+    }
+
+    /// The f32 filter only rules out pairs the exact test finds no segment for: random
+    /// pairs of triangles, many of them nearly coplanar or just touching.
+    #[test]
+    fn plane_filter_rejects_only_pairs_without_a_segment() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+        };
+        let (mut rejected, mut crossing) = (0, 0);
+        for k in 0..20000 {
+            let mut p: Vec<Vec3> = (0..6).map(|_| Vec3::new(next(), next(), next())).collect();
+            if k % 3 == 0 {
+                // Flatten the second triangle onto the first's plane, give or take a hair.
+                let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+                let p0 = p[0];
+                for q in &mut p[3..6] {
+                    *q -= n * (n.dot(*q - p0) + next() * 1e-6);
+                }
+            }
+            let tris = [[0, 1, 2], [3, 4, 5]];
+            let face_edges = [[0, 1, 2], [3, 4, 5]];
+            let t = |i: usize| Triangle {
+                v0: p[tris[i][0] as usize].into(),
+                v1: p[tris[i][1] as usize].into(),
+                v2: p[tris[i][2] as usize].into(),
+            };
+            let exact = segment(&p, [0, 1], tris, &face_edges);
+            crossing += exact.is_some() as usize;
+            if clear_of_planes(&t(0), &t(1)) {
+                rejected += 1;
+                assert!(exact.is_none(), "pair {k}: {p:?}");
+            }
+        }
+        assert!(
+            rejected > 5000 && crossing > 1000,
+            "{rejected} rejected, {crossing} crossing"
+        );
     }
 
     /// A square resting on another (touching along a face) has no intersection.
