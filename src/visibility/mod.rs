@@ -358,8 +358,14 @@ pub fn resolve(
                 ids.sort_unstable();
                 ids.dedup();
                 let depths = [camera.depth(pa), camera.depth(pb)];
+                // Nothing of a contour whose box misses this edge's (padded) box can
+                // cross it or pass near its ends.
+                let (lo, hi) = (a.min(b) - JOIN_TOL_PX, a.max(b) + JOIN_TOL_PX);
                 for &s_id in ids.iter() {
                     let s = &segments[s_id as usize];
+                    if s.a.max(s.b).cmplt(lo).any() || s.a.min(s.b).cmpgt(hi).any() {
+                        continue;
+                    }
                     // A contour that passes right by an end (not one of that vertex's
                     // own edges), and not behind it, keeps the end from joining.
                     for (k, end) in [a, b].into_iter().enumerate() {
