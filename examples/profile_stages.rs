@@ -37,6 +37,11 @@ fn main() {
             })
             .collect();
         ms.sort_by(f64::total_cmp);
-        println!("{stage:14} median {:7.1} ms (min {:.1}, max {:.1}) over {n}", ms[n / 2], ms[0], ms[n - 1]);
+        println!(
+            "{stage:14} median {:7.1} ms (min {:.1}, max {:.1}) over {n}",
+            ms[n / 2],
+            ms[0],
+            ms[n - 1]
+        );
     }
 }

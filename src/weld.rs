@@ -479,7 +479,9 @@ mod tests {
         let tol = 0.01;
         let mut seed = 7u64;
         let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut points = Vec::new();
@@ -487,7 +489,11 @@ mod tests {
             // Clump centres on the cell lattice (4 × tol) and off it.
             let on_lattice = next() < 0.5;
             let c = DVec3::new(next(), next(), next());
-            let c = if on_lattice { (c / (4.0 * tol)).round() * (4.0 * tol) } else { c };
+            let c = if on_lattice {
+                (c / (4.0 * tol)).round() * (4.0 * tol)
+            } else {
+                c
+            };
             for _ in 0..(1 + (next() * 4.0) as usize) {
                 let d = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * (1.5 * tol);
                 points.push(c + d);
@@ -502,7 +508,9 @@ mod tests {
             for &(a, b) in pairs {
                 union(&mut parent, a, b);
             }
-            (0..points.len() as u32).map(|i| find(&mut parent, i)).collect::<Vec<_>>()
+            (0..points.len() as u32)
+                .map(|i| find(&mut parent, i))
+                .collect::<Vec<_>>()
         };
         let mut brute = Vec::new();
         for i in 0..points.len() {
@@ -513,7 +521,10 @@ mod tests {
             }
         }
         assert!(brute.len() > 300, "{} pairs: too few to test", brute.len());
-        assert_eq!(components(&close_pairs(&points, &used, tol)), components(&brute));
+        assert_eq!(
+            components(&close_pairs(&points, &used, tol)),
+            components(&brute)
+        );
     }
 
     /// Copies of a face are dropped whatever their winding and wherever they are, in
@@ -535,7 +546,13 @@ mod tests {
         tris.push([5, 4, 3]);
         tris.push([4, 5, 3]);
         let m = Mesh::from_triangles(p, tris);
-        let w = weld(&m, &WeldOptions { relative_tolerance: None }).unwrap();
+        let w = weld(
+            &m,
+            &WeldOptions {
+                relative_tolerance: None,
+            },
+        )
+        .unwrap();
         assert_eq!(w.duplicate_triangles, 3);
         assert_eq!(w.triangles.len(), 49 + 1);
         assert_eq!(w.triangles[49], [3, 4, 5]);
