@@ -14,8 +14,9 @@
 
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::builder::build_cwbvh;
+use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::cwbvh::CwBvh;
+use obvhs::ploc::PlocBuilder;
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
@@ -104,14 +105,24 @@ impl MeshBvh {
             *b = Aabb::new(b.min - margin, b.max + margin);
         }
 
-        let mut bvh = build_cwbvh(
+        // obvhs' `build_cwbvh` with its fastest preset (on the dragon it builds in 2/3 of
+        // the time of `very_fast_build` and the occlusion rays cost the same), but
+        // without sorting each node's children by direction: that sort is a quarter of
+        // the collapse into the wide BVH, and our rays, which mostly start on the
+        // surface and run to the eye, traverse the unsorted tree in 0.55-0.65 of the
+        // time (a visibility ray per vertex of the dragon and the AT-ST, both trees in
+        // one process).
+        let params = BvhBuildParams::fastest_build();
+        let bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+            params.ploc_search_distance,
             &boxes,
-            // The fastest preset: on the dragon it builds in 2/3 of the time of
-            // `very_fast_build` and the occlusion rays cost the same.
-            BvhBuildParams::fastest_build(),
-            &mut std::time::Duration::default(),
+            (0..boxes.len() as u32).collect::<Vec<_>>(),
+            params.sort_precision,
+            params.search_depth_threshold,
         );
         drop(boxes);
+        let mut bvh = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf, false, false);
+        drop(bvh2);
 
         // Clusters in the order of the BVH's leaves: then primitive k is cluster k.
         let mut faces = Vec::with_capacity(order.len());

@@ -89,9 +89,16 @@ pub fn find(
             if clear_of_planes(bvh.triangle(i), bvh.triangle(j)) {
                 return;
             }
+            // The smaller face first, whichever the walk met first: the segment (its
+            // direction, its rounding) is then the same for any BVH.
             let (ta, tb) = (bvh.faces()[i], bvh.faces()[j]);
+            let ((ta, tria), (tb, trib)) = if ta < tb {
+                ((ta, tria), (tb, trib))
+            } else {
+                ((tb, trib), (ta, tria))
+            };
             if let Some(seg) = segment(positions, [ta, tb], [tria, trib], face_edges) {
-                out.push((seg.0, seg.1, [ta.min(tb), ta.max(tb)]));
+                out.push((seg.0, seg.1, [ta, tb]));
             }
         },
     };
