@@ -1,5 +1,5 @@
 //! Times the once-per-model stages on their own, each run N times on one loaded mesh:
-//! `cargo run --release --example profile_stages MESH N [weld|adjacency|bvh|intersections]...`.
+//! `cargo run --release --example profile_stages MESH N [load|weld|adjacency|bvh|intersections]...`.
 use linework::{Model, WeldOptions};
 use std::time::Instant;
 
@@ -10,7 +10,7 @@ fn main() {
     let stages: Vec<&str> = if args.len() > 3 {
         args[3..].iter().map(String::as_str).collect()
     } else {
-        vec!["weld", "adjacency", "bvh", "intersections"]
+        vec!["load", "weld", "adjacency", "bvh", "intersections"]
     };
     let mesh = linework::load_mesh(path).unwrap();
     let model = Model::open(path, &WeldOptions::default()).unwrap();
@@ -19,6 +19,7 @@ fn main() {
             .map(|_| {
                 let t = Instant::now();
                 match stage {
+                    "load" => drop(linework::load_mesh(path).unwrap()),
                     "weld" => drop(linework::weld::weld(&mesh, &WeldOptions::default())),
                     "adjacency" => drop(linework::Topology::new(&model.mesh)),
                     "bvh" => drop(linework::bvh::MeshBvh::new(

@@ -73,53 +73,64 @@ impl Topology {
         let tris = &mesh.triangles;
         let nt = tris.len();
 
-        // Sort half-edges by vertex pair.
-        let mut half: Vec<(u64, u32)> = (0..nt as u32 * 3)
-            .into_par_iter()
-            .map(|h| {
-                let t = tris[(h / 3) as usize];
-                let (a, b) = (t[(h % 3) as usize], t[((h % 3 + 1) % 3) as usize]);
-                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-                // The low bit records the direction (lo → hi), the rest the half-edge
-                // (so up to 715M triangles; memory runs out long before).
-                (((lo as u64) << 32) | hi as u64, h << 1 | (a < b) as u32)
-            })
-            .collect();
-        half.par_sort_unstable();
+        // Half-edges grouped by vertex pair: bucketed by their smaller vertex (a
+        // counting sort, 4 bytes a half-edge), then each bucket (a vertex's few edges)
+        // sorted by the larger vertex. Each is `h << 1 | (a < b)`: the half-edge and
+        // whether it runs from the smaller vertex to the larger.
+        let ends = |h: u32| {
+            let t = tris[(h / 3) as usize];
+            (t[(h % 3) as usize], t[((h % 3 + 1) % 3) as usize])
+        };
+        let mut by_lo = crate::csr::Csr::build(mesh.positions.len(), |emit| {
+            for h in 0..nt as u32 * 3 {
+                let (a, b) = ends(h);
+                emit(a.min(b) as usize, h << 1 | (a < b) as u32);
+            }
+        });
+        let hi = |hd: u32| {
+            let (a, b) = ends(hd >> 1);
+            a.max(b)
+        };
+        by_lo.par_rows_mut().for_each(|row| {
+            if row.len() > 1 {
+                row.sort_unstable_by_key(|&hd| (hi(hd), hd));
+            }
+        });
 
         let mut edges = Vec::with_capacity(nt * 3 / 2 + 16);
         let mut face_edges = vec![[0u32; 3]; nt];
         let mut nonmanifold_faces = Vec::new();
         // Per edge with two faces: whether both run it the same way (inconsistent winding).
         let mut same_winding = Vec::with_capacity(nt * 3 / 2 + 16);
-        for group in half.chunk_by(|a, b| a.0 == b.0) {
-            let key = group[0].0;
-            let id = edges.len() as u32;
-            for &(_, hd) in group {
-                let h = hd >> 1;
-                face_edges[(h / 3) as usize][(h % 3) as usize] = id;
+        for lo in 0..mesh.positions.len() {
+            for group in by_lo.row(lo).chunk_by(|&a, &b| hi(a) == hi(b)) {
+                let id = edges.len() as u32;
+                for &hd in group {
+                    let h = hd >> 1;
+                    face_edges[(h / 3) as usize][(h % 3) as usize] = id;
+                }
+                same_winding.push(group.len() == 2 && (group[0] & 1) == (group[1] & 1));
+                let topology = match group.len() {
+                    1 => EdgeTopology::Boundary,
+                    2 => EdgeTopology::Manifold,
+                    _ => EdgeTopology::NonManifold,
+                };
+                if topology == EdgeTopology::NonManifold {
+                    nonmanifold_faces.extend(group.iter().map(|&hd| (id, (hd >> 1) / 3)));
+                }
+                edges.push(Edge {
+                    v: [lo as u32, hi(group[0])],
+                    faces: [
+                        (group[0] >> 1) / 3,
+                        group.get(1).map_or(NO_FACE, |&g| (g >> 1) / 3),
+                    ],
+                    topology,
+                });
             }
-            same_winding.push(group.len() == 2 && (group[0].1 & 1) == (group[1].1 & 1));
-            let topology = match group.len() {
-                1 => EdgeTopology::Boundary,
-                2 => EdgeTopology::Manifold,
-                _ => EdgeTopology::NonManifold,
-            };
-            if topology == EdgeTopology::NonManifold {
-                nonmanifold_faces.extend(group.iter().map(|&(_, hd)| (id, (hd >> 1) / 3)));
-            }
-            edges.push(Edge {
-                v: [(key >> 32) as u32, key as u32],
-                faces: [
-                    (group[0].1 >> 1) / 3,
-                    group.get(1).map_or(NO_FACE, |g| (g.1 >> 1) / 3),
-                ],
-                topology,
-            });
         }
 
-        // 16 bytes a half-edge: gone before the winding walk and the normals take theirs.
-        drop(half);
+        // Gone before the winding walk and the normals take their memory.
+        drop(by_lo);
         let mut topo = Topology {
             triangles: tris.clone(),
             normals: Vec::new(),
@@ -240,30 +251,97 @@ impl Topology {
     /// Makes the winding consistent per component (see the module docs).
     fn orient(&mut self, positions: &[Vec3], same_winding: &[bool]) {
         let nt = self.triangles.len();
-        let mut flip = vec![false; nt];
-        let mut component = vec![u32::MAX; nt];
-        let mut closed = Vec::new();
-        let mut queue = Vec::new();
-        let mut unorientable = 0;
-        let mut conflict_edges = Vec::new();
-        for seed in 0..nt {
-            if component[seed] != u32::MAX {
+        // Components and relative windings from a union–find over the manifold edges,
+        // in edge order: each face keeps its parent and whether its winding differs
+        // from the parent's (the top bit). The root of a component is its smallest
+        // face, the seed a walk from face 0 up would start it from.
+        const FLIP: u32 = 1 << 31;
+        let mut parent: Vec<u32> = (0..nt as u32).collect();
+        // The root of `f` and whether `f`'s winding differs from the root's.
+        fn find(parent: &mut [u32], f: u32) -> (u32, bool) {
+            let mut x = f;
+            let mut flip = false;
+            while parent[x as usize] & !FLIP != x {
+                flip ^= parent[x as usize] & FLIP != 0;
+                x = parent[x as usize] & !FLIP;
+            }
+            let root = x;
+            // Point the path straight at the root, each with its own parity.
+            let (mut x, mut rest) = (f, flip);
+            while x != root {
+                let p = parent[x as usize];
+                parent[x as usize] = root | if rest { FLIP } else { 0 };
+                rest ^= p & FLIP != 0;
+                x = p & !FLIP;
+            }
+            (root, flip)
+        }
+        let mut conflicting = Vec::new();
+        for (e, edge) in self.edges.iter().enumerate() {
+            if edge.topology != EdgeTopology::Manifold {
                 continue;
             }
-            let c = closed.len() as u32;
-            component[seed] = c;
+            let [f, g] = edge.faces;
+            let ((rf, pf), (rg, pg)) = (find(&mut parent, f), find(&mut parent, g));
+            // g's winding differs from f's (in the file) unless they run the edge the
+            // same way: the flip g needs relative to f.
+            let want = same_winding[e];
+            if rf == rg {
+                if pf ^ pg != want {
+                    conflicting.push(f);
+                }
+            } else {
+                let (lo, hi) = if rf < rg { (rf, rg) } else { (rg, rf) };
+                parent[hi as usize] = lo | if pf ^ pg ^ want { FLIP } else { 0 };
+            }
+        }
+        let mut flip = vec![false; nt];
+        let mut component = vec![u32::MAX; nt];
+        let mut closed: Vec<bool> = Vec::new();
+        for f in 0..nt as u32 {
+            let (root, p) = find(&mut parent, f);
+            flip[f as usize] = p;
+            if root == f {
+                component[f as usize] = closed.len() as u32;
+                closed.push(true);
+            } else {
+                component[f as usize] = component[root as usize];
+            }
+            let c = component[f as usize] as usize;
+            if self.face_edges[f as usize]
+                .iter()
+                .any(|&e| self.edges[e as usize].topology != EdgeTopology::Manifold)
+            {
+                closed[c] = false;
+            }
+        }
+        drop(parent);
+        // A component with a winding conflict (a Möbius strip, faces glued the wrong
+        // way round) has no consistent winding: the walk from its smallest face
+        // decides it and names the edges where it fails, as it always has.
+        let mut unorientable = vec![false; closed.len()];
+        for f in conflicting {
+            unorientable[component[f as usize] as usize] = true;
+        }
+        let mut conflict_edges = Vec::new();
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); closed.len()];
+        let mut queue = Vec::new();
+        let mut visited = vec![false; nt];
+        for seed in 0..nt {
+            let c = component[seed] as usize;
+            if !unorientable[c] || visited[seed] {
+                continue;
+            }
+            visited[seed] = true;
+            flip[seed] = false;
             queue.clear();
             queue.push(seed as u32);
-            let mut members = Vec::new();
-            let mut is_closed = true;
-            let mut conflict = false;
             while let Some(f) = queue.pop() {
-                members.push(f);
+                members[c].push(f);
                 for side in 0..3 {
                     let e = self.face_edges[f as usize][side];
                     let edge = self.edges[e as usize];
                     if edge.topology != EdgeTopology::Manifold {
-                        is_closed = false;
                         continue;
                     }
                     let g = if edge.faces[0] == f {
@@ -271,42 +349,47 @@ impl Topology {
                     } else {
                         edge.faces[0]
                     };
-                    // In the file's winding, do f and g traverse the edge the same way?
                     let want = flip[f as usize] ^ same_winding[e as usize];
-                    if component[g as usize] == u32::MAX {
-                        component[g as usize] = c;
+                    if !visited[g as usize] {
+                        visited[g as usize] = true;
                         flip[g as usize] = want;
                         queue.push(g);
                     } else if flip[g as usize] != want {
-                        conflict = true;
                         conflict_edges.push(e);
                     }
                 }
             }
-            if conflict {
-                unorientable += 1;
-                is_closed = false;
+            closed[c] = false;
+        }
+        drop(visited);
+        // Choose each component's overall orientation: outward for a closed one (its
+        // signed volume positive), the majority's winding for an open one. The walk
+        // summed the volume in the order it met the faces; face order differs from it
+        // only in rounding.
+        let mut volume = vec![0.0f64; closed.len()];
+        let mut flipped = vec![0usize; closed.len()];
+        let mut size = vec![0usize; closed.len()];
+        for f in 0..nt {
+            let c = component[f] as usize;
+            size[c] += 1;
+            flipped[c] += flip[f] as usize;
+            if closed[c] {
+                let [a, b, d] = self.triangles[f].map(|i| positions[i as usize].as_dvec3());
+                let v = a.dot(b.cross(d));
+                volume[c] += if flip[f] { -v } else { v };
             }
-            // Choose the component's overall orientation.
-            let turn = if is_closed {
-                let mut volume = 0.0f64;
-                for &f in &members {
-                    let [a, b, c] =
-                        self.triangles[f as usize].map(|i| positions[i as usize].as_dvec3());
-                    let v = a.dot(b.cross(c));
-                    volume += if flip[f as usize] { -v } else { v };
+        }
+        let turn: Vec<bool> = (0..closed.len())
+            .map(|c| {
+                if closed[c] {
+                    volume[c] < 0.0
+                } else {
+                    flipped[c] * 2 > size[c]
                 }
-                volume < 0.0
-            } else {
-                let flipped = members.iter().filter(|&&f| flip[f as usize]).count();
-                flipped * 2 > members.len()
-            };
-            if turn {
-                for &f in &members {
-                    flip[f as usize] = !flip[f as usize];
-                }
-            }
-            closed.push(is_closed);
+            })
+            .collect();
+        for (f, fl) in flip.iter_mut().enumerate() {
+            *fl ^= turn[component[f] as usize];
         }
         for (t, tri) in self.triangles.iter_mut().enumerate() {
             if flip[t] {
@@ -320,7 +403,7 @@ impl Topology {
             self.edges[e as usize].topology = EdgeTopology::Inconsistent;
         }
         self.reoriented_triangles = flip.iter().filter(|&&f| f).count();
-        self.unorientable_components = unorientable;
+        self.unorientable_components = unorientable.iter().filter(|&&u| u).count();
         self.component = component;
         self.component_closed = closed;
     }
@@ -407,6 +490,88 @@ mod tests {
                     .sum();
                 assert!(n.dot(c) > 0.0, "face {f} points inward ({flip:?})");
             }
+        }
+    }
+
+    /// A band of `n` quads around the z axis, its ends glued with a half twist when
+    /// `twist` (a Möbius strip), each quad's second triangle wound the other way when
+    /// its index is in `flip`.
+    fn band(n: usize, twist: bool, flip: &[usize], offset: f64) -> Mesh {
+        let mut p = Vec::new();
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            // The band's cross-section turns by half a turn over the loop.
+            let turn = if twist { a / 2.0 } else { 0.0 };
+            let (r, z) = (0.3 * turn.cos(), 0.3 * turn.sin());
+            for s in [-1.0, 1.0] {
+                let rr = 1.0 + s * r;
+                p.push(DVec3::new(rr * a.cos() + offset, rr * a.sin(), s * z));
+            }
+        }
+        let mut tris = Vec::new();
+        for k in 0..n {
+            let (a0, a1) = (2 * k as u32, 2 * k as u32 + 1);
+            let next = (k + 1) % n;
+            // With the twist, the last quad meets the first one's sides swapped.
+            let (b0, b1) = if twist && next == 0 {
+                (1, 0)
+            } else {
+                (2 * next as u32, 2 * next as u32 + 1)
+            };
+            tris.push([a0, b0, b1]);
+            if flip.contains(&k) {
+                tris.push([a0, a1, b1]);
+            } else {
+                tris.push([a0, b1, a1]);
+            }
+        }
+        Mesh::from_triangles(p, tris)
+    }
+
+    /// A Möbius strip has no consistent winding: its component is found unorientable,
+    /// the edge where the walk around it fails is marked inconsistent, and the
+    /// orientable band beside it keeps the winding most of its faces have.
+    #[test]
+    fn a_moebius_strip_is_unorientable_and_its_neighbour_still_repaired() {
+        let mut mesh = band(12, true, &[], 0.0);
+        let ring = band(12, false, &[2, 5, 9], 5.0);
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend(ring.positions);
+        mesh.triangles
+            .extend(ring.triangles.iter().map(|t| t.map(|v| v + base)));
+        mesh.triangle_objects.extend(ring.triangle_objects);
+        mesh.triangle_materials.extend(ring.triangle_materials);
+        let w = weld(&mesh, &WeldOptions::default()).unwrap();
+        let t = Topology::new(&w);
+        t.validate().unwrap();
+        assert_eq!(t.component_counts(), (2, 0));
+        assert_eq!(t.unorientable_components, 1);
+        let [boundary, manifold, inconsistent, nonmanifold] = t.edge_counts();
+        assert_eq!((inconsistent, nonmanifold), (1, 0));
+        // The strip's one boundary loop (2 × 12 edges) and the ring's two (12 each).
+        assert_eq!(boundary, 48);
+        assert_eq!(manifold + inconsistent + boundary, t.edges.len());
+        // The ring: its 3 odd faces turned to match the other 21, every inner edge then
+        // run both ways.
+        let ring_faces = 24..48;
+        let turned = ring_faces
+            .clone()
+            .filter(|&f| t.triangles[f] != w.triangles[f])
+            .count();
+        assert_eq!(turned, 3);
+        for e in t
+            .edges
+            .iter()
+            .filter(|e| e.topology == EdgeTopology::Manifold)
+        {
+            if !ring_faces.contains(&(e.faces[0] as usize)) {
+                continue;
+            }
+            let runs = |f: u32| {
+                let tr = t.triangles[f as usize];
+                (0..3).any(|i| [tr[i], tr[(i + 1) % 3]] == e.v)
+            };
+            assert_ne!(runs(e.faces[0]), runs(e.faces[1]), "edge {:?}", e.v);
         }
     }
 }

@@ -27,6 +27,20 @@ impl Csr {
         Csr { start, items }
     }
 
+    /// Every row, mutable, in parallel.
+    pub fn par_rows_mut(&mut self) -> impl rayon::iter::ParallelIterator<Item = &mut [u32]> {
+        use rayon::prelude::*;
+        // Split the items at the row starts, then hand the rows out in parallel.
+        let mut rows = Vec::with_capacity(self.start.len().saturating_sub(1));
+        let mut rest = self.items.as_mut_slice();
+        for w in self.start.windows(2) {
+            let (row, tail) = std::mem::take(&mut rest).split_at_mut((w[1] - w[0]) as usize);
+            rows.push(row);
+            rest = tail;
+        }
+        rows.into_par_iter()
+    }
+
     /// The items of row `r`.
     #[inline]
     pub fn row(&self, r: usize) -> &[u32] {
