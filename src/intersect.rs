@@ -45,29 +45,26 @@ pub fn find(
     if triangles.len() < 2 || bvh.bvh.nodes.is_empty() {
         return Intersections::default();
     }
-    let decoded: Vec<Vec<(Child, Aabb)>> = bvh
-        .bvh
-        .nodes
-        .par_iter()
-        .map(|n| {
-            (0..8)
-                .filter(|&c| !n.is_child_empty(c))
-                .map(|c| {
-                    let child = if n.is_leaf(c) {
-                        let (start, count) = n.child_primitives(c);
-                        Child::Leaf(start, count)
-                    } else {
-                        Child::Node(n.child_node_index(c))
-                    };
-                    (child, n.child_aabb(c))
-                })
-                .collect()
-        })
-        .collect();
-    let mut start = Vec::with_capacity(decoded.len() + 1);
+    // Every node's children decoded once, into one array (48 bytes a child: a
+    // node-by-node list of vectors held twice that while it was flattened).
+    let nodes = &bvh.bvh.nodes;
+    let mut start = Vec::with_capacity(nodes.len() + 1);
     start.push(0u32);
-    for d in &decoded {
-        start.push(start.last().unwrap() + d.len() as u32);
+    for n in nodes {
+        let count = (0..8).filter(|&c| !n.is_child_empty(c)).count() as u32;
+        start.push(start.last().unwrap() + count);
+    }
+    let mut kids = Vec::with_capacity(*start.last().unwrap() as usize);
+    for n in nodes {
+        kids.extend((0..8).filter(|&c| !n.is_child_empty(c)).map(|c| {
+            let child = if n.is_leaf(c) {
+                let (start, count) = n.child_primitives(c);
+                Child::Leaf(start, count)
+            } else {
+                Child::Node(n.child_node_index(c))
+            };
+            (child, n.child_aabb(c))
+        }));
     }
     // The corners' vertex ids in the BVH's order, beside its triangles: the walk meets
     // the pairs leaf by leaf, and most of them share a vertex (neighbours) or lie
@@ -79,7 +76,7 @@ pub fn find(
         .collect();
     let walk = Walk {
         bvh,
-        kids: decoded.into_iter().flatten().collect(),
+        kids,
         start,
         test: &|i: usize, j: usize, out: &mut Vec<Found>| {
             let (tria, trib) = (ids[i], ids[j]);
