@@ -36,6 +36,17 @@ fn main() {
         stages[0].2,
         stages[n - 1]
     );
+    let median = |k: usize| {
+        let mut v: Vec<f64> = stages.iter().map(|s| [s.0, s.1, s.2][k]).collect();
+        v.sort_by(f64::total_cmp);
+        v[n / 2]
+    };
+    eprintln!(
+        "medians: classify {:.2}, visibility {:.2}, chain {:.2} ms",
+        median(0),
+        median(1),
+        median(2)
+    );
     ms.sort_by(f64::total_cmp);
     let d = model.draw(&CameraOptions::default(), &lines).unwrap();
     eprintln!(

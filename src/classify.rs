@@ -230,50 +230,62 @@ fn classify_impl(
         .zip(&topo.normals)
         .map(|(t, &n)| camera.is_front_facing(n, positions[t[0] as usize]))
         .collect();
-    let kinds_of: Vec<(Option<LineKind>, bool)> = topo
+    // Per block of edges, in parallel: its candidates and contours, in edge order.
+    const BLOCK: usize = 1 << 14;
+    let blocks: Vec<(Vec<Candidate>, Vec<u32>)> = topo
         .edges
-        .par_iter()
+        .par_chunks(BLOCK)
         .enumerate()
-        .map(|(id, e)| match e.topology {
-            EdgeTopology::Boundary | EdgeTopology::NonManifold | EdgeTopology::Inconsistent => {
-                (Some(LineKind::Boundary), false)
-            }
-            EdgeTopology::Manifold => {
-                let (f0, f1) = (e.faces[0] as usize, e.faces[1] as usize);
-                // Both faces turned away (they agree, or this would be a silhouette).
-                let self_hidden = || {
-                    let comp = topo.component[f0] as usize;
-                    !front[f0] && topo.component_closed[comp] && eye_outside[comp]
+        .map(|(b, edges)| {
+            let mut candidates = Vec::new();
+            let mut contours = Vec::new();
+            for (k, e) in edges.iter().enumerate() {
+                let id = b * BLOCK + k;
+                let (kind, self_hidden) = match e.topology {
+                    EdgeTopology::Boundary
+                    | EdgeTopology::NonManifold
+                    | EdgeTopology::Inconsistent => (LineKind::Boundary, false),
+                    EdgeTopology::Manifold => {
+                        let (f0, f1) = (e.faces[0] as usize, e.faces[1] as usize);
+                        // Both faces turned away (they agree, or this would be a
+                        // silhouette).
+                        let self_hidden = || {
+                            let comp = topo.component[f0] as usize;
+                            !front[f0] && topo.component_closed[comp] && eye_outside[comp]
+                        };
+                        if front[f0] != front[f1] {
+                            (LineKind::Silhouette, false)
+                        } else if every_edge || topo.dihedral_deg[id] >= crease_deg {
+                            (LineKind::Crease, self_hidden())
+                        } else if borders && parts[f0] != parts[f1] {
+                            (LineKind::Border, self_hidden())
+                        } else {
+                            continue;
+                        }
+                    }
                 };
-                if front[f0] != front[f1] {
-                    (Some(LineKind::Silhouette), false)
-                } else if every_edge || topo.dihedral_deg[id] >= crease_deg {
-                    (Some(LineKind::Crease), self_hidden())
-                } else if borders && parts[f0] != parts[f1] {
-                    (Some(LineKind::Border), self_hidden())
-                } else {
-                    (None, false)
+                if matches!(kind, LineKind::Silhouette | LineKind::Boundary) {
+                    contours.push(id as u32);
+                }
+                // In smooth mode a smooth silhouette edge is a contour, not a line.
+                let drawn =
+                    kind != LineKind::Silhouette || !smooth || topo.dihedral_deg[id] >= crease_deg;
+                if kinds.contains(kind) && drawn {
+                    candidates.push(Candidate {
+                        edge: id as u32,
+                        kind,
+                        self_hidden,
+                    });
                 }
             }
+            (candidates, contours)
         })
         .collect();
-    let mut candidates = Vec::new();
-    let mut contours = Vec::new();
-    for (id, &(kind, self_hidden)) in kinds_of.iter().enumerate() {
-        let Some(kind) = kind else { continue };
-        let contour = matches!(kind, LineKind::Silhouette | LineKind::Boundary);
-        if contour {
-            contours.push(id as u32);
-        }
-        // In smooth mode a smooth silhouette edge is a contour, not a line.
-        let drawn = kind != LineKind::Silhouette || !smooth || topo.dihedral_deg[id] >= crease_deg;
-        if kinds.contains(kind) && drawn {
-            candidates.push(Candidate {
-                edge: id as u32,
-                kind,
-                self_hidden,
-            });
-        }
+    let mut candidates = Vec::with_capacity(blocks.iter().map(|b| b.0.len()).sum());
+    let mut contours = Vec::with_capacity(blocks.iter().map(|b| b.1.len()).sum());
+    for (c, k) in blocks {
+        candidates.extend(c);
+        contours.extend(k);
     }
     Classification {
         front,
