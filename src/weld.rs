@@ -15,7 +15,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::load::{is_degenerate, Mesh};
+use crate::load::Mesh;
 
 /// How vertices are welded. Default: 1e-5 of the bounding-box diagonal.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -159,8 +159,9 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
                 cross[v as usize] = true;
             }
         }
-        let [a, b, c] = w.map(|i| positions[i as usize]);
-        if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || is_degenerate(a, b, c) {
+        // Zero area as the model holds it, in f32 (see `is_sliver`).
+        let [a, b, c] = w.map(|i| out.positions[i as usize].as_dvec3());
+        if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || is_sliver(a, b, c) {
             out.collapsed_triangles += 1;
             continue;
         }
@@ -172,6 +173,18 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     drop_duplicate_triangles(&mut out);
     drop_orphan_vertices(&mut out);
     Ok(out)
+}
+
+/// Whether a welded triangle has no area that its `f32` corners can resolve: twice its
+/// area under a millionth of the square of its longer side from its first corner (the
+/// sine of that corner, for sides alike; `f32` holds a coordinate to about 6e-8 of the
+/// model's size). A thinner sliver's winding and normal are rounding
+/// noise, and whether it keeps any area at all would depend on the rounding: it would
+/// survive one weld and vanish in the next, when the model's centre moved by a hair.
+fn is_sliver(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    let (e1, e2) = (b - a, c - a);
+    let scale = e1.length_squared().max(e2.length_squared());
+    e1.cross(e2).length_squared() <= scale * scale * 1e-12
 }
 
 /// Drops the welded vertices that only dropped triangles used, so that every vertex
