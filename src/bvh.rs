@@ -110,8 +110,8 @@ impl MeshBvh {
         // without sorting each node's children by direction: that sort is a quarter of
         // the collapse into the wide BVH, and our rays, which mostly start on the
         // surface and run to the eye, traverse the unsorted tree in 0.55-0.65 of the
-        // time (a visibility ray per vertex of the dragon and the AT-ST, both trees in
-        // one process).
+        // time (a visibility ray from every seventh vertex of the dragon and the AT-ST,
+        // both trees in one process, the same answers).
         let params = BvhBuildParams::fastest_build();
         let bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
             params.ploc_search_distance,

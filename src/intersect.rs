@@ -45,16 +45,12 @@ pub fn find(
     if triangles.len() < 2 || bvh.bvh.nodes.is_empty() {
         return Intersections::default();
     }
-    // Every node's children decoded once, into one array (48 bytes a child: a
-    // node-by-node list of vectors held twice that while it was flattened).
+    // Every node's children decoded once, into one array: those of node `n` are
+    // `kids[start[n]..start[n + 1]]`.
     let nodes = &bvh.bvh.nodes;
     let mut start = Vec::with_capacity(nodes.len() + 1);
     start.push(0u32);
-    for n in nodes {
-        let count = (0..8).filter(|&c| !n.is_child_empty(c)).count() as u32;
-        start.push(start.last().unwrap() + count);
-    }
-    let mut kids = Vec::with_capacity(*start.last().unwrap() as usize);
+    let mut kids = Vec::with_capacity(nodes.len() * 4);
     for n in nodes {
         kids.extend((0..8).filter(|&c| !n.is_child_empty(c)).map(|c| {
             let child = if n.is_leaf(c) {
@@ -65,6 +61,7 @@ pub fn find(
             };
             (child, n.child_aabb(c))
         }));
+        start.push(kids.len() as u32);
     }
     // The corners' vertex ids in the BVH's order, beside its triangles: the walk meets
     // the pairs leaf by leaf, and most of them share a vertex (neighbours) or lie
@@ -166,15 +163,14 @@ struct Walk<'a> {
 const PARALLEL_DEPTH: u32 = 3;
 
 impl Walk<'_> {
-    fn children(&self, node: u32) -> impl Iterator<Item = (Child, Aabb)> + '_ {
+    fn children(&self, node: u32) -> &[(Child, Aabb)] {
         let (s, e) = (self.start[node as usize], self.start[node as usize + 1]);
-        self.kids[s as usize..e as usize].iter().copied()
+        &self.kids[s as usize..e as usize]
     }
 
     /// The pairs within node `node` (at `depth`), added to `out`.
     fn node_with_itself(&self, node: u32, depth: u32, out: &mut Vec<Found>) {
-        let (s, e) = (self.start[node as usize], self.start[node as usize + 1]);
-        let kids = &self.kids[s as usize..e as usize];
+        let kids = self.children(node);
         // A child with itself, or a pair of overlapping children.
         let run = |i: usize, j: usize, out: &mut Vec<Found>| {
             let (a, b) = (kids[i], kids[j]);
@@ -220,7 +216,7 @@ impl Walk<'_> {
 
     fn open_b(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
         let Child::Node(nb) = b.0 else { return };
-        for c in self.children(nb) {
+        for &c in self.children(nb) {
             if a.1.intersect_aabb(&c.1) {
                 self.pair(a, c, out);
             }
@@ -230,24 +226,13 @@ impl Walk<'_> {
     fn pair(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
         match (a.0, b.0) {
             (Child::Leaf(sa, ca), Child::Leaf(sb, cb)) => {
-                // The second leaf's boxes once (a leaf is a cluster or two, of at most
-                // `CLUSTER` triangles each), not once per triangle of the first.
-                let rb = self.bvh.leaf_range(sb, cb);
-                let mut boxes = [Aabb::INVALID; 2 * crate::bvh::CLUSTER];
-                let few = rb.len() <= boxes.len();
-                if few {
-                    for (k, j) in rb.clone().enumerate() {
-                        boxes[k] = self.bvh.bounds(j);
-                    }
-                }
                 for i in self.bvh.leaf_range(sa, ca) {
                     let bi = self.bvh.bounds(i);
                     if !bi.intersect_aabb(&b.1) {
                         continue;
                     }
-                    for (k, j) in rb.clone().enumerate() {
-                        let bj = if few { boxes[k] } else { self.bvh.bounds(j) };
-                        if bi.intersect_aabb(&bj) {
+                    for j in self.bvh.leaf_range(sb, cb) {
+                        if bi.intersect_aabb(&self.bvh.bounds(j)) {
                             (self.test)(i, j, out);
                         }
                     }
@@ -258,7 +243,7 @@ impl Walk<'_> {
                 let open_a = matches!(bk, Child::Leaf(..))
                     || a.1.diagonal().length_squared() >= b.1.diagonal().length_squared();
                 if open_a {
-                    for c in self.children(na) {
+                    for &c in self.children(na) {
                         if c.1.intersect_aabb(&b.1) {
                             self.pair(c, b, out);
                         }

@@ -85,9 +85,15 @@ impl Mesh {
 
 /// A triangle whose area is zero in `f64` (relative to its edge lengths).
 pub(crate) fn is_degenerate(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    area_below(a, b, c, 1e-12)
+}
+
+/// Whether twice the area of triangle a, b, c is at most `rel` times the square of its
+/// longer side from `a` (for sides alike, the sine of the corner at `a`).
+pub(crate) fn area_below(a: DVec3, b: DVec3, c: DVec3, rel: f64) -> bool {
     let (e1, e2) = (b - a, c - a);
     let scale = e1.length_squared().max(e2.length_squared());
-    e1.cross(e2).length_squared() <= scale * scale * 1e-24
+    e1.cross(e2).length_squared() <= scale * scale * (rel * rel)
 }
 
 /// Reads an OBJ file.

@@ -182,9 +182,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
 /// noise, and whether it keeps any area at all would depend on the rounding: it would
 /// survive one weld and vanish in the next, when the model's centre moved by a hair.
 fn is_sliver(a: DVec3, b: DVec3, c: DVec3) -> bool {
-    let (e1, e2) = (b - a, c - a);
-    let scale = e1.length_squared().max(e2.length_squared());
-    e1.cross(e2).length_squared() <= scale * scale * 1e-12
+    crate::load::area_below(a, b, c, 1e-6)
 }
 
 /// Drops the welded vertices that only dropped triangles used, so that every vertex
