@@ -319,7 +319,7 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
     }
     // The occupied cells in key order, and a bitmap of them by hash: most neighbour
     // cells a point looks into are empty (on a scan almost every point has a cell of
-    // its own), and the bitmap (a bit per two cells, a few hundred kilobytes) says so
+    // its own), and the bitmap (two to four bits a cell, a few hundred kilobytes) says so
     // without a search of the cell table.
     let mut cells: Vec<((i64, i64, i64), u32)> = Vec::with_capacity(order.len());
     for (k, (key, _)) in order.iter().enumerate() {
