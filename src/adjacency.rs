@@ -553,10 +553,11 @@ mod tests {
         assert_eq!(manifold + inconsistent + boundary, t.edges.len());
         // The ring: its 3 odd faces turned to match the other 21, every inner edge then
         // run both ways.
-        let ring_faces = 24..48;
-        let turned = ring_faces
-            .clone()
-            .filter(|&f| t.triangles[f] != w.triangles[f])
+        // (Welding sorts the faces: the ring's are those beyond x = 3.)
+        let in_ring = |f: usize| w.to_file_coords(w.positions[w.triangles[f][0] as usize]).x > 3.0;
+        assert_eq!((0..w.triangles.len()).filter(|&f| in_ring(f)).count(), 24);
+        let turned = (0..w.triangles.len())
+            .filter(|&f| in_ring(f) && t.triangles[f] != w.triangles[f])
             .count();
         assert_eq!(turned, 3);
         for e in t
@@ -564,7 +565,7 @@ mod tests {
             .iter()
             .filter(|e| e.topology == EdgeTopology::Manifold)
         {
-            if !ring_faces.contains(&(e.faces[0] as usize)) {
+            if !in_ring(e.faces[0] as usize) {
                 continue;
             }
             let runs = |f: u32| {

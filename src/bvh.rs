@@ -233,6 +233,14 @@ fn corner_bounds([a, b, c]: [Vec3A; 3]) -> Aabb {
     Aabb::new(a.min(b).min(c), a.max(b).max(c))
 }
 
+/// The Morton code of `p` in a grid of 2²¹ cells an axis over the box from `lo`, with
+/// `scale` = (2²¹ − 1) / the box's extent.
+#[inline]
+pub(crate) fn morton_of(p: Vec3, lo: Vec3, scale: Vec3) -> u64 {
+    let q = ((p - lo) * scale).clamp(Vec3::ZERO, Vec3::splat((1u32 << 21) as f32 - 1.0));
+    morton(q.x as u32, q.y as u32, q.z as u32)
+}
+
 /// Interleaves the low 21 bits of `x`, `y`, `z`.
 fn morton(x: u32, y: u32, z: u32) -> u64 {
     fn spread(v: u32) -> u64 {

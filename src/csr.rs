@@ -41,6 +41,11 @@ impl Csr {
         rows.into_par_iter()
     }
 
+    /// Every row's items, row after row.
+    pub fn items(&self) -> &[u32] {
+        &self.items
+    }
+
     /// The items of row `r`.
     #[inline]
     pub fn row(&self, r: usize) -> &[u32] {

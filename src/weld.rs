@@ -146,6 +146,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         material_colors: mesh.material_colors.clone(),
         warnings: mesh.warnings.clone(),
     };
+    morton_order(&mut out.positions, &mut out.remap);
     let mut first_object = vec![u32::MAX; positions.len()];
     let mut cross = vec![false; positions.len()];
     for (t, tri) in mesh.triangles.iter().enumerate() {
@@ -173,6 +174,39 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     drop_duplicate_triangles(&mut out);
     drop_orphan_vertices(&mut out);
     Ok(out)
+}
+
+/// Renumbers the welded vertices in Morton order of their positions (cells of 1/1024 of
+/// the extent an axis, first use first within a cell). Everything after welding walks
+/// the mesh by neighbourhoods (the faces around a vertex, the edges of a silhouette, the
+/// triangles near a ray): in file order a scan's neighbours lie megabytes apart, and on
+/// the dragon a view took a fifth longer. The triangles follow their smallest vertex
+/// (see [`drop_duplicate_triangles`]).
+fn morton_order(positions: &mut Vec<Vec3>, remap: &mut [u32]) {
+    let (lo, hi) = positions
+        .iter()
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    let scale = Vec3::splat((1u32 << 21) as f32 - 1.0) / (hi - lo).max(Vec3::splat(1e-30));
+    // The top 10 bits an axis of the code, then the old id.
+    let mut order: Vec<u64> = positions
+        .par_iter()
+        .enumerate()
+        .map(|(v, &p)| crate::bvh::morton_of(p, lo, scale) >> 33 << 32 | v as u64)
+        .collect();
+    order.par_sort_unstable();
+    let old = |o: u64| (o & 0xffff_ffff) as usize;
+    let mut new_id = vec![0u32; order.len()];
+    for (k, &o) in order.iter().enumerate() {
+        new_id[old(o)] = k as u32;
+    }
+    *positions = order.par_iter().map(|&o| positions[old(o)]).collect();
+    remap.par_iter_mut().for_each(|r| {
+        if *r != u32::MAX {
+            *r = new_id[*r as usize];
+        }
+    });
 }
 
 /// Whether a welded triangle has no area that its `f32` corners can resolve: twice its
@@ -254,24 +288,25 @@ fn drop_duplicate_triangles(mesh: &mut WeldedMesh) {
             out
         })
         .collect();
-    drop(by_min);
-    if copies.is_empty() {
-        return;
-    }
     let mut duplicate = vec![false; mesh.triangles.len()];
     for &t in &copies {
         duplicate[t as usize] = true;
     }
-    fn keep<T>(v: &mut Vec<T>, duplicate: &[bool]) {
-        let mut i = 0;
-        v.retain(|_| {
-            i += 1;
-            !duplicate[i - 1]
-        });
-    }
-    keep(&mut mesh.triangles, &duplicate);
-    keep(&mut mesh.triangle_objects, &duplicate);
-    keep(&mut mesh.triangle_materials, &duplicate);
+    // The triangles in bucket order: by smallest vertex, which is Morton order.
+    let order: Vec<u32> = by_min
+        .items()
+        .iter()
+        .copied()
+        .filter(|&t| !duplicate[t as usize])
+        .collect();
+    drop(by_min);
+    let take = |xs: &[u32]| order.par_iter().map(|&t| xs[t as usize]).collect();
+    mesh.triangle_objects = take(&mesh.triangle_objects);
+    mesh.triangle_materials = take(&mesh.triangle_materials);
+    mesh.triangles = order
+        .par_iter()
+        .map(|&t| mesh.triangles[t as usize])
+        .collect();
     mesh.duplicate_triangles = copies.len();
 }
 
@@ -566,7 +601,48 @@ mod tests {
         .unwrap();
         assert_eq!(w.duplicate_triangles, 3);
         assert_eq!(w.triangles.len(), 49 + 1);
-        assert_eq!(w.triangles[49], [3, 4, 5]);
+        // The first copy kept, in its own winding (over the renumbered vertices).
+        let at = |v: usize| w.remap[v];
+        assert!(w.triangles.contains(&[at(3), at(4), at(5)]));
+        assert!(!w.triangles.contains(&[at(5), at(4), at(3)]));
+        assert!(!w.triangles.contains(&[at(4), at(5), at(3)]));
+    }
+
+    #[test]
+    fn welded_vertices_come_in_morton_order_and_triangles_by_smallest_vertex() {
+        // A 20 × 20 grid of quads, its vertices and triangles in a scrambled order.
+        let n = 21u32;
+        let scramble = |i: u32, m: u32| (i * 7919 + 13) % m;
+        let mut p = vec![DVec3::ZERO; (n * n) as usize];
+        for i in 0..n * n {
+            p[scramble(i, n * n) as usize] = DVec3::new((i % n) as f64, (i / n) as f64, 0.0);
+        }
+        let v = |x: u32, y: u32| scramble(y * n + x, n * n);
+        let mut tris = vec![[0; 3]; (2 * (n - 1) * (n - 1)) as usize];
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                let q = 2 * (y * (n - 1) + x);
+                let m = tris.len() as u32;
+                tris[scramble(q, m) as usize] = [v(x, y), v(x + 1, y), v(x + 1, y + 1)];
+                tris[scramble(q + 1, m) as usize] = [v(x, y), v(x + 1, y + 1), v(x, y + 1)];
+            }
+        }
+        let w = weld(&Mesh::from_triangles(p, tris), &WeldOptions::default()).unwrap();
+        assert_eq!(w.positions.len(), (n * n) as usize);
+        // Morton order, cell by cell: cells of 1/1024 of the extent hold one point each.
+        let scale = Vec3::splat((1u32 << 21) as f32 - 1.0) / 20.0;
+        let code = |q: Vec3| crate::bvh::morton_of(q, Vec3::splat(-10.0), scale) >> 33;
+        assert!(w.positions.windows(2).all(|p| code(p[0]) < code(p[1])));
+        let smallest = |t: &[u32; 3]| t[0].min(t[1]).min(t[2]);
+        assert!(w
+            .triangles
+            .windows(2)
+            .all(|t| smallest(&t[0]) <= smallest(&t[1])));
+        // Still the grid: each source vertex maps to the welded vertex at its position.
+        for i in 0..n * n {
+            let q = w.to_file_coords(w.positions[w.remap[scramble(i, n * n) as usize] as usize]);
+            assert_eq!(q, DVec3::new((i % n) as f64, (i / n) as f64, 0.0));
+        }
     }
 
     #[test]
