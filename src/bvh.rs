@@ -190,6 +190,32 @@ impl MeshBvh {
         })
     }
 
+    /// How many faces (but those `ignore` accepts) `ray` passes through within its
+    /// `[tmin, tmax]`, counting each once; `None` when that is in doubt: a hit within
+    /// `margin` of either end of the ray, within twice [`RAY_BARY_EPS`] of a triangle's
+    /// sides (where a ray through a shared edge meets both triangles), or a face the
+    /// ray grazes (seen within 1e-4 of edge-on) near it. No hit counted, no doubt: the
+    /// ray of [`MeshBvh::misses`] from `tmin + margin` misses too.
+    pub fn count(&self, ray: Ray, margin: f32, ignore: impl Fn(u32) -> bool) -> Option<u32> {
+        let (mut hits, mut doubt) = (0u32, false);
+        self.bvh.ray_traverse_anyhit(ray, |ray, k| {
+            if doubt {
+                return;
+            }
+            for i in self.leaf_range(k as u32, 1) {
+                if ignore(self.faces[i]) {
+                    continue;
+                }
+                match crossing(&self.tris[i], ray, margin) {
+                    Crossing::Miss => {}
+                    Crossing::Hit => hits += 1,
+                    Crossing::Doubt => doubt = true,
+                }
+            }
+        });
+        (!doubt).then_some(hits)
+    }
+
     /// The nearest hit on `ray`: its distance and face.
     pub fn closest(&self, ray: Ray) -> Option<(f32, u32)> {
         let mut hit = obvhs::ray::RayHit::none();
@@ -224,6 +250,55 @@ impl MeshBvh {
     /// Number of BVH primitives (clusters).
     pub fn clusters(&self) -> usize {
         self.start.len() - 1
+    }
+}
+
+/// What a counting ray makes of one triangle.
+enum Crossing {
+    Miss,
+    Hit,
+    Doubt,
+}
+
+/// [`crate::visibility::intersect`] for counting: a hit clearly inside the triangle
+/// and clearly between the ray's ends, a clear miss, or neither.
+#[inline]
+fn crossing(tri: &Triangle, ray: &Ray, margin: f32) -> Crossing {
+    const GRAZE: f32 = 1e-4;
+    let e1 = tri.v1 - tri.v0;
+    let e2 = tri.v2 - tri.v0;
+    let p = ray.direction.cross(e2);
+    let det = e1.dot(p);
+    let n = e1.cross(e2);
+    if !(det.abs() > GRAZE * n.length()) {
+        // Seen (almost) edge-on: in doubt wherever the ray passes the triangle's box.
+        let b = corner_bounds([tri.v0, tri.v1, tri.v2]);
+        let b = Aabb::new(b.min - margin, b.max + margin);
+        return if b.intersect_ray(ray) < f32::INFINITY {
+            Crossing::Doubt
+        } else {
+            Crossing::Miss
+        };
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - tri.v0;
+    let u = s.dot(p) * inv;
+    let q = s.cross(e1);
+    let v = ray.direction.dot(q) * inv;
+    let w = 1.0 - u - v;
+    let t = e2.dot(q) * inv;
+    let eps = 2.0 * crate::visibility::RAY_BARY_EPS;
+    let (inside, outside) = (u.min(v).min(w) > eps, u.min(v).min(w) < -eps);
+    let (between, beyond) = (
+        t > ray.tmin + margin && t < ray.tmax - margin,
+        t < ray.tmin - margin || t > ray.tmax + margin,
+    );
+    if outside || beyond {
+        Crossing::Miss
+    } else if inside && between {
+        Crossing::Hit
+    } else {
+        Crossing::Doubt
     }
 }
 
@@ -318,5 +393,57 @@ mod tests {
             bvh.each_hit(ray, |g, _| all.push(g));
             assert_eq!(all, vec![f as u32]);
         }
+    }
+
+    /// A counting ray counts each of a stack of squares it passes once, ignores the
+    /// faces it is told to, and is in doubt through a square's diagonal (the edge its two
+    /// triangles share), near a face at either end, and along a face seen edge-on.
+    #[test]
+    fn counting_rays_count_each_face_once_or_doubt() {
+        let (mut positions, mut triangles) = (Vec::new(), Vec::new());
+        for z in 0..5u32 {
+            let base = positions.len() as u32;
+            for (x, y) in [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)] {
+                positions.push(Vec3::new(x, y, z as f32));
+            }
+            triangles.push([base, base + 1, base + 2]);
+            triangles.push([base, base + 2, base + 3]);
+        }
+        // A wall at x = 6, edge-on to rays along z.
+        let base = positions.len() as u32;
+        for (y, z) in [(0.0, -1.0), (4.0, -1.0), (4.0, 5.0), (0.0, 5.0)] {
+            positions.push(Vec3::new(6.0, y, z));
+        }
+        triangles.push([base, base + 1, base + 2]);
+        triangles.push([base, base + 2, base + 3]);
+        let bvh = MeshBvh::new(&positions, &triangles);
+        let up =
+            |x: f32, y: f32, z: f32, len: f32| Ray::new(Vec3A::new(x, y, z), Vec3A::Z, 0.0, len);
+        let margin = 1e-3;
+        // From below the stack, past it: all five squares, once each.
+        assert_eq!(
+            bvh.count(up(1.0, 3.0, -0.5, 10.0), margin, |_| false),
+            Some(5)
+        );
+        // From between the second and third, to z = 3.5: two of them.
+        assert_eq!(
+            bvh.count(up(1.0, 3.0, 1.5, 2.0), margin, |_| false),
+            Some(2)
+        );
+        // Ignoring the faces of the square at z = 2 (faces 4 and 5).
+        assert_eq!(
+            bvh.count(up(1.0, 3.0, 1.5, 2.0), margin, |f| f / 2 == 2),
+            Some(1)
+        );
+        // Through the diagonals the triangles share, from a face itself, to a face.
+        assert_eq!(bvh.count(up(2.0, 2.0, -0.5, 10.0), margin, |_| false), None);
+        assert_eq!(bvh.count(up(1.0, 3.0, 1.0, 10.0), margin, |_| false), None);
+        assert_eq!(bvh.count(up(1.0, 3.0, 1.5, 0.5), margin, |_| false), None);
+        // Along the wall, and beside it.
+        assert_eq!(bvh.count(up(6.0, 2.0, -0.5, 10.0), margin, |_| false), None);
+        assert_eq!(
+            bvh.count(up(7.0, 2.0, -0.5, 10.0), margin, |_| false),
+            Some(0)
+        );
     }
 }

@@ -47,9 +47,11 @@ pub struct LineOptions {
     /// Chains stop where one object (part) meets another and every polyline names its
     /// object, so that outputs can group lines by part. Default: false.
     pub group_by_object: bool,
-    /// Pieces that meet at a vertex where nothing changes share one ray (see
-    /// [`crate::visibility`]); off, every piece casts its own. The same drawing up to
-    /// pieces whose own ray is numerically doubtful; off is for checking. Default: true.
+    /// Pieces that meet at a vertex where nothing changes share one ray, and (without
+    /// the occlusion buffer) one counting ray decides every piece its count can be
+    /// carried to (see [`crate::visibility`]); off, every piece casts its own. The same
+    /// drawing up to pieces whose own ray is numerically doubtful; off is for checking.
+    /// Default: true.
     pub shared_rays: bool,
 }
 
@@ -368,6 +370,29 @@ impl Model {
     }
 }
 
+impl Model {
+    /// How many faces lie between point `p` (centred frame) and the eye, ignoring the
+    /// faces `ignore` accepts: its quantitative invisibility, 0 exactly when
+    /// [`Model::is_visible_ignoring`] (with no `near`) sees it. `None` when the count is
+    /// in doubt (see [`MeshBvh::count`]): a face within a few ray offsets of `p` or of
+    /// the eye, a ray through a mesh edge or along a face.
+    pub fn count_between(
+        &self,
+        cam: &Camera,
+        p: Vec3,
+        ignore: impl Fn(u32) -> bool,
+    ) -> Option<u32> {
+        let (dir, dist) = cam.toward_eye(p);
+        let offset = RAY_OFFSET_REL * self.mesh.diagonal as f32;
+        if dist <= 8.0 * offset {
+            return None;
+        }
+        // From `p` itself: hits nearer than the offset are doubtful, not skipped.
+        let ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), 0.0, dist);
+        self.bvh.count(ray, 2.0 * offset, ignore)
+    }
+}
+
 /// How near an edge's end a triangle must pass (relative to the model's size) to count
 /// as touching it: the end then joins no other edge's visibility (see
 /// [`crate::visibility`]).
@@ -678,6 +703,18 @@ impl<'a> Lines<'a> {
                     near: SMOOTH_NEAR_EDGES * longest,
                 }
             }
+        }
+    }
+
+    /// The quantitative invisibility of point `p` on a line whose rays ignore `own`
+    /// ([`Model::count_between`]); `None` when in doubt, and for smooth contours
+    /// (whose rays skip the surface near them).
+    pub fn count_between(&self, cam: &Camera, own: &Own, p: Vec3) -> Option<u32> {
+        let model = self.model;
+        match own {
+            Own::Two(two) => model.count_between(cam, p, |f| two.contains(&f)),
+            Own::Faces(faces) => model.count_between(cam, p, |f| faces.contains(&f)),
+            Own::Ring { .. } => None,
         }
     }
 

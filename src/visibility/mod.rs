@@ -18,9 +18,15 @@
 //! Fewer rays, each shortcut exact where it is taken and the ray cast where it is not
 //! sure: an occlusion buffer proves pieces hidden ([`Occlusion`]); crossing a contour
 //! into the side of the face that covers what is behind it hides the piece after (and
-//! crossing out of it, the piece before); and pieces of different edges that meet at a
+//! crossing out of it, the piece before); pieces of different edges that meet at a
 //! vertex where nothing changes share one ray (`visibility/links.rs`), so a chain of edges with no
-//! split along it costs one ray, not one per edge.
+//! split along it costs one ray, not one per edge; and without the occlusion buffer,
+//! quantitative invisibility (Appel 1967: how many faces lie between a point and the eye)
+//! is carried across every split and vertex where its change is clear-cut (a clean
+//! crossing of a contour in front: ±2 for a silhouette, ±1 for a boundary; a vertex whose
+//! fan covers each edge by a clear count of faces), so one counting ray decides a whole
+//! web of pieces. Where a count is in doubt, or two paths disagree, every piece there
+//! casts its own ray.
 
 use glam::{Vec2, Vec3};
 use obvhs::ray::Ray;
@@ -105,7 +111,7 @@ pub fn intersect(tri: &Triangle, ray: &Ray) -> f32 {
 
 /// Per worker: contour ids near the edge, split parameters, and the splits where the
 /// edge enters and leaves a contour's covering face.
-type Scratch = (Vec<u32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<Part>);
+type Scratch = (Vec<u32>, Vec<(f32, i8)>, Vec<f32>, Vec<f32>, Vec<Part>);
 
 /// The result of the visibility stage.
 #[derive(Clone, Debug, Default)]
@@ -140,6 +146,10 @@ struct Segment {
     /// covers what is behind it there (a silhouette's front face, a boundary's one
     /// face), where that is clear-cut: the side an edge enters when it is hidden.
     cover: Option<Vec2>,
+    /// The faces on the covering side: 2 for a silhouette, 1 for a boundary. Crossing
+    /// into that side adds them to the quantitative invisibility, crossing out of it
+    /// takes them away.
+    weight: i8,
 }
 
 impl Segment {
@@ -174,7 +184,8 @@ pub enum Occlusion {
     Auto,
     /// Always.
     On,
-    /// Never: one ray per piece.
+    /// Never, and no counting rays either: one ray per piece (or per group of pieces
+    /// that share one), the plain reference the others are checked against.
     Off,
 }
 
@@ -202,6 +213,7 @@ pub fn resolve(
     // (assemblies, where most creases are hidden inside the model); on scans its raster
     // costs more than the rays it saves. Back faces of closed components the eye is
     // outside of always lie behind a front face of their own: no need to draw them.
+    let auto = occlusion == Occlusion::Auto;
     let use_occlusion = match occlusion {
         Occlusion::Auto => cls.candidates.len() * OCCLUSION_MIN_RATIO >= topo.triangles.len(),
         Occlusion::On => true,
@@ -251,17 +263,17 @@ pub fn resolve(
                 return None;
             }
             // The covering face: a manifold silhouette's front face, a boundary's face.
-            let cover_face = match edge.topology {
-                EdgeTopology::Boundary => Some(edge.faces[0]),
+            let (cover_face, weight) = match edge.topology {
+                EdgeTopology::Boundary => (Some(edge.faces[0]), 1),
                 EdgeTopology::Manifold => {
                     let [f0, f1] = edge.faces.map(|f| cls.front[f as usize]);
                     match (f0, f1) {
-                        (true, false) => Some(edge.faces[0]),
-                        (false, true) => Some(edge.faces[1]),
-                        _ => None,
+                        (true, false) => (Some(edge.faces[0]), 2),
+                        (false, true) => (Some(edge.faces[1]), 2),
+                        _ => (None, 0),
                     }
                 }
-                _ => None,
+                _ => (None, 0),
             };
             let cover = cover_face.and_then(|f| {
                 let t = topo.triangles[f as usize];
@@ -284,6 +296,7 @@ pub fn resolve(
                 wa,
                 wb,
                 cover,
+                weight,
             })
         })
         .collect();
@@ -311,6 +324,7 @@ pub fn resolve(
                         t1: th,
                         mid: 0.5 * (tl + th),
                         hidden: true,
+                        step: UNKNOWN,
                     }),
                     proven: proven as u16,
                     ..Split::default()
@@ -328,8 +342,8 @@ pub fn resolve(
                     return hidden_whole(true);
                 }
                 splits.clear();
-                splits.push(tl);
-                splits.push(th);
+                splits.push((tl, UNKNOWN));
+                splits.push((th, UNKNOWN));
                 entering.clear();
                 leaving.clear();
                 let image_len = (b - a).length();
@@ -394,7 +408,6 @@ pub fn resolve(
                         if dc > dp + depth_eps {
                             continue;
                         }
-                        splits.push(t);
                         near_end(&mut joins, t, end_dt);
                         // Crossing a contour in front into the side its covering face
                         // lies on: the edge goes behind that face, and stays behind the
@@ -405,6 +418,7 @@ pub fn resolve(
                         // crossing only: inside both segments, not along them.
                         // (Not for a smooth contour: it lies up to a chord error
                         // behind the surface it was interpolated from.)
+                        let mut delta = UNKNOWN;
                         if let Some(cover) = s.cover.filter(|_| !smooth) {
                             let sd = s.b - s.a;
                             let (turn, side) = (sd.perp_dot(b - a), sd.perp_dot(cover - s.a));
@@ -413,12 +427,19 @@ pub fn resolve(
                                 && u_frac > 1e-3
                                 && u_frac < 1.0 - 1e-3
                                 && turn.abs() > 1e-3 * sd.length() * (b - a).length();
+                            // The count changes by the contour's faces only away from
+                            // the edge's ends, where the faces around its vertices lie
+                            // within the rays' offset.
+                            let inner = t > tl + end_dt && t < th - end_dt;
                             if clean && turn.signum() == side.signum() {
                                 entering.push(t);
+                                delta = if inner { s.weight } else { UNKNOWN };
                             } else if clean {
                                 leaving.push(t);
+                                delta = if inner { -s.weight } else { UNKNOWN };
                             }
                         }
+                        splits.push((t, delta));
                     }
                 }
 
@@ -433,30 +454,45 @@ pub fn resolve(
                         near_end(&mut joins, t, end_dt.max(touch_dt));
                     }
                     let (lo, hi) = (tl.max(touch_dt), th.min(1.0 - touch_dt));
-                    splits.extend(ts.iter().filter(|&&t| t > lo && t < hi));
+                    splits.extend(
+                        ts.iter()
+                            .filter(|&&t| t > lo && t < hi)
+                            .map(|&t| (t, UNKNOWN)),
+                    );
                 });
 
-                splits.sort_unstable_by(f32::total_cmp);
+                splits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
                 // An entering split decides the piece after it, a leaving split the
                 // piece before it, only when no other split lies near it (the merge
                 // below could move the piece's ends).
                 let isolated = |t: f32| {
-                    let k = splits.partition_point(|&x| x < t);
+                    let k = splits.partition_point(|x| x.0 < t);
                     let near = 4.0 * SPLIT_EPS;
-                    (k == 0 || t - splits[k - 1] > near)
-                        && splits.get(k + 1).is_none_or(|&n| n - t > near)
-                        && splits.get(k) == Some(&t)
+                    (k == 0 || t - splits[k - 1].0 > near)
+                        && splits.get(k + 1).is_none_or(|n| n.0 - t > near)
+                        && splits.get(k).map(|x| x.0) == Some(t)
                 };
                 entering.retain(|&t| isolated(t));
                 leaving.retain(|&t| isolated(t));
                 parts.clear();
                 let (mut proven, mut entered) = (0, 0);
-                let mut start = splits[0];
+                let mut start = splits[0].0;
+                // The change of quantitative invisibility over the splits since the last
+                // part's middle (see `Part::step`).
+                let mut step = 0i8;
+                let add = |step: &mut i8, d: i8| {
+                    *step = match (*step, d) {
+                        (UNKNOWN, _) | (_, UNKNOWN) => UNKNOWN,
+                        (a, b) if (a as i16 + b as i16).abs() > MAX_STEP as i16 => UNKNOWN,
+                        (a, b) => a + b,
+                    }
+                };
                 // A piece this much shorter than a pixel in the image cannot be seen: it
                 // takes its predecessor's answer instead of a ray of its own.
                 let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
-                for (k, &t) in splits[1..].iter().enumerate() {
+                for (k, &(t, delta)) in splits[1..].iter().enumerate() {
                     if t - start <= SPLIT_EPS {
+                        add(&mut step, delta);
                         continue;
                     }
                     let last_split = k + 2 == splits.len();
@@ -464,6 +500,7 @@ pub fn resolve(
                         if let Some(last) = parts.last_mut() {
                             last.t1 = t;
                             start = t;
+                            add(&mut step, delta);
                             continue;
                         }
                     }
@@ -485,8 +522,11 @@ pub fn resolve(
                         t1: t,
                         mid: mid_t,
                         hidden,
+                        step: if parts.is_empty() { UNKNOWN } else { step },
                     });
                     start = t;
+                    step = 0;
+                    add(&mut step, delta);
                 }
                 if let Some(last) = parts.last_mut() {
                     // Absorb a sliver left at the end by the epsilon merge.
@@ -537,20 +577,44 @@ pub fn resolve(
     let hidden: Vec<bool> = (0..owner.len() as u32)
         .map(|k| part_at(k).1.hidden)
         .collect();
-    let pairs = if shared_rays {
-        links::joins(lines, camera, ends)
+    // Counts carry across splits and vertices (step 4) only where the automatic choice
+    // built no occlusion buffer: [`Occlusion::Off`] is the plain reference.
+    let counted = shared_rays && auto && occlusion.is_none();
+    let (pairs, vertex_steps) = if shared_rays {
+        links::joins(lines, camera, ends, counted)
     } else {
-        Vec::new()
+        Default::default()
     };
     let groups = links::Groups::new(hidden, pairs);
 
-    // 4. One ray per group that no shortcut decided.
-    let answers = groups.resolve(|k| {
+    // 4. One ray per group that no shortcut decided, or one counting ray per web of
+    // groups linked by known changes of quantitative invisibility. (Not with the
+    // occlusion buffer: a contour it proved hidden splits nothing, so the counts would
+    // miss its change where an edge passes behind it.)
+    let mut steps = vertex_steps;
+    if counted {
+        steps.extend((0..owner.len() as u32).filter_map(|k| {
+            let (c, part) = part_at(k);
+            (k > first[c] && part.step != UNKNOWN).then_some((k, k - 1, part.step))
+        }));
+    }
+    let at_mid = |k: u32| {
         let (c, part) = part_at(k);
         let edge = cls.candidates[c].edge;
         let (p, q) = lines.points(edge);
-        lines.is_visible(camera, &lines.own(edge), p.lerp(q, part.mid))
-    });
+        (lines.own(edge), p.lerp(q, part.mid))
+    };
+    let answers = groups.resolve_counted(
+        &steps,
+        |k| {
+            let (own, p) = at_mid(k);
+            lines.count_between(camera, &own, p)
+        },
+        |k| {
+            let (own, p) = at_mid(k);
+            lines.is_visible(camera, &own, p)
+        },
+    );
 
     // 5. The pieces, consecutive ones of an edge merged where their answers agree.
     let mut pieces: Vec<Piece> = Vec::new();
@@ -605,7 +669,17 @@ struct Part {
     t1: f32,
     mid: f32,
     hidden: bool,
+    /// How the quantitative invisibility at `mid` exceeds that at the previous part's
+    /// `mid`: the sum of the changes at the splits between them, [`UNKNOWN`] when one
+    /// of them is not a clean crossing of a contour in front (or for the first part).
+    step: i8,
 }
+
+/// A change of quantitative invisibility that is not known.
+const UNKNOWN: i8 = i8::MIN;
+/// Known changes beyond ±this count as unknown (far beyond any real one between two
+/// parts).
+const MAX_STEP: i8 = 100;
 
 /// A candidate's parts: most have one, many none (no allocation for either).
 #[derive(Default)]
