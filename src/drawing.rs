@@ -96,6 +96,10 @@ pub struct Timings {
     pub write: f64,
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
 /// Counts describing the mesh and the work done for a drawing.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct Stats {
@@ -127,6 +131,11 @@ pub struct Stats {
     /// Pieces that took the answer of a piece they meet at a vertex where nothing
     /// changes, without a ray of their own.
     pub shared_rays: usize,
+    /// With [`LineOptions::check_shortcuts`](crate::LineOptions): pieces whose shortcut
+    /// answer differs from their own ray where their own count is clear-cut (0 when
+    /// all is well, and always 0 without checking; not written to JSON then).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub shortcut_disagreements: usize,
     /// Per-stage times.
     pub timings_ms: Timings,
 }

@@ -635,6 +635,7 @@ pub fn picture_svg(model: &Model, camera: &Camera, report: &Report) -> String {
         false,
         Default::default(),
         true,
+        false,
     );
 
     // Group pieces by colour and width: one <path> per group.

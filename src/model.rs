@@ -53,6 +53,12 @@ pub struct LineOptions {
     /// drawing up to pieces whose own ray is numerically doubtful; off is for checking.
     /// Default: true.
     pub shared_rays: bool,
+    /// Checking: every piece a shortcut decided (a shared ray, a carried count, a
+    /// crossing, the occlusion buffer) also casts its own ray and counting ray, and
+    /// [`Stats::shortcut_disagreements`](crate::Stats) counts those whose answer differs
+    /// from their own ray where their own count is clear-cut. Slow; for tests. Default:
+    /// false.
+    pub check_shortcuts: bool,
 }
 
 impl Default for LineOptions {
@@ -67,6 +73,7 @@ impl Default for LineOptions {
             contours: Contours::Mesh,
             group_by_object: false,
             shared_rays: true,
+            check_shortcuts: false,
         }
     }
 }
@@ -287,12 +294,14 @@ impl Model {
             keep_hidden,
             lines.occlusion,
             lines.shared_rays,
+            lines.check_shortcuts,
         );
         stats.timings_ms.visibility = ms(t.elapsed());
         stats.rays = vis.rays;
         stats.proven_hidden = vis.proven_hidden;
         stats.entered_hidden = vis.entered_hidden;
         stats.shared_rays = vis.shared_rays;
+        stats.shortcut_disagreements = vis.disagreements;
 
         let t = Instant::now();
         let mut polylines =

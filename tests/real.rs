@@ -501,6 +501,49 @@ fn shared_rays_change_next_to_nothing() {
     assert!(shared_rays * 4 < rays * 3, "{shared_rays} of {rays}");
 }
 
+/// Every shortcut (a ray shared at a vertex, a count carried across crossings and
+/// vertices, a crossing into a covering face, the occlusion buffer) gives each piece
+/// the answer of its own ray wherever that ray's count is clear-cut (not grazing a face,
+/// not through a mesh edge, nothing within a few ray offsets of the piece): on scans,
+/// CAD parts and LEGO, from the five views of [`views_around`]. And the counts carry
+/// far: where no buffer is built (the scans, the rocker arm, the wingnut), half the rays
+/// or fewer than with vertex sharing alone (2.7–8× fewer).
+#[test]
+fn shortcuts_agree_with_their_own_rays() {
+    for name in [
+        "stanford-bunny.obj",
+        "fandisk.obj",
+        "rocker-arm.obj",
+        "os-wingnut.obj",
+        "spot.obj",
+        "ldraw-car.obj",
+        "ldraw-part-3649-split.obj",
+    ] {
+        let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
+        let (mut counted, mut plain) = (0, 0);
+        for (k, view) in views_around(&m).iter().enumerate() {
+            let lines = linework::LineOptions {
+                hidden: HiddenLines::Dashed,
+                check_shortcuts: true,
+                ..Default::default()
+            };
+            let d = m.draw(view, &lines).unwrap();
+            assert_eq!(d.stats.shortcut_disagreements, 0, "{name}, view {k}");
+            counted += d.stats.rays;
+            let lines = linework::LineOptions {
+                occlusion: linework::Occlusion::Off,
+                ..lines
+            };
+            plain += m.draw(view, &lines).unwrap().stats.rays;
+        }
+        eprintln!("{name}: {counted} rays with counts, {plain} with shared rays alone");
+        // (Fandisk and the LEGO models have the buffer on some or all views.)
+        if !name.starts_with("ldraw") && name != "fandisk.obj" {
+            assert!(counted * 2 <= plain, "{name}: {counted} of {plain}");
+        }
+    }
+}
+
 /// One `Model` drawn from several threads at once gives what it gives one view at a
 /// time (the piercing cache fills concurrently).
 #[test]

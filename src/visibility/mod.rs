@@ -129,6 +129,9 @@ pub struct Visibility {
     /// Pieces that took the answer of a piece they meet at a vertex where nothing
     /// changes, without a ray of their own.
     pub shared_rays: usize,
+    /// When checking: parts whose answer differs from their own ray where their own
+    /// count is clear-cut.
+    pub disagreements: usize,
 }
 
 /// A projected contour edge: its image a→b is the part `[tl, th]` of the 3D edge, with
@@ -198,6 +201,7 @@ pub fn resolve(
     keep_hidden: bool,
     occlusion: Occlusion,
     shared_rays: bool,
+    check: bool,
 ) -> Visibility {
     let model = lines.model;
     let mesh = &model.mesh;
@@ -427,16 +431,17 @@ pub fn resolve(
                                 && u_frac > 1e-3
                                 && u_frac < 1.0 - 1e-3
                                 && turn.abs() > 1e-3 * sd.length() * (b - a).length();
-                            // The count changes by the contour's faces only away from
-                            // the edge's ends, where the faces around its vertices lie
-                            // within the rays' offset.
-                            let inner = t > tl + end_dt && t < th - end_dt;
+                            // Only away from the edge's ends (by JOIN_TOL_PX): the
+                            // faces around its vertices lie within the rays' offset
+                            // there, and a piece between the crossing and the vertex is
+                            // a sliver whose own ray may see past the face.
+                            let clean = clean && t > tl + end_dt && t < th - end_dt;
                             if clean && turn.signum() == side.signum() {
                                 entering.push(t);
-                                delta = if inner { s.weight } else { UNKNOWN };
+                                delta = s.weight;
                             } else if clean {
                                 leaving.push(t);
-                                delta = if inner { -s.weight } else { UNKNOWN };
+                                delta = -s.weight;
                             }
                         }
                         splits.push((t, delta));
@@ -616,6 +621,20 @@ pub fn resolve(
         },
     );
 
+    let disagreements = if check {
+        (0..owner.len() as u32)
+            .into_par_iter()
+            .filter(|&k| {
+                let (own, p) = at_mid(k);
+                let answer = answers.visible(k);
+                answer != lines.is_visible(camera, &own, p)
+                    && lines.count_between(camera, &own, p).is_some()
+            })
+            .count()
+    } else {
+        0
+    };
+
     // 5. The pieces, consecutive ones of an edge merged where their answers agree.
     let mut pieces: Vec<Piece> = Vec::new();
     for (c, (s, cand)) in splits.iter().zip(&cls.candidates).enumerate() {
@@ -658,6 +677,7 @@ pub fn resolve(
         shared_rays: answers.shared,
         proven_hidden: splits.iter().map(|s| s.proven as usize).sum(),
         entered_hidden: splits.iter().map(|s| s.entered as usize).sum(),
+        disagreements,
     }
 }
 
