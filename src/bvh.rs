@@ -190,30 +190,35 @@ impl MeshBvh {
         })
     }
 
-    /// How many faces (but those `ignore` accepts) `ray` passes through within its
-    /// `[tmin, tmax]`, counting each once; `None` when that is in doubt: a hit within
-    /// `margin` of either end of the ray, within twice [`RAY_BARY_EPS`] of a triangle's
-    /// sides (where a ray through a shared edge meets both triangles), or a face the
-    /// ray grazes (seen within 1e-4 of edge-on) near it. No hit counted, no doubt: the
-    /// ray of [`MeshBvh::misses`] from `tmin + margin` misses too.
-    pub fn count(&self, ray: Ray, margin: f32, ignore: impl Fn(u32) -> bool) -> Option<u32> {
-        let (mut hits, mut doubt) = (0u32, false);
-        self.bvh.ray_traverse_anyhit(ray, |ray, k| {
-            if doubt {
-                return;
-            }
+    /// Whether a face (but those `ignore` accepts) clearly lies on `ray` within its
+    /// `[tmin, tmax]`: `Some(true)` for one clearly inside its triangle and clearly
+    /// between the ray's ends, `Some(false)` for none and no doubt, `None` for none but
+    /// a doubtful one: a hit within `margin` of either end of the ray, within twice
+    /// [`RAY_BARY_EPS`] of a triangle's sides (where a ray through a shared edge meets
+    /// both triangles, or slips between them), or a face the ray grazes (seen within
+    /// 1e-4 of edge-on) near it. `Some(false)`: the ray of [`MeshBvh::misses`] from
+    /// `tmin + margin` misses too; `Some(true)`: it hits.
+    pub fn blocked(&self, ray: Ray, margin: f32, ignore: impl Fn(u32) -> bool) -> Option<bool> {
+        let mut doubt = false;
+        let missed = self.bvh.ray_traverse_miss(ray, |ray, k| {
             for i in self.leaf_range(k as u32, 1) {
                 if ignore(self.faces[i]) {
                     continue;
                 }
                 match crossing(&self.tris[i], ray, margin) {
                     Crossing::Miss => {}
-                    Crossing::Hit => hits += 1,
+                    // Any distance below `tmax` ends the traversal.
+                    Crossing::Hit => return ray.tmin,
                     Crossing::Doubt => doubt = true,
                 }
             }
+            f32::INFINITY
         });
-        (!doubt).then_some(hits)
+        match (missed, doubt) {
+            (false, _) => Some(true),
+            (true, false) => Some(false),
+            (true, true) => None,
+        }
     }
 
     /// The nearest hit on `ray`: its distance and face.
@@ -260,7 +265,7 @@ enum Crossing {
     Doubt,
 }
 
-/// [`crate::visibility::intersect`] for counting: a hit clearly inside the triangle
+/// [`crate::visibility::intersect`] for [`MeshBvh::blocked`]: a hit clearly inside the triangle
 /// and clearly between the ray's ends, a clear miss, or neither.
 #[inline]
 fn crossing(tri: &Triangle, ray: &Ray, margin: f32) -> Crossing {
@@ -395,11 +400,12 @@ mod tests {
         }
     }
 
-    /// A counting ray counts each of a stack of squares it passes once, ignores the
-    /// faces it is told to, and is in doubt through a square's diagonal (the edge its two
-    /// triangles share), near a face at either end, and along a face seen edge-on.
+    /// A clear ray finds a stack of squares in its way, ignores the faces it is told
+    /// to, and is in doubt through a square's diagonal (the edge its two triangles
+    /// share), near a face at either end, and along a face seen edge-on — unless a face
+    /// clearly lies in its way anyway.
     #[test]
-    fn counting_rays_count_each_face_once_or_doubt() {
+    fn clear_rays_find_faces_in_the_way_or_doubt() {
         let (mut positions, mut triangles) = (Vec::new(), Vec::new());
         for z in 0..5u32 {
             let base = positions.len() as u32;
@@ -420,30 +426,27 @@ mod tests {
         let up =
             |x: f32, y: f32, z: f32, len: f32| Ray::new(Vec3A::new(x, y, z), Vec3A::Z, 0.0, len);
         let margin = 1e-3;
-        // From below the stack, past it: all five squares, once each.
-        assert_eq!(
-            bvh.count(up(1.0, 3.0, -0.5, 10.0), margin, |_| false),
-            Some(5)
-        );
-        // From between the second and third, to z = 3.5: two of them.
-        assert_eq!(
-            bvh.count(up(1.0, 3.0, 1.5, 2.0), margin, |_| false),
-            Some(2)
-        );
+        let blocked = |ray: Ray, ignore: &dyn Fn(u32) -> bool| bvh.blocked(ray, margin, ignore);
+        // From below the stack, past it; between two squares; above it.
+        assert_eq!(blocked(up(1.0, 3.0, -0.5, 10.0), &|_| false), Some(true));
+        assert_eq!(blocked(up(1.0, 3.0, 1.5, 1.0), &|_| false), Some(true));
+        assert_eq!(blocked(up(1.0, 3.0, 1.5, 0.4), &|_| false), Some(false));
+        assert_eq!(blocked(up(1.0, 3.0, 4.5, 10.0), &|_| false), Some(false));
         // Ignoring the faces of the square at z = 2 (faces 4 and 5).
         assert_eq!(
-            bvh.count(up(1.0, 3.0, 1.5, 2.0), margin, |f| f / 2 == 2),
-            Some(1)
+            blocked(up(1.0, 3.0, 1.5, 1.0), &|f| f / 2 == 2),
+            Some(false)
         );
-        // Through the diagonals the triangles share, from a face itself, to a face.
-        assert_eq!(bvh.count(up(2.0, 2.0, -0.5, 10.0), margin, |_| false), None);
-        assert_eq!(bvh.count(up(1.0, 3.0, 1.0, 10.0), margin, |_| false), None);
-        assert_eq!(bvh.count(up(1.0, 3.0, 1.5, 0.5), margin, |_| false), None);
+        // Through the top square's diagonal, from a face, to a face: in doubt; but
+        // through the diagonals of the whole stack, its squares' diagonals all doubtful.
+        assert_eq!(blocked(up(2.0, 2.0, 3.5, 1.0), &|_| false), None);
+        assert_eq!(blocked(up(2.0, 2.0, -0.5, 10.0), &|_| false), None);
+        assert_eq!(blocked(up(1.0, 3.0, 4.0, 10.0), &|_| false), None);
+        assert_eq!(blocked(up(1.0, 3.0, 3.5, 0.5), &|_| false), None);
+        // From a face, but with another square clearly in the way.
+        assert_eq!(blocked(up(1.0, 3.0, 3.0, 10.0), &|_| false), Some(true));
         // Along the wall, and beside it.
-        assert_eq!(bvh.count(up(6.0, 2.0, -0.5, 10.0), margin, |_| false), None);
-        assert_eq!(
-            bvh.count(up(7.0, 2.0, -0.5, 10.0), margin, |_| false),
-            Some(0)
-        );
+        assert_eq!(blocked(up(6.0, 2.0, -0.5, 10.0), &|_| false), None);
+        assert_eq!(blocked(up(7.0, 2.0, -0.5, 10.0), &|_| false), Some(false));
     }
 }

@@ -380,17 +380,18 @@ impl Model {
 }
 
 impl Model {
-    /// How many faces lie between point `p` (centred frame) and the eye, ignoring the
-    /// faces `ignore` accepts: its quantitative invisibility, 0 exactly when
-    /// [`Model::is_visible_ignoring`] (with no `near`) sees it. `None` when the count is
-    /// in doubt (see [`MeshBvh::count`]): a face within a few ray offsets of `p` or of
-    /// the eye, a ray through a mesh edge or along a face.
-    pub fn count_between(
+    /// Whether point `p` (centred frame) is clearly seen from the eye, ignoring the
+    /// faces `ignore` accepts: `Some(true)` when no face lies between it and the eye,
+    /// `Some(false)` when one clearly does, `None` when that is in doubt (see
+    /// [`MeshBvh::blocked`]): a face within a few ray offsets of `p` or of the eye, a
+    /// ray through a mesh edge or along a face, and no face clearly in the way. Where
+    /// it answers, [`Model::is_visible_ignoring`] (with no `near`) answers the same.
+    pub fn clearly_seen(
         &self,
         cam: &Camera,
         p: Vec3,
         ignore: impl Fn(u32) -> bool,
-    ) -> Option<u32> {
+    ) -> Option<bool> {
         let (dir, dist) = cam.toward_eye(p);
         let offset = RAY_OFFSET_REL * self.mesh.diagonal as f32;
         if dist <= 8.0 * offset {
@@ -398,7 +399,7 @@ impl Model {
         }
         // From `p` itself: hits nearer than the offset are doubtful, not skipped.
         let ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), 0.0, dist);
-        self.bvh.count(ray, 2.0 * offset, ignore)
+        self.bvh.blocked(ray, 2.0 * offset, ignore).map(|b| !b)
     }
 }
 
@@ -715,14 +716,14 @@ impl<'a> Lines<'a> {
         }
     }
 
-    /// The quantitative invisibility of point `p` on a line whose rays ignore `own`
-    /// ([`Model::count_between`]); `None` when in doubt, and for smooth contours
-    /// (whose rays skip the surface near them).
-    pub fn count_between(&self, cam: &Camera, own: &Own, p: Vec3) -> Option<u32> {
+    /// Whether point `p` on a line whose rays ignore `own` is clearly seen
+    /// ([`Model::clearly_seen`]); `None` when in doubt, and for smooth contours (whose
+    /// rays skip the surface near them).
+    pub fn clearly_seen(&self, cam: &Camera, own: &Own, p: Vec3) -> Option<bool> {
         let model = self.model;
         match own {
-            Own::Two(two) => model.count_between(cam, p, |f| two.contains(&f)),
-            Own::Faces(faces) => model.count_between(cam, p, |f| faces.contains(&f)),
+            Own::Two(two) => model.clearly_seen(cam, p, |f| two.contains(&f)),
+            Own::Faces(faces) => model.clearly_seen(cam, p, |f| faces.contains(&f)),
             Own::Ring { .. } => None,
         }
     }

@@ -10,9 +10,9 @@
 //!
 //! Beyond that, Appel's quantitative-invisibility walk: where the faces around a vertex
 //! cover its edges by clear-cut counts, or an edge crosses a contour cleanly, the count
-//! of faces in front changes by a known amount, and [`Groups::resolve_counted`] carries
-//! one counting ray's answer across the whole web of groups so linked, with every
-//! doubtful count or disagreement left to the groups' own rays.
+//! of faces in front changes by a known amount, and [`Groups::resolve_counted`] decides
+//! the whole web of groups so linked with one ray, at the groups with the fewest faces in
+//! front, every disagreement or doubtful ray left to the groups' own rays.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -42,42 +42,141 @@ pub(super) fn joins(
     let model = lines.model;
     let (positions, triangles) = (&model.mesh.positions, &model.topology.triangles);
     let faces = model.vertex_faces();
-    let per_vertex: Vec<(Vec<(u32, u32)>, Vec<(u32, u32, i8)>)> = ends
-        .par_chunk_by(|a, b| a.vertex == b.vertex)
+    ends.par_chunk_by(|a, b| a.vertex == b.vertex)
         .filter(|ends| ends.len() > 1)
-        .map(|ends| {
-            let v = ends[0].vertex;
-            let pv = positions[v as usize];
-            let fan = faces.of(v);
-            let cover = |e: &End| fan_cover(positions, triangles, camera, fan, v, pv, e.other);
-            let (mut pairs, mut steps) = (Vec::new(), Vec::new());
-            let (mut head, mut reference) = (None, None);
-            for e in ends {
-                let c = cover(e);
-                if c == Some(0) {
-                    match head {
-                        None => head = Some(e.part),
-                        Some(h) => pairs.push((h, e.part)),
+        .fold(
+            || (Vec::new(), Vec::new(), Vec::new()),
+            |(mut pairs, mut steps, mut fan), ends| {
+                let v = ends[0].vertex;
+                let pv = positions[v as usize];
+                let r = camera.toward_eye(pv).0;
+                Fan::around(&mut fan, positions, triangles, faces.of(v), v, pv, r);
+                let (mut head, mut reference) = (None, None);
+                for e in ends {
+                    let c = Fan::cover(&fan, positions, pv, r, e.other);
+                    if c == Some(0) {
+                        match head {
+                            None => head = Some(e.part),
+                            Some(h) => pairs.push((h, e.part)),
+                        }
+                    }
+                    match (c, reference) {
+                        (Some(c), None) if with_steps => reference = Some((e.part, c)),
+                        (Some(c), Some((r, rc))) if !(c == 0 && rc == 0) => {
+                            let d = (c as i64 - rc as i64).clamp(-100, 100) as i8;
+                            steps.push((e.part, r, d))
+                        }
+                        _ => {}
                     }
                 }
-                match (c, reference) {
-                    (Some(c), None) if with_steps => reference = Some((e.part, c)),
-                    (Some(c), Some((r, rc))) if !(c == 0 && rc == 0) => {
-                        steps.push((e.part, r, (c as i64 - rc as i64).clamp(-100, 100) as i8))
-                    }
-                    _ => {}
-                }
+                (pairs, steps, fan)
+            },
+        )
+        .map(|(pairs, steps, _)| (pairs, steps))
+        .reduce(
+            || (Vec::new(), Vec::new()),
+            |(mut p, mut s), (p2, s2)| {
+                p.extend(p2);
+                s.extend(s2);
+                (p, s)
+            },
+        )
+}
+
+/// A face around a vertex `v`, (v, a, b), as [`Fan::cover`] tests it: its unit normal
+/// and the normal's component toward the eye, and the dual vectors that give a
+/// direction's coordinates along its sides (`α = g·ua`, `β = g·ub` for `g = α·(a − v) +
+/// β·(b − v)`, scaled by the sides' lengths).
+#[derive(Clone, Copy)]
+struct Fan {
+    a: u32,
+    b: u32,
+    normal: Vec3,
+    toward_eye: f32,
+    ua: Vec3,
+    ub: Vec3,
+}
+
+impl Fan {
+    /// The faces of `fan` around `v` (at `pv`, the eye along `r`) that have an area.
+    fn around(
+        out: &mut Vec<Fan>,
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        fan: &[u32],
+        v: u32,
+        pv: Vec3,
+        r: Vec3,
+    ) {
+        out.clear();
+        for &f in fan {
+            let t = triangles[f as usize];
+            let i = (t[1] == v) as usize + 2 * (t[2] == v) as usize;
+            let (a, b) = (t[(i + 1) % 3], t[(i + 2) % 3]);
+            let (ea, eb) = (positions[a as usize] - pv, positions[b as usize] - pv);
+            let n = ea.cross(eb);
+            let nn = n.length_squared();
+            if nn == 0.0 {
+                // No ray ever hits a face without area.
+                continue;
             }
-            (pairs, steps)
-        })
-        .collect();
-    let mut pairs = Vec::new();
-    let mut steps = Vec::new();
-    for (p, s) in per_vertex {
-        pairs.extend(p);
-        steps.extend(s);
+            let normal = n / nn.sqrt();
+            out.push(Fan {
+                a,
+                b,
+                normal,
+                toward_eye: normal.dot(r),
+                ua: eb.cross(n) * (ea.length() / nn),
+                ub: n.cross(ea) * (eb.length() / nn),
+            });
+        }
     }
-    (pairs, steps)
+
+    /// How many faces around vertex `v` (at `pv`; its faces as [`Fan::around`] found
+    /// them), other than the edge's own, hide the edge `v → w` right beside `pv`; `None`
+    /// when one of them is in doubt. The ray toward the eye from `pv + δ·(pw − pv)`, for small δ, meets the plane of face
+    /// (v, a, b) at `pv + δ·g`, with `g = d + λ·r` (`d` the edge's direction, `r` toward
+    /// the eye, `λ = −n·d / n·r`); it hits the face when `λ > 0` (the plane is in front)
+    /// and `g` lies inside the face's corner at `v` (`g = α·(a − v) + β·(b − v)` with
+    /// `α, β > 0`). Doubtful: faces seen edge-on, an edge along the view ray or in a face's
+    /// plane (λ near 0), `g` on the corner's sides. The edge's own faces are those with `w`
+    /// as a vertex.
+    fn cover(fan: &[Fan], positions: &[Vec3], pv: Vec3, r: Vec3, w: u32) -> Option<u32> {
+        let d = (positions[w as usize] - pv).normalize_or_zero();
+        if d == Vec3::ZERO || d.dot(r).abs() > 1.0 - 1e-6 {
+            return None;
+        }
+        let mut covering = 0;
+        for face in fan {
+            if face.a == w || face.b == w {
+                continue;
+            }
+            let nr = face.toward_eye;
+            if nr.abs() < EDGE_ON {
+                return None;
+            }
+            let lambda = -face.normal.dot(d) / nr;
+            if lambda < -MARGIN {
+                // The face's plane lies behind the edge there.
+                continue;
+            }
+            let g = d + lambda * r;
+            let gl = g.length();
+            if gl < 1e-6 {
+                return None;
+            }
+            let (alpha, beta) = (g.dot(face.ua) / gl, g.dot(face.ub) / gl);
+            if alpha < -MARGIN || beta < -MARGIN {
+                // Beside the face's corner.
+                continue;
+            }
+            if lambda <= MARGIN || alpha <= MARGIN || beta <= MARGIN {
+                return None;
+            }
+            covering += 1;
+        }
+        Some(covering)
+    }
 }
 
 /// Whether no face around vertex `v` other than the edge `v → w`'s own can hide that
@@ -95,15 +194,8 @@ fn fan_clear(
     fan_cover(positions, triangles, camera, fan, v, pv, w) == Some(0)
 }
 
-/// How many faces around vertex `v` (at `pv`, its faces `fan`), other than the edge's
-/// own, hide the edge `v → w` right beside `pv`; `None` when one of them is in doubt.
-/// The ray toward the eye from `pv + δ·(pw − pv)`, for small δ, meets the plane of face
-/// (v, a, b) at `pv + δ·g`, with `g = d + λ·r` (`d` the edge's direction, `r` toward
-/// the eye, `λ = −n·d / n·r`); it hits the face when `λ > 0` (the plane is in front)
-/// and `g` lies inside the face's corner at `v` (`g = α·(a − v) + β·(b − v)` with
-/// `α, β > 0`). Doubtful: faces seen edge-on, an edge along the view ray or in a face's
-/// plane (λ near 0), `g` on the corner's sides. The edge's own faces are those with `w`
-/// as a vertex.
+/// [`Fan::cover`] of the faces `fan` around `v` (at `pv`).
+#[cfg(test)]
 fn fan_cover(
     positions: &[Vec3],
     triangles: &[[u32; 3]],
@@ -113,53 +205,10 @@ fn fan_cover(
     pv: Vec3,
     w: u32,
 ) -> Option<u32> {
-    let d = (positions[w as usize] - pv).normalize_or_zero();
     let r = camera.toward_eye(pv).0;
-    if d == Vec3::ZERO || d.dot(r).abs() > 1.0 - 1e-6 {
-        return None;
-    }
-    let mut covering = 0;
-    for &f in fan {
-        let t = triangles[f as usize];
-        let i = (t[1] == v) as usize + 2 * (t[2] == v) as usize;
-        let (a, b) = (t[(i + 1) % 3], t[(i + 2) % 3]);
-        if a == w || b == w {
-            continue;
-        }
-        let (ea, eb) = (positions[a as usize] - pv, positions[b as usize] - pv);
-        let n = ea.cross(eb);
-        let nn = n.length_squared();
-        if nn == 0.0 {
-            // No ray ever hits a face without area.
-            continue;
-        }
-        let nh = n / nn.sqrt();
-        let (nr, nd) = (nh.dot(r), nh.dot(d));
-        if nr.abs() < EDGE_ON {
-            return None;
-        }
-        let lambda = -nd / nr;
-        if lambda < -MARGIN {
-            // The face's plane lies behind the edge there.
-            continue;
-        }
-        let g = d + lambda * r;
-        let gl = g.length();
-        if gl < 1e-6 {
-            return None;
-        }
-        let alpha = g.cross(eb).dot(n) / nn * ea.length() / gl;
-        let beta = ea.cross(g).dot(n) / nn * eb.length() / gl;
-        if alpha < -MARGIN || beta < -MARGIN {
-            // Beside the face's corner.
-            continue;
-        }
-        if lambda <= MARGIN || alpha <= MARGIN || beta <= MARGIN {
-            return None;
-        }
-        covering += 1;
-    }
-    Some(covering)
+    let mut faces = Vec::new();
+    Fan::around(&mut faces, positions, triangles, fan, v, pv, r);
+    Fan::cover(&faces, positions, pv, r, w)
 }
 
 /// Parts in groups (a union–find whose roots are each group's smallest part), with
@@ -243,17 +292,20 @@ impl Groups {
 
 impl Groups {
     /// [`Groups::resolve`], with quantitative invisibility (QI: how many faces lie
-    /// between a part and the eye) carried across the splits whose change is known:
-    /// `steps` holds `(part, previous part, change)`, QI(part) = QI(previous) + change.
-    /// Groups linked by steps form a component; one counting ray (`count`, `None` when
-    /// in doubt) at one of its groups gives every group its QI, seen exactly when 0. A
-    /// component whose count is in doubt, or whose steps disagree (two paths giving one
-    /// group different counts, a count below 0, a group a shortcut proved hidden given
-    /// 0), falls back to one `ray` per group.
+    /// between a part and the eye) carried across the splits and vertices where its
+    /// change is known: `steps` holds `(part, previous part, change)`, QI(part) =
+    /// QI(previous) + change. Groups linked by steps form a component, and the steps
+    /// give each group its QI relative to the component's least. Only the groups at
+    /// that least level can be seen, and only if nothing lies in front of them: one
+    /// `clear` ray at one of them (`Some(true)` nothing in front, `Some(false)` a face
+    /// clearly in front, `None` in doubt) decides the whole component, and a group at
+    /// that level that a shortcut proved hidden decides it with no ray at all. A
+    /// component whose steps disagree (two paths giving a group different levels), or
+    /// whose ray is in doubt, falls back to one `ray` per group.
     pub fn resolve_counted(
         &self,
         steps: &[(u32, u32, i8)],
-        count: impl Fn(u32) -> Option<u32> + Sync,
+        clear: impl Fn(u32) -> Option<bool> + Sync,
         ray: impl Fn(u32) -> bool + Sync,
     ) -> Answers {
         if steps.is_empty() {
@@ -264,136 +316,146 @@ impl Groups {
             .iter()
             .map(|&(a, b, d)| (self.root[a as usize], self.root[b as usize], d))
             .collect();
-        // Components of the groups (each named by its smallest group).
-        let mut comp: Vec<u32> = (0..n as u32).collect();
-        fn find(comp: &mut [u32], mut k: u32) -> u32 {
-            while comp[k as usize] != k {
-                let up = comp[comp[k as usize] as usize];
-                comp[k as usize] = up;
-                k = up;
-            }
-            k
-        }
-        for &(a, b, _) in &links {
-            let (ra, rb) = (find(&mut comp, a), find(&mut comp, b));
-            comp[ra.max(rb) as usize] = ra.min(rb);
-        }
-        for k in 0..n {
-            comp[k] = comp[comp[k] as usize];
-        }
-        // Per component: its seed (the first group a ray must decide), and whether it
-        // links more than one group.
-        let is_group = |k: usize| self.root[k] == k as u32;
-        let asks = |k: usize| is_group(k) && !self.group_hidden[k];
-        let mut seed = vec![u32::MAX; n];
-        let mut linked = vec![false; n];
-        for &(a, b, _) in &links {
-            if a != b {
-                linked[comp[a as usize] as usize] = true;
-            }
-        }
-        for k in (0..n).filter(|&k| asks(k)) {
-            let c = comp[k] as usize;
-            if seed[c] == u32::MAX {
-                seed[c] = k as u32;
-            }
-        }
-        // 1. A counting ray per linked component's seed, a plain ray per lone group.
-        #[derive(Clone, Copy)]
-        enum First {
-            None,
-            Seen(bool),
-            Count(Option<u32>),
-        }
-        let first: Vec<First> = (0..n)
-            .into_par_iter()
-            .with_min_len(64)
-            .map(|k| {
-                let c = comp[k] as usize;
-                if !asks(k) {
-                    First::None
-                } else if !linked[c] {
-                    First::Seen(ray(k as u32))
-                } else if seed[c] == k as u32 {
-                    First::Count(count(k as u32))
-                } else {
-                    First::None
-                }
-            })
-            .collect();
-        // 2. The counts carried along the steps, component by component.
         let adjacent = crate::csr::Csr::build(n, |emit| {
             for (i, &(a, b, _)) in links.iter().enumerate() {
                 emit(a as usize, i as u32);
                 emit(b as usize, i as u32);
             }
         });
-        let mut qi = vec![u32::MAX; n];
-        let mut sound = vec![true; n];
+        let is_group = |k: usize| self.root[k] == k as u32;
+        let asks = |k: usize| is_group(k) && !self.group_hidden[k];
+
+        // 1. Per component (walked from its smallest group): each group's level, and
+        // whether the steps agree.
+        const NONE: i32 = i32::MIN;
+        let mut level = vec![NONE; n];
+        // Per component: its groups (a run of `members`), and how it is decided.
+        let mut members: Vec<u32> = Vec::new();
+        let mut components: Vec<(usize, usize, Decide)> = Vec::new();
         let mut stack = Vec::new();
-        for (k, f) in first.iter().enumerate() {
-            let First::Count(counted) = *f else { continue };
-            let c = comp[k] as usize;
-            let Some(q) = counted else {
-                sound[c] = false;
+        for g in 0..n {
+            if !is_group(g) || level[g] != NONE || adjacent.row(g).is_empty() {
                 continue;
-            };
-            qi[k] = q;
-            stack.push(k as u32);
-            while let Some(g) = stack.pop() {
-                for &i in adjacent.row(g as usize) {
+            }
+            let start = members.len();
+            let mut sound = true;
+            level[g] = 0;
+            stack.push(g as u32);
+            while let Some(h) = stack.pop() {
+                members.push(h);
+                for &i in adjacent.row(h as usize) {
                     let (a, b, d) = links[i as usize];
                     // QI(a) = QI(b) + d.
-                    let (other, want) = if a == g {
-                        (b, qi[g as usize] as i64 - d as i64)
+                    let (other, want) = if a == h {
+                        (b, level[h as usize] - d as i32)
                     } else {
-                        (a, qi[g as usize] as i64 + d as i64)
+                        (a, level[h as usize] + d as i32)
                     };
-                    let known = qi[other as usize];
-                    if want < 0
-                        || (want == 0 && self.group_hidden[other as usize])
-                        || (known != u32::MAX && known as i64 != want)
-                    {
-                        sound[c] = false;
-                    } else if known == u32::MAX {
-                        qi[other as usize] = want as u32;
+                    let known = level[other as usize];
+                    if known == NONE {
+                        level[other as usize] = want;
                         stack.push(other);
+                    } else if known != want {
+                        sound = false;
                     }
                 }
-                if !sound[c] {
-                    break;
-                }
             }
-            stack.clear();
-        }
-        // 3. Every other group: its carried count, or its own ray where there is none.
-        let seen: Vec<(bool, bool)> = (0..n)
-            .into_par_iter()
-            .with_min_len(64)
-            .map(|k| {
-                let c = comp[k] as usize;
-                match first[k] {
-                    First::Seen(s) => (s, true),
-                    First::Count(Some(q)) => (q == 0, true),
-                    First::Count(None) => (ray(k as u32), true),
-                    First::None if !asks(k) => (false, false),
-                    First::None if sound[c] && qi[k] != u32::MAX => (qi[k] == 0, false),
-                    First::None => (ray(k as u32), true),
+            let group = &members[start..];
+            let decide = if !sound {
+                Decide::OwnRays
+            } else {
+                let least = group.iter().map(|&h| level[h as usize]).min().unwrap();
+                let mut at_least = group.iter().filter(|&&h| level[h as usize] == least);
+                if at_least.clone().any(|&h| self.group_hidden[h as usize]) {
+                    // Proven hidden at the least level: every group is.
+                    Decide::Hidden
+                } else {
+                    Decide::Ray(*at_least.next().unwrap(), least)
                 }
-            })
+            };
+            components.push((start, members.len(), decide));
+        }
+
+        // 2. One clear ray per component that needs one, one plain ray per lone group
+        // (in one parallel pass).
+        let lone: Vec<u32> = (0..n)
+            .filter(|&k| asks(k) && level[k] == NONE)
+            .map(|k| k as u32)
             .collect();
-        let rays = seen.iter().filter(|s| s.1).count()
-            + first
-                .iter()
-                .filter(|f| matches!(f, First::Count(None)))
-                .count();
-        let visible = self.root.iter().map(|&r| seen[r as usize].0).collect();
+        let asked: Vec<(u32, bool)> = components
+            .iter()
+            .filter_map(|c| match c.2 {
+                Decide::Ray(seed, _) => Some((seed, true)),
+                _ => None,
+            })
+            .chain(lone.iter().map(|&k| (k, false)))
+            .collect();
+        let answered: Vec<Option<bool>> = asked
+            .par_iter()
+            .with_min_len(64)
+            .map(
+                |&(k, component)| {
+                    if component {
+                        clear(k)
+                    } else {
+                        Some(ray(k))
+                    }
+                },
+            )
+            .collect();
+        let mut seen = vec![false; n];
+        let mut rays = asked.len();
+        for (&(k, component), &a) in asked.iter().zip(&answered) {
+            if !component {
+                seen[k as usize] = a == Some(true);
+            }
+        }
+        // 3. The components: their least level seen or not, or every group's own ray.
+        let mut own_rays: Vec<u32> = Vec::new();
+        let mut answers = answered.iter();
+        for &(start, end, decide) in &components {
+            let group = &members[start..end];
+            match decide {
+                Decide::Hidden => {}
+                Decide::Ray(_, least) => match answers.next().unwrap() {
+                    Some(true) => {
+                        for &h in group.iter().filter(|&&h| level[h as usize] == least) {
+                            seen[h as usize] = true;
+                        }
+                    }
+                    Some(false) => {}
+                    None => own_rays.extend(group.iter().filter(|&&h| asks(h as usize))),
+                },
+                Decide::OwnRays => own_rays.extend(group.iter().filter(|&&h| asks(h as usize))),
+            }
+        }
+        let own: Vec<bool> = own_rays
+            .par_iter()
+            .with_min_len(64)
+            .map(|&k| ray(k))
+            .collect();
+        for (&k, &s) in own_rays.iter().zip(&own) {
+            seen[k as usize] = s;
+        }
+        rays += own_rays.len();
+        let visible = self.root.iter().map(|&r| seen[r as usize]).collect();
         Answers {
             visible,
             rays,
-            shared: self.undecided - rays.min(self.undecided),
+            shared: self.undecided.saturating_sub(rays),
         }
     }
+}
+
+/// How a component of linked groups is decided.
+#[derive(Clone, Copy)]
+enum Decide {
+    /// A group at the least level is proven hidden: all are.
+    Hidden,
+    /// One clear ray at this group, at this least level.
+    Ray(u32, i32),
+    /// The steps disagree: each group's own ray.
+    OwnRays,
 }
 
 #[cfg(test)]
@@ -471,22 +533,23 @@ mod tests {
         assert_eq!(seen, [true, true, true, false, false, false]);
     }
 
-    /// One counting ray decides every group its count reaches through the steps;
-    /// where steps disagree, or the count is in doubt, each group casts its own ray.
+    /// One ray at the least level decides every group its steps reach; where the
+    /// steps disagree, or that ray is in doubt, each group casts its own ray.
     #[test]
     fn a_count_carries_across_steps_unless_they_disagree() {
         // Parts 0–1 joined; 2, 3, 5 alone; 4 known hidden. Steps: QI(2) = QI(1) + 2,
-        // QI(3) = QI(2) − 2, QI(4) = QI(3) + 1; 5 is linked to nothing.
+        // QI(3) = QI(2) − 2, QI(4) = QI(3) + 1; 5 is linked to nothing. Levels: 0 and
+        // 3 at 0, 4 at 1, 2 at 2.
         let hidden = vec![false, false, false, false, true, false];
         let groups = Groups::new(hidden, vec![(0, 1)]);
         let steps = [(2, 1, 2), (3, 2, -2), (4, 3, 1)];
-        let run = |steps: &[(u32, u32, i8)], count: Option<u32>| {
-            let (counted, rayed) = (Mutex::new(Vec::new()), Mutex::new(Vec::new()));
+        let run = |steps: &[(u32, u32, i8)], clear: Option<bool>| {
+            let (cleared, rayed) = (Mutex::new(Vec::new()), Mutex::new(Vec::new()));
             let answers = groups.resolve_counted(
                 steps,
                 |k| {
-                    counted.lock().unwrap().push(k);
-                    count
+                    cleared.lock().unwrap().push(k);
+                    clear
                 },
                 |k| {
                     rayed.lock().unwrap().push(k);
@@ -496,25 +559,27 @@ mod tests {
             let seen: Vec<bool> = (0..6).map(|k| answers.visible(k)).collect();
             let mut rayed = rayed.into_inner().unwrap();
             rayed.sort();
-            (seen, counted.into_inner().unwrap(), rayed, answers.rays)
+            (seen, cleared.into_inner().unwrap(), rayed, answers.rays)
         };
-        // Counted 0 at group 0: 2 is behind two faces, 3 in front again.
-        let (seen, counted, rayed, rays) = run(&steps, Some(0));
+        // Nothing in front of group 0: 3 is seen too, 2 and 4 behind faces.
+        let (seen, cleared, rayed, rays) = run(&steps, Some(true));
         assert_eq!(seen, [true, true, false, true, false, true]);
-        assert_eq!((counted, rayed, rays), (vec![0], vec![5], 2));
-        // Counted 1 at group 0: 3 would be behind one face, 2 behind three.
-        let (seen, ..) = run(&steps, Some(1));
+        assert_eq!((cleared, rayed, rays), (vec![0], vec![5], 2));
+        // A face in front of group 0: all four hidden.
+        let (seen, ..) = run(&steps, Some(false));
         assert_eq!(seen, [false, false, false, false, false, true]);
         // A step that contradicts the others (QI(3) = QI(0) + 1): every group its own ray.
         let bad = [(2, 1, 2), (3, 2, -2), (4, 3, 1), (3, 0, 1)];
-        let (seen, _, rayed, rays) = run(&bad, Some(0));
+        let (seen, cleared, rayed, rays) = run(&bad, Some(true));
+        assert!(cleared.is_empty());
+        assert_eq!((rayed, rays), (vec![0, 2, 3, 5], 4));
+        assert_eq!(seen, [false, false, false, true, false, true]);
+        // 4 proven hidden at group 0's level: 0 (and 1) are hidden too, with no ray.
+        let (seen, cleared, rayed, _) = run(&[(4, 1, 0)], Some(true));
+        assert!(cleared.is_empty());
         assert_eq!(rayed, [2, 3, 5]);
-        assert_eq!(rays, 4);
-        assert_eq!(seen, [true, true, false, true, false, true]);
-        // 4 proven hidden but counted 0: the steps cannot be right.
-        let (_, _, rayed, _) = run(&[(4, 1, 0)], Some(0));
-        assert_eq!(rayed, [2, 3, 5]);
-        // The count in doubt: rays for all, the seed's too.
+        assert_eq!(seen, [false, false, false, true, false, true]);
+        // The clear ray in doubt: every group its own ray, the seed's too.
         let (seen, _, rayed, rays) = run(&steps, None);
         assert_eq!(rayed, [0, 2, 3, 5]);
         assert_eq!(rays, 5);

@@ -613,7 +613,7 @@ pub fn resolve(
         &steps,
         |k| {
             let (own, p) = at_mid(k);
-            lines.count_between(camera, &own, p)
+            lines.clearly_seen(camera, &own, p)
         },
         |k| {
             let (own, p) = at_mid(k);
@@ -628,7 +628,7 @@ pub fn resolve(
                 let (own, p) = at_mid(k);
                 let answer = answers.visible(k);
                 answer != lines.is_visible(camera, &own, p)
-                    && lines.count_between(camera, &own, p).is_some()
+                    && lines.clearly_seen(camera, &own, p).is_some()
             })
             .count()
     } else {
