@@ -224,12 +224,19 @@ fn classify_impl(
     smooth: bool,
 ) -> Classification {
     let borders = kinds.contains(LineKind::Border) && parts.len() == topo.triangles.len();
-    let front: Vec<bool> = topo
-        .triangles
-        .par_iter()
-        .zip(&topo.normals)
-        .map(|(t, &n)| camera.is_front_facing(n, positions[t[0] as usize]))
-        .collect();
+    // (An orthographic view needs only the normals: half the memory to read.)
+    let front: Vec<bool> = if camera.is_perspective() {
+        topo.triangles
+            .par_iter()
+            .zip(&topo.normals)
+            .map(|(t, &n)| camera.is_front_facing(n, positions[t[0] as usize]))
+            .collect()
+    } else {
+        topo.normals
+            .par_iter()
+            .map(|&n| camera.is_front_facing(n, Vec3::ZERO))
+            .collect()
+    };
     // Per block of edges, in parallel: its candidates and contours, in edge order.
     const BLOCK: usize = 1 << 14;
     let blocks: Vec<(Vec<Candidate>, Vec<u32>)> = topo

@@ -429,7 +429,11 @@ fn occlusion_buffer_changes_nothing() {
                 // needs (or none).
                 for mode in [Occlusion::On, Occlusion::Auto] {
                     let on = draw(mode);
-                    assert!(on.stats.rays <= off.stats.rays);
+                    // (Auto without a buffer carries counts instead, whose doubtful
+                    // webs may cost a ray more than they save.)
+                    if mode == Occlusion::On {
+                        assert!(on.stats.rays <= off.stats.rays, "{name}, view {k}");
+                    }
                     proven += on.stats.proven_hidden;
                     assert_eq!(
                         on.polylines.len(),

@@ -2,6 +2,7 @@
 //! uniform grid that finds the contours near an edge without trying all pairs.
 
 use glam::Vec2;
+use rayon::prelude::*;
 
 use super::Segment;
 use crate::csr::Csr;
@@ -76,9 +77,22 @@ impl Grid {
             ny,
             cells: Csr::default(),
         };
+        // The cells each segment passes, found on both cores (in segment order), then
+        // sorted into rows.
+        let entries: Vec<(u32, u32)> = segments
+            .par_iter()
+            .enumerate()
+            .fold(Vec::new, |mut out, (id, s)| {
+                grid.visit(s.a, s.b, |c| out.push((c as u32, id as u32)));
+                out
+            })
+            .reduce(Vec::new, |mut a, b| {
+                a.extend(b);
+                a
+            });
         grid.cells = Csr::build((nx * ny) as usize, |emit| {
-            for (id, s) in segments.iter().enumerate() {
-                grid.visit(s.a, s.b, |c| emit(c, id as u32));
+            for &(c, id) in &entries {
+                emit(c as usize, id);
             }
         });
         grid
