@@ -194,7 +194,7 @@ impl MeshBvh {
     /// `[tmin, tmax]`: `Some(true)` for one clearly inside its triangle and clearly
     /// between the ray's ends, `Some(false)` for none and no doubt, `None` for none but
     /// a doubtful one: a hit within `margin` of either end of the ray, within twice
-    /// [`RAY_BARY_EPS`] of a triangle's sides (where a ray through a shared edge meets
+    /// [`RAY_BARY_EPS`](crate::visibility::RAY_BARY_EPS) of a triangle's sides (where a ray through a shared edge meets
     /// both triangles, or slips between them), or a face the ray grazes (seen within
     /// 1e-4 of edge-on) near it. `Some(false)`: the ray of [`MeshBvh::misses`] from
     /// `tmin + margin` misses too; `Some(true)`: it hits.
@@ -275,7 +275,8 @@ fn crossing(tri: &Triangle, ray: &Ray, margin: f32) -> Crossing {
     let p = ray.direction.cross(e2);
     let det = e1.dot(p);
     let n = e1.cross(e2);
-    if !(det.abs() > GRAZE * n.length()) {
+    // (A NaN determinant counts as grazing too.)
+    if det.abs() <= GRAZE * n.length() || det.is_nan() {
         // Seen (almost) edge-on: in doubt wherever the ray passes the triangle's box.
         let b = corner_bounds([tri.v0, tri.v1, tri.v2]);
         let b = Aabb::new(b.min - margin, b.max + margin);

@@ -21,6 +21,10 @@ use super::End;
 use crate::camera::Camera;
 use crate::model::Lines;
 
+/// `(part, previous part, change)`: the quantitative invisibility of `part` is that of
+/// `previous part` plus `change` (see [`Groups::resolve_counted`]).
+pub(super) type Step = (u32, u32, i8);
+
 /// Faces seen this close to edge-on (cosine) make a vertex doubtful.
 const EDGE_ON: f32 = 1e-4;
 /// Relative margin of the tests in [`fan_clear`]: an edge's image within about a
@@ -37,7 +41,7 @@ pub(super) fn joins(
     camera: &Camera,
     mut ends: Vec<End>,
     with_steps: bool,
-) -> (Vec<(u32, u32)>, Vec<(u32, u32, i8)>) {
+) -> (Vec<(u32, u32)>, Vec<Step>) {
     ends.par_sort_unstable_by_key(|e| (e.vertex, e.part));
     let model = lines.model;
     let (positions, triangles) = (&model.mesh.positions, &model.topology.triangles);
@@ -304,7 +308,7 @@ impl Groups {
     /// whose ray is in doubt, falls back to one `ray` per group.
     pub fn resolve_counted(
         &self,
-        steps: &[(u32, u32, i8)],
+        steps: &[Step],
         clear: impl Fn(u32) -> Option<bool> + Sync,
         ray: impl Fn(u32) -> bool + Sync,
     ) -> Answers {
@@ -312,7 +316,7 @@ impl Groups {
             return self.resolve(ray);
         }
         let n = self.root.len();
-        let links: Vec<(u32, u32, i8)> = steps
+        let links: Vec<Step> = steps
             .iter()
             .map(|&(a, b, d)| (self.root[a as usize], self.root[b as usize], d))
             .collect();
