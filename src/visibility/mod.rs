@@ -600,7 +600,7 @@ pub fn resolve(
     if counted {
         steps.extend((0..owner.len() as u32).filter_map(|k| {
             let (c, part) = part_at(k);
-            (k > first[c] && part.step != UNKNOWN).then_some((k, k - 1, part.step))
+            (k > first[c] && part.step != UNKNOWN).then(|| (k, k - 1, part.step))
         }));
     }
     let at_mid = |k: u32| {
