@@ -95,6 +95,8 @@ pub struct Model {
     intersections: std::sync::OnceLock<IntersectionLines>,
     /// The faces around each vertex, built the first time a view asks.
     vertex_faces: std::sync::OnceLock<crate::adjacency::VertexFaces>,
+    /// Cones of normals over blocks of faces and edges, built the first time a view asks.
+    facing: std::sync::OnceLock<crate::classify::FacingBlocks>,
     /// Per-corner normals for the last crease angle smooth contours were drawn with.
     wedges: Mutex<Option<Arc<Wedges>>>,
     /// Unique in the process: what caches of this model's data (the GPU's fill
@@ -210,6 +212,7 @@ impl Model {
             piercings,
             intersections: Default::default(),
             vertex_faces: Default::default(),
+            facing: Default::default(),
             wedges: Default::default(),
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
@@ -266,6 +269,7 @@ impl Model {
                 BorderBy::Material => &self.mesh.triangle_materials,
             },
             smooth,
+            Some(self.facing_blocks()),
         );
         let contour = smooth.then(|| {
             let wedges = self.wedges(lines.crease_angle_deg);
@@ -751,6 +755,14 @@ impl Model {
             slot.store(PiercingCache::UNKNOWN, Relaxed);
         }
         lists.clear();
+    }
+
+    /// The cones of normals that decide blocks of faces and edges at once, built on the
+    /// first call and kept.
+    pub(crate) fn facing_blocks(&self) -> &crate::classify::FacingBlocks {
+        self.facing.get_or_init(|| {
+            crate::classify::FacingBlocks::new(&self.topology, &self.mesh.positions)
+        })
     }
 
     /// The faces around each vertex, built on the first call and kept.

@@ -683,3 +683,77 @@ fn crossing_into_a_contours_face_decides_pieces_without_rays() {
         );
     }
 }
+
+/// Blocks of faces and edges decided by their cones of normals classify every view as
+/// each face and edge tested on its own does: orthographic and perspective views from
+/// all around, near and far, the eye inside the model's box too. And they decide most
+/// of a smooth mesh: two fifths of the bunny's edges in its iso view (the rest lie near
+/// its silhouette, or on patches whose normals spread too far).
+#[test]
+fn facing_blocks_classify_as_each_edge_does() {
+    use linework::classify::{classify, FacingBlocks};
+    for name in [
+        "stanford-bunny.obj",
+        "fandisk.obj",
+        "newell-teapot-patches.obj",
+        "ldraw-car.obj",
+        "rocker-arm.obj",
+    ] {
+        let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
+        let topo = &m.topology;
+        let blocks = FacingBlocks::new(topo, &m.mesh.positions);
+        let mut views = views_around(&m);
+        // Eyes on a spiral around the centre, from inside the box to far away.
+        for k in 0..40 {
+            let a = k as f64 * 2.4;
+            let z = 1.0 - 2.0 * (k as f64 + 0.5) / 40.0;
+            let r = (1.0 - z * z).sqrt();
+            let dist = [0.3, 0.8, 2.0, 10.0][k % 4] * m.mesh.diagonal;
+            let dir = DVec3::new(r * a.cos(), z, r * a.sin());
+            views.push(CameraOptions {
+                eye: Some(m.mesh.center + dir * dist),
+                perspective_fov_deg: (k % 3 != 0).then_some(60.0),
+                ..Default::default()
+            });
+        }
+        let crease = LineOptions::default().crease_angle_deg;
+        let mut decided = 0;
+        for (k, view) in views.iter().enumerate() {
+            let cam = m.camera(view).unwrap();
+            let eye_outside = m.eye_outside(&cam);
+            let run = |b| {
+                classify(
+                    topo,
+                    &m.mesh.positions,
+                    &cam,
+                    crease,
+                    KindSet::default(),
+                    &eye_outside,
+                    &m.mesh.triangle_objects,
+                    false,
+                    b,
+                )
+            };
+            let (each, by_blocks) = (run(None), run(Some(&blocks)));
+            assert_eq!(each.front, by_blocks.front, "{name}, view {k}");
+            assert_eq!(each.contours, by_blocks.contours, "{name}, view {k}");
+            let ids = |c: &linework::classify::Classification| -> Vec<(u32, LineKind, bool)> {
+                c.candidates
+                    .iter()
+                    .map(|c| (c.edge, c.kind, c.self_hidden))
+                    .collect()
+            };
+            assert_eq!(ids(&each), ids(&by_blocks), "{name}, view {k}");
+            if k == 0 {
+                decided = blocks.decided(&cam, crease).1;
+            }
+        }
+        eprintln!(
+            "{name}: {decided} of {} edges decided by blocks in the iso view",
+            topo.edges.len()
+        );
+        if name == "stanford-bunny.obj" {
+            assert!(decided * 5 > topo.edges.len() * 2, "{name}: {decided}");
+        }
+    }
+}
