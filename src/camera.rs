@@ -274,12 +274,119 @@ pub const EDGE_ON_COS: f32 = 1e-4;
 /// Smallest view depth (relative to the model diagonal) still drawn in perspective.
 pub(crate) const NEAR_REL: f32 = 1e-4;
 
+/// Boxes around runs of 256 consecutive points, so that fitting a view finds its extreme
+/// points without reading every point: built once per mesh ([`PointBounds::new`]).
+/// Where the points come in spatial order (the welder's), only the runs along the
+/// model's outline in the view are read.
+#[derive(Clone, Debug, Default)]
+pub struct PointBounds {
+    boxes: Vec<[Vec3; 2]>,
+    /// The largest distance of a point from the origin.
+    reach: f32,
+}
+
+/// Points per box of [`PointBounds`].
+const POINT_BLOCK: usize = 256;
+
+impl PointBounds {
+    /// The boxes of `points`' runs.
+    pub fn new(points: &[Vec3]) -> PointBounds {
+        use rayon::prelude::*;
+        let boxes: Vec<[Vec3; 2]> = points
+            .par_chunks(POINT_BLOCK)
+            .map(|run| {
+                run.iter().fold(
+                    [Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)],
+                    |[lo, hi], &p| [lo.min(p), hi.max(p)],
+                )
+            })
+            .collect();
+        let reach = boxes
+            .iter()
+            .map(|[lo, hi]| lo.abs().max(hi.abs()).length())
+            .fold(0.0f32, f32::max);
+        PointBounds { boxes, reach }
+    }
+
+    /// The largest `f(p)` over `points` (those the bounds were built from), the same as
+    /// a fold of `f32::max` over all of them: `bound(lo, hi)` bounds `f` over a box, up
+    /// to a rounding within `slack`.
+    fn max_of(
+        &self,
+        points: &[Vec3],
+        slack: f32,
+        f: impl Fn(Vec3) -> f32,
+        bound: impl Fn(Vec3, Vec3) -> f32,
+    ) -> f32 {
+        let run = |i: usize| &points[i * POINT_BLOCK..((i + 1) * POINT_BLOCK).min(points.len())];
+        if self.boxes.len() != points.len().div_ceil(POINT_BLOCK) {
+            // Not these points' bounds: read them all.
+            return points
+                .iter()
+                .map(|&p| f(p))
+                .fold(f32::NEG_INFINITY, f32::max);
+        }
+        let bounds: Vec<f32> = self.boxes.iter().map(|&[lo, hi]| bound(lo, hi)).collect();
+        // The run most likely to hold the largest first, then every run that might.
+        let first = (0..bounds.len())
+            .max_by(|&a, &b| bounds[a].total_cmp(&bounds[b]))
+            .unwrap_or(0);
+        let mut best = f32::NEG_INFINITY;
+        for i in std::iter::once(first).chain((0..bounds.len()).filter(|&i| i != first)) {
+            // (A box of no number is read.)
+            let might = |b: f32| (b + slack).partial_cmp(&best) != Some(std::cmp::Ordering::Less);
+            if i < bounds.len() && might(bounds[i]) {
+                best = run(i).iter().map(|&p| f(p)).fold(best, f32::max);
+            }
+        }
+        best
+    }
+
+    /// The largest `(p - target)·axis` over `points`.
+    fn max_along(&self, points: &[Vec3], target: Vec3, axis: Vec3) -> f32 {
+        self.max_of(
+            points,
+            self.slack(target),
+            |p| (p - target).dot(axis),
+            |lo, hi| ((lo + hi) * 0.5 - target).dot(axis) + ((hi - lo) * 0.5).dot(axis.abs()),
+        )
+    }
+
+    /// The largest distance of a point of `points` from `target`.
+    fn max_distance(&self, points: &[Vec3], target: Vec3) -> f32 {
+        self.max_of(
+            points,
+            self.slack(target),
+            |p| p.distance(target),
+            |lo, hi| (lo - target).abs().max((hi - target).abs()).length(),
+        )
+    }
+
+    /// Far more than the rounding of the distances and dot products above.
+    fn slack(&self, target: Vec3) -> f32 {
+        1e-5 * (self.reach + target.length())
+    }
+}
+
 impl Camera {
     /// Builds the camera for a mesh whose vertices are `positions` (centred frame, centre
     /// `center` in file coordinates) with bounding-box diagonal `diagonal`.
     pub fn new(
         options: &CameraOptions,
         positions: &[Vec3],
+        center: DVec3,
+        diagonal: f64,
+    ) -> Result<Camera> {
+        let bounds = PointBounds::new(positions);
+        Camera::with_bounds(options, positions, &bounds, center, diagonal)
+    }
+
+    /// [`Camera::new`] with the bounds of `positions` built beforehand (a model keeps
+    /// them for all its views): the same camera, without reading every point.
+    pub fn with_bounds(
+        options: &CameraOptions,
+        positions: &[Vec3],
+        bounds: &PointBounds,
         center: DVec3,
         diagonal: f64,
     ) -> Result<Camera> {
@@ -340,10 +447,10 @@ impl Camera {
                     return Err(Error::Option(format!("scale {s} must be positive")));
                 }
                 let reach = |axis: Vec3| {
-                    positions
-                        .iter()
-                        .map(|p| (*p - target).dot(axis).abs())
-                        .fold(0.0f32, f32::max) as f64
+                    bounds
+                        .max_along(positions, target, axis)
+                        .max(bounds.max_along(positions, target, -axis))
+                        .max(0.0) as f64
                 };
                 let m = 2.0 * options.margin.max(0.0);
                 (
@@ -390,10 +497,9 @@ impl Camera {
         let margin = options.margin as f32;
         // Bounding sphere about the target.
         let radius = || {
-            positions
-                .iter()
-                .map(|p| p.distance(target))
-                .fold(0.0f32, f32::max)
+            bounds
+                .max_distance(positions, target)
+                .max(0.0)
                 .max(diag * 1e-6)
         };
         match options.perspective_fov_deg {
@@ -412,12 +518,9 @@ impl Camera {
             }
             None => {
                 // Fit the projected bounds.
-                let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-                for &p in positions {
-                    let q = Vec2::new((p - target).dot(right), (p - target).dot(true_up));
-                    lo = lo.min(q);
-                    hi = hi.max(q);
-                }
+                let along = |axis: Vec3| bounds.max_along(positions, target, axis);
+                let lo = -Vec2::new(along(-right), along(-true_up));
+                let hi = Vec2::new(along(right), along(true_up));
                 let extent = (hi - lo).max(Vec2::splat(diag * 1e-6));
                 let avail = page_centre * 2.0 - 2.0 * margin;
                 cam.scale = (avail.x / extent.x).min(avail.y / extent.y);
@@ -539,6 +642,52 @@ mod tests {
         (0..8)
             .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32) - 0.5)
             .collect()
+    }
+
+    /// The bounds find the same extremes as reading every point, bit for bit: points in
+    /// spatial runs (a bumpy sphere, as the welder orders a mesh) and in random order,
+    /// along random axes about targets inside and outside them.
+    #[test]
+    fn point_bounds_find_the_extremes_of_every_point() {
+        let mut seed = 3u64;
+        let mut rng = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let sphere: Vec<Vec3> = (0..20_000)
+            .map(|i| {
+                let (a, z) = (i as f32 * 0.01, (i as f32 / 10_000.0) - 1.0);
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                Vec3::new(r * a.cos(), z, r * a.sin()) * (1.0 + 0.01 * (i as f32 * 1.7).sin())
+            })
+            .collect();
+        let mut shuffled = sphere.clone();
+        for i in (1..shuffled.len()).rev() {
+            let j = (rng() * i as f32) as usize;
+            shuffled.swap(i, j);
+        }
+        for points in [sphere, shuffled] {
+            let bounds = PointBounds::new(&points);
+            let every = PointBounds::default();
+            for _ in 0..200 {
+                let axis = (Vec3::new(rng(), rng(), rng()) * 2.0 - 1.0).normalize();
+                let target = (Vec3::new(rng(), rng(), rng()) * 2.0 - 1.0) * 3.0 * rng();
+                let by_bounds = bounds.max_along(&points, target, axis);
+                let by_all = every.max_along(&points, target, axis);
+                assert_eq!(by_bounds.to_bits(), by_all.to_bits());
+                let direct = points
+                    .iter()
+                    .map(|&p| (p - target).dot(axis))
+                    .fold(f32::NEG_INFINITY, f32::max);
+                assert_eq!(by_bounds.to_bits(), direct.to_bits());
+                assert_eq!(
+                    bounds.max_distance(&points, target).to_bits(),
+                    every.max_distance(&points, target).to_bits()
+                );
+            }
+        }
     }
 
     #[test]

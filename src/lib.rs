@@ -71,7 +71,7 @@ pub mod visibility;
 pub mod weld;
 
 pub use adjacency::{Topology, NO_FACE};
-pub use camera::{Camera, CameraOptions, Fit, Projection, ViewPreset};
+pub use camera::{Camera, CameraOptions, Fit, PointBounds, Projection, ViewPreset};
 pub use classify::{BorderBy, KindSet, LineKind};
 pub use contour::Contours;
 pub use drawing::{CameraInfo, Drawing, Polyline, Stats, Timings};

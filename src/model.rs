@@ -95,6 +95,8 @@ pub struct Model {
     intersections: std::sync::OnceLock<IntersectionLines>,
     /// The faces around each vertex, built the first time a view asks.
     vertex_faces: std::sync::OnceLock<crate::adjacency::VertexFaces>,
+    /// Boxes around runs of vertices, for fitting views: built the first time one asks.
+    point_bounds: std::sync::OnceLock<crate::camera::PointBounds>,
     /// Cones of normals over blocks of faces and edges, built the first time a view asks.
     facing: std::sync::OnceLock<crate::classify::FacingBlocks>,
     /// Per-corner normals for the last crease angle smooth contours were drawn with.
@@ -213,6 +215,7 @@ impl Model {
             intersections: Default::default(),
             vertex_faces: Default::default(),
             facing: Default::default(),
+            point_bounds: Default::default(),
             wedges: Default::default(),
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
@@ -229,9 +232,13 @@ impl Model {
 
     /// The concrete camera for `options`.
     pub fn camera(&self, options: &CameraOptions) -> Result<Camera> {
-        Camera::new(
+        let bounds = self
+            .point_bounds
+            .get_or_init(|| crate::camera::PointBounds::new(&self.mesh.positions));
+        Camera::with_bounds(
             options,
             &self.mesh.positions,
+            bounds,
             self.mesh.center,
             self.mesh.diagonal,
         )
