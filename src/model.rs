@@ -166,11 +166,16 @@ impl Model {
 
         // The BVH only needs the welded triangles (winding does not matter to it), so it
         // is built while the edge table is sorted and the winding repaired.
-        let ((topology, adjacency_ms), (bvh, bvh_ms)) = rayon::join(
+        // The edge table is the shorter of the two: the per-view blocks of facing and
+        // of the points are built after it, while the BVH still is.
+        let ((topology, adjacency_ms, facing, point_bounds), (bvh, bvh_ms)) = rayon::join(
             || {
                 let t = Instant::now();
                 let topology = Topology::new(&welded);
-                (topology, ms(t.elapsed()))
+                let adjacency_ms = ms(t.elapsed());
+                let facing = crate::classify::FacingBlocks::new(&topology, &welded.positions);
+                let points = crate::camera::PointBounds::new(&welded.positions);
+                (topology, adjacency_ms, facing, points)
             },
             || {
                 let t = Instant::now();
@@ -214,8 +219,8 @@ impl Model {
             piercings,
             intersections: Default::default(),
             vertex_faces: Default::default(),
-            facing: Default::default(),
-            point_bounds: Default::default(),
+            facing: facing.into(),
+            point_bounds: point_bounds.into(),
             wedges: Default::default(),
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
