@@ -7,6 +7,7 @@
 //! loops. Pieces of zero length are dropped.
 
 use glam::{Vec2, Vec3};
+use rayon::prelude::*;
 
 use crate::camera::Camera;
 use crate::classify::LineKind;
@@ -44,28 +45,39 @@ pub fn chain(model: &Lines, camera: &Camera, pieces: &[Piece], by_object: bool) 
         let p = &pieces[i as usize];
         (p.kind, !p.visible, part_of(i))
     });
-    let mut out = Vec::new();
-    for group in order.chunk_by(|&a, &b| {
-        let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
-        pa.kind == pb.kind && pa.visible == pb.visible && part_of(a) == part_of(b)
-    }) {
-        let first = &pieces[group[0] as usize];
-        let start = out.len();
-        chain_group(
-            model,
-            camera,
-            pieces,
-            group,
-            first.kind,
-            first.visible,
-            &mut out,
-        );
-        if by_object {
-            let name = model.model.mesh.objects.get(part_of(group[0]) as usize);
-            for p in &mut out[start..] {
-                p.object = name.cloned();
+    // Each group (kind, visibility, object) chains on its own: on both cores.
+    let groups: Vec<&[u32]> = order
+        .chunk_by(|&a, &b| {
+            let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
+            pa.kind == pb.kind && pa.visible == pb.visible && part_of(a) == part_of(b)
+        })
+        .collect();
+    let chained: Vec<Vec<Polyline>> = groups
+        .par_iter()
+        .map(|group| {
+            let first = &pieces[group[0] as usize];
+            let mut out = Vec::new();
+            chain_group(
+                model,
+                camera,
+                pieces,
+                group,
+                first.kind,
+                first.visible,
+                &mut out,
+            );
+            if by_object {
+                let name = model.model.mesh.objects.get(part_of(group[0]) as usize);
+                for p in &mut out {
+                    p.object = name.cloned();
+                }
             }
-        }
+            out
+        })
+        .collect();
+    let mut out = Vec::with_capacity(chained.iter().map(Vec::len).sum());
+    for c in chained {
+        out.extend(c);
     }
     out
 }
@@ -105,22 +117,27 @@ fn chain_group(
         }
     }
     inc.sort_unstable();
-    let at = |v: u32| -> &[(u32, u32, u8)] {
-        if v == NONE {
-            return &[];
+    // Per piece end, the run of `inc` at its vertex (empty at a split point): found once,
+    // in one pass over the sorted incidences.
+    let mut span = vec![(0u32, 0u32); group.len() * 2];
+    let mut lo = 0;
+    for run in inc.chunk_by(|a, b| a.0 == b.0) {
+        let hi = lo + run.len() as u32;
+        for &(_, k, end) in run {
+            span[2 * k as usize + end as usize] = (lo, hi);
         }
-        let lo = inc.partition_point(|x| x.0 < v);
-        let hi = inc.partition_point(|x| x.0 <= v);
-        &inc[lo..hi]
+        lo = hi;
+    }
+    let at = |k: u32, end: usize| -> &[(u32, u32, u8)] {
+        let (lo, hi) = span[2 * k as usize + end];
+        &inc[lo as usize..hi as usize]
     };
-    let degree = |v: u32| at(v).len();
     let piece = |k: u32| &pieces[group[k as usize] as usize];
 
     // Start chains at loose ends and junctions first, loops last.
     let mut starts: Vec<(u8, u32, u8)> = Vec::with_capacity(group.len());
     for k in 0..group.len() as u32 {
-        let d0 = degree(end_vertex(model, piece(k), 0));
-        let d1 = degree(end_vertex(model, piece(k), 1));
+        let (d0, d1) = (at(k, 0).len(), at(k, 1).len());
         let rank = |d: usize| match d {
             0 | 1 => 0u8,
             2 => 2,
@@ -148,8 +165,10 @@ fn chain_group(
             end_point(model, p0, 1 - start_end as usize),
         ];
         let mut node = end_vertex(model, p0, 1 - start_end as usize);
+        // The piece end at `node`, whose vertex's incidences are the way on.
+        let mut arrived = (k0, 1 - start_end as usize);
         while node != NONE {
-            let here = at(node);
+            let here = at(arrived.0, arrived.1);
             let prev2 = camera.project(pts3[pts3.len() - 2]).0;
             let cur2 = camera.project(pts3[pts3.len() - 1]).0;
             let incoming = (cur2 - prev2).normalize_or_zero();
@@ -174,6 +193,7 @@ fn chain_group(
             used[k as usize] = true;
             pts3.push(end_point(model, piece(k), 1 - end as usize));
             node = end_vertex(model, piece(k), 1 - end as usize);
+            arrived = (k, 1 - end as usize);
             if node == start_vertex {
                 break;
             }
