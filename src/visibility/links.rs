@@ -57,7 +57,7 @@ pub(super) fn joins(
                 Fan::around(&mut fan, positions, triangles, faces.of(v), v, pv, r);
                 let (mut head, mut reference) = (None, None);
                 for e in ends {
-                    let c = Fan::cover(&fan, positions, pv, r, e.other);
+                    let c = Fan::cover(&mut fan, positions, pv, r, e.other);
                     if c == Some(0) {
                         match head {
                             None => head = Some(e.part),
@@ -97,8 +97,11 @@ struct Fan {
     b: u32,
     normal: Vec3,
     toward_eye: f32,
-    ua: Vec3,
-    ub: Vec3,
+    /// The sides `a − v`, `b − v`, their cross product and its squared length: what
+    /// the duals are made of, the first time an edge needs them.
+    sides: [Vec3; 3],
+    nn: f32,
+    duals: Option<(Vec3, Vec3)>,
 }
 
 impl Fan {
@@ -130,8 +133,9 @@ impl Fan {
                 b,
                 normal,
                 toward_eye: normal.dot(r),
-                ua: eb.cross(n) * (ea.length() / nn),
-                ub: n.cross(ea) * (eb.length() / nn),
+                sides: [ea, eb, n],
+                nn,
+                duals: None,
             });
         }
     }
@@ -145,13 +149,13 @@ impl Fan {
     /// `α, β > 0`). Doubtful: faces seen edge-on, an edge along the view ray or in a face's
     /// plane (λ near 0), `g` on the corner's sides. The edge's own faces are those with `w`
     /// as a vertex.
-    fn cover(fan: &[Fan], positions: &[Vec3], pv: Vec3, r: Vec3, w: u32) -> Option<u32> {
+    fn cover(fan: &mut [Fan], positions: &[Vec3], pv: Vec3, r: Vec3, w: u32) -> Option<u32> {
         let d = (positions[w as usize] - pv).normalize_or_zero();
         if d == Vec3::ZERO || d.dot(r).abs() > 1.0 - 1e-6 {
             return None;
         }
         let mut covering = 0;
-        for face in fan {
+        for face in fan.iter_mut() {
             if face.a == w || face.b == w {
                 continue;
             }
@@ -169,7 +173,14 @@ impl Fan {
             if gl < 1e-6 {
                 return None;
             }
-            let (alpha, beta) = (g.dot(face.ua) / gl, g.dot(face.ub) / gl);
+            let (ua, ub) = *face.duals.get_or_insert_with(|| {
+                let [ea, eb, n] = face.sides;
+                (
+                    eb.cross(n) * (ea.length() / face.nn),
+                    n.cross(ea) * (eb.length() / face.nn),
+                )
+            });
+            let (alpha, beta) = (g.dot(ua) / gl, g.dot(ub) / gl);
             if alpha < -MARGIN || beta < -MARGIN {
                 // Beside the face's corner.
                 continue;
@@ -212,7 +223,7 @@ fn fan_cover(
     let r = camera.toward_eye(pv).0;
     let mut faces = Vec::new();
     Fan::around(&mut faces, positions, triangles, fan, v, pv, r);
-    Fan::cover(&faces, positions, pv, r, w)
+    Fan::cover(&mut faces, positions, pv, r, w)
 }
 
 /// Parts in groups (a union–find whose roots are each group's smallest part), with
