@@ -649,13 +649,8 @@ mod tests {
     /// along random axes about targets inside and outside them.
     #[test]
     fn point_bounds_find_the_extremes_of_every_point() {
-        let mut seed = 3u64;
-        let mut rng = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut lcg = crate::test_rng::Lcg(3);
+        let mut rng = || lcg.f32();
         let sphere: Vec<Vec3> = (0..20_000)
             .map(|i| {
                 let (a, z) = (i as f32 * 0.01, (i as f32 / 10_000.0) - 1.0);

@@ -299,6 +299,15 @@ impl Cone {
     }
 }
 
+impl EdgeBlock {
+    /// Whether the block holds no line in `camera`'s view (at crease angle
+    /// `crease_deg`, no borders drawn): no boundary, no crease, and all its faces facing
+    /// one way.
+    fn holds_no_line(&self, camera: &Camera, crease_deg: f32) -> bool {
+        !self.special && self.max_dihedral < crease_deg && self.cone.facing(camera).is_some()
+    }
+}
+
 impl FacingBlocks {
     /// The blocks of `topo`'s faces and edges.
     pub fn new(topo: &Topology, positions: &[Vec3]) -> FacingBlocks {
@@ -353,9 +362,7 @@ impl FacingBlocks {
         let edges = self
             .edges
             .iter()
-            .filter(|e| {
-                !e.special && e.max_dihedral < crease_deg && e.cone.facing(camera).is_some()
-            })
+            .filter(|e| e.holds_no_line(camera, crease_deg))
             .count();
         (faces * FACE_BLOCK, edges * EDGE_BLOCK)
     }
@@ -466,12 +473,7 @@ fn classify_impl(
     // all face the eye or all face away, holds no line.
     let skip = |b: usize| {
         let Some(bl) = blocks else { return false };
-        let e = &bl.edges[b];
-        !every_edge
-            && !borders
-            && !e.special
-            && e.max_dihedral < crease_deg
-            && e.cone.facing(camera).is_some()
+        !every_edge && !borders && bl.edges[b].holds_no_line(camera, crease_deg)
     };
     // Per block of edges, in parallel: its candidates and contours, in edge order.
     const BLOCK: usize = 1 << 14;
@@ -549,17 +551,14 @@ fn classify_impl(
 mod tests {
     use super::*;
     use crate::camera::CameraOptions;
+    use crate::test_rng::Lcg;
     use glam::DVec3;
 
-    /// A little generator of numbers in [0, 1), the same on every run.
-    fn rng(seed: &mut u64) -> f32 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 40) as f32 / (1u64 << 24) as f32
+    fn rng(seed: &mut Lcg) -> f32 {
+        seed.f32()
     }
 
-    fn unit(seed: &mut u64) -> Vec3 {
+    fn unit(seed: &mut Lcg) -> Vec3 {
         loop {
             let v = Vec3::new(rng(seed), rng(seed), rng(seed)) * 2.0 - 1.0;
             if v.length_squared() > 0.01 && v.length_squared() <= 1.0 {
@@ -574,7 +573,7 @@ mod tests {
     /// facing flips. And clear cases are decided.
     #[test]
     fn a_cones_answer_is_each_faces_answer() {
-        let mut seed = 7;
+        let mut seed = Lcg(7);
         let box_ = [Vec3::splat(-1.0), Vec3::splat(1.0)];
         let (mut decided, mut tried) = (0, 0);
         for round in 0..3000 {

@@ -409,13 +409,8 @@ mod tests {
     /// pairs of triangles, many of them nearly coplanar or just touching.
     #[test]
     fn plane_filter_rejects_only_pairs_without_a_segment() {
-        let mut seed = 11u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5
-        };
+        let mut lcg = crate::test_rng::Lcg(11);
+        let mut next = || lcg.f32() - 0.5;
         let (mut rejected, mut crossing) = (0, 0);
         for k in 0..20000 {
             let mut p: Vec<Vec3> = (0..6).map(|_| Vec3::new(next(), next(), next())).collect();

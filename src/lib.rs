@@ -70,6 +70,9 @@ pub mod view;
 pub mod visibility;
 pub mod weld;
 
+#[cfg(test)]
+mod test_rng;
+
 pub use adjacency::{Topology, NO_FACE};
 pub use camera::{Camera, CameraOptions, Fit, PointBounds, Projection, ViewPreset};
 pub use classify::{BorderBy, KindSet, LineKind};

@@ -95,10 +95,10 @@ pub struct Model {
     intersections: std::sync::OnceLock<IntersectionLines>,
     /// The faces around each vertex, built the first time a view asks.
     vertex_faces: std::sync::OnceLock<crate::adjacency::VertexFaces>,
-    /// Boxes around runs of vertices, for fitting views: built the first time one asks.
-    point_bounds: std::sync::OnceLock<crate::camera::PointBounds>,
-    /// Cones of normals over blocks of faces and edges, built the first time a view asks.
-    facing: std::sync::OnceLock<crate::classify::FacingBlocks>,
+    /// Boxes around runs of vertices, for fitting views.
+    point_bounds: crate::camera::PointBounds,
+    /// Cones of normals over blocks of faces and edges, for classifying views.
+    facing: crate::classify::FacingBlocks,
     /// Per-corner normals for the last crease angle smooth contours were drawn with.
     wedges: Mutex<Option<Arc<Wedges>>>,
     /// Unique in the process: what caches of this model's data (the GPU's fill
@@ -219,8 +219,8 @@ impl Model {
             piercings,
             intersections: Default::default(),
             vertex_faces: Default::default(),
-            facing: facing.into(),
-            point_bounds: point_bounds.into(),
+            facing,
+            point_bounds,
             wedges: Default::default(),
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
@@ -237,13 +237,10 @@ impl Model {
 
     /// The concrete camera for `options`.
     pub fn camera(&self, options: &CameraOptions) -> Result<Camera> {
-        let bounds = self
-            .point_bounds
-            .get_or_init(|| crate::camera::PointBounds::new(&self.mesh.positions));
         Camera::with_bounds(
             options,
             &self.mesh.positions,
-            bounds,
+            &self.point_bounds,
             self.mesh.center,
             self.mesh.diagonal,
         )
@@ -281,7 +278,7 @@ impl Model {
                 BorderBy::Material => &self.mesh.triangle_materials,
             },
             smooth,
-            Some(self.facing_blocks()),
+            Some(&self.facing),
         );
         let contour = smooth.then(|| {
             let wedges = self.wedges(lines.crease_angle_deg);
@@ -767,14 +764,6 @@ impl Model {
             slot.store(PiercingCache::UNKNOWN, Relaxed);
         }
         lists.clear();
-    }
-
-    /// The cones of normals that decide blocks of faces and edges at once, built on the
-    /// first call and kept.
-    pub(crate) fn facing_blocks(&self) -> &crate::classify::FacingBlocks {
-        self.facing.get_or_init(|| {
-            crate::classify::FacingBlocks::new(&self.topology, &self.mesh.positions)
-        })
     }
 
     /// The faces around each vertex, built on the first call and kept.

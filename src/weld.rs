@@ -300,13 +300,12 @@ fn drop_duplicate_triangles(mesh: &mut WeldedMesh) {
         .filter(|&t| !duplicate[t as usize])
         .collect();
     drop(by_min);
-    let take = |xs: &[u32]| order.par_iter().map(|&t| xs[t as usize]).collect();
-    mesh.triangle_objects = take(&mesh.triangle_objects);
-    mesh.triangle_materials = take(&mesh.triangle_materials);
-    mesh.triangles = order
-        .par_iter()
-        .map(|&t| mesh.triangles[t as usize])
-        .collect();
+    fn take<T: Copy + Send + Sync>(xs: &[T], order: &[u32]) -> Vec<T> {
+        order.par_iter().map(|&t| xs[t as usize]).collect()
+    }
+    mesh.triangle_objects = take(&mesh.triangle_objects, &order);
+    mesh.triangle_materials = take(&mesh.triangle_materials, &order);
+    mesh.triangles = take(&mesh.triangles, &order);
     mesh.duplicate_triangles = copies.len();
 }
 
@@ -523,13 +522,8 @@ mod tests {
     #[test]
     fn close_pairs_are_all_pairs_within_tolerance() {
         let tol = 0.01;
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut lcg = crate::test_rng::Lcg(7);
+        let mut next = || lcg.f64();
         let mut points = Vec::new();
         for _ in 0..300 {
             // Clump centres on the cell lattice (4 × tol) and off it.

@@ -27,7 +27,7 @@ pub(super) type Step = (u32, u32, i8);
 
 /// Faces seen this close to edge-on (cosine) make a vertex doubtful.
 const EDGE_ON: f32 = 1e-4;
-/// Relative margin of the tests in [`fan_clear`]: an edge's image within about a
+/// Relative margin of the tests in [`Fan::cover`]: an edge's image within about a
 /// thousandth of a radian of a face's side counts as covered.
 const MARGIN: f32 = 1e-3;
 
@@ -194,21 +194,6 @@ impl Fan {
     }
 }
 
-/// Whether no face around vertex `v` other than the edge `v → w`'s own can hide that
-/// edge right beside `pv` ([`fan_cover`] finds none, and no doubt).
-#[cfg(test)]
-fn fan_clear(
-    positions: &[Vec3],
-    triangles: &[[u32; 3]],
-    camera: &Camera,
-    fan: &[u32],
-    v: u32,
-    pv: Vec3,
-    w: u32,
-) -> bool {
-    fan_cover(positions, triangles, camera, fan, v, pv, w) == Some(0)
-}
-
 /// [`Fan::cover`] of the faces `fan` around `v` (at `pv`).
 #[cfg(test)]
 fn fan_cover(
@@ -303,9 +288,7 @@ impl Groups {
             shared: self.undecided - rays,
         }
     }
-}
 
-impl Groups {
     /// [`Groups::resolve`], with quantitative invisibility (QI: how many faces lie
     /// between a part and the eye) carried across the splits and vertices where its
     /// change is known: `steps` holds `(part, previous part, change)`, QI(part) =
@@ -510,7 +493,9 @@ mod tests {
         )
         .unwrap();
         let faces = VertexFaces::new(&triangles, positions.len());
-        fan_clear(
+        // No face around the vertex other than the edge's own hides it beside the
+        // vertex, and no doubt.
+        fan_cover(
             &positions,
             &triangles,
             &camera,
@@ -518,7 +503,7 @@ mod tests {
             0,
             Vec3::ZERO,
             1,
-        )
+        ) == Some(0)
     }
 
     #[test]
