@@ -511,11 +511,14 @@ fn shared_rays_change_next_to_nothing() {
 /// not through a mesh edge, nothing within a few ray offsets of the piece): on scans,
 /// CAD parts and LEGO, from the five views of [`views_around`]. And the counts carry
 /// far: where no buffer is built (the scans, the rocker arm, the wingnut), half the rays
-/// or fewer than with vertex sharing alone (2.7–8× fewer).
+/// or fewer than with vertex sharing alone (2.5–10× fewer).
 #[test]
 fn shortcuts_agree_with_their_own_rays() {
     for name in [
         "stanford-bunny.obj",
+        // (Where a cusp's silhouettes run within a thousandth of a pixel of an edge, a
+        // crossing next to a contour's end once carried a wrong count.)
+        "stanford-dragon.obj",
         "fandisk.obj",
         "rocker-arm.obj",
         "os-wingnut.obj",

@@ -73,8 +73,28 @@ const OCCLUSION_MIN_RATIO: usize = 4;
 /// Split points closer than this (in edge parameter) are merged.
 const SPLIT_EPS: f32 = 1e-6;
 /// An end of an edge joins the pieces it meets at its vertex only when no contour, and
-/// no split of its own, lies nearer than this (pixels) to the vertex in the image.
-const JOIN_TOL_PX: f32 = 0.05;
+/// no split of its own, lies nearer than this (pixels) to the vertex in the image (or
+/// than [`JOIN_TOL_ULPS`] of the image's size, in a large image). What it guards
+/// against is rounding: a contour that crosses the edge right by the vertex must not
+/// slip past both of the vertex's edges unseen. The image-space tests are off by a few
+/// ulps of the coordinates (1.2e-4 px at 1024 px), so even a contour crossing at a
+/// grazing angle, found on the wrong side of the vertex, passes within about 1e-3 px of
+/// it. Ten times that (80 ulps at 1024 px): on a dense scan, whose edges are under a
+/// pixel long, a contour passes within 0.05 px of a quarter of the vertices, and each
+/// such end that cannot join costs rays.
+const JOIN_TOL_PX: f32 = 0.01;
+/// [`JOIN_TOL_PX`] in ulps of the image's larger side, where that is more.
+const JOIN_TOL_ULPS: f32 = 80.0;
+/// A crossing into (or out of) a contour's covering face decides the pieces beside it,
+/// and carries a known change of the count of faces in front, only this far (pixels)
+/// from the ends of the edge and of the contour. By the edge's ends, the faces around
+/// the vertex lie within the rays' offset, and a piece between the crossing and the
+/// vertex is a sliver whose own ray may see past the face. By the contour's ends, other
+/// contours meet it (its chain goes on, or branches at a cusp), and the change there is
+/// theirs as well: on a dense scan a cusp's contours can run within a thousandth of a
+/// pixel of an edge, and those that share a vertex with the edge are never tested
+/// against it.
+const CLEAN_END_PX: f32 = 0.05;
 
 /// Barycentric slack of [`intersect`]: a ray through a shared edge or vertex hits at least
 /// one of the triangles there.
@@ -156,12 +176,12 @@ struct Segment {
 }
 
 impl Segment {
-    /// Whether the segment passes within [`JOIN_TOL_PX`] of image point `p`.
+    /// Whether the segment passes within `tol` of image point `p`.
     #[inline]
-    fn passes_near(&self, p: Vec2) -> bool {
+    fn passes_near(&self, p: Vec2, tol: f32) -> bool {
         let ab = self.b - self.a;
         let h = ((p - self.a).dot(ab) / ab.length_squared().max(1e-30)).clamp(0.0, 1.0);
-        p.distance_squared(self.a + h * ab) <= JOIN_TOL_PX * JOIN_TOL_PX
+        p.distance_squared(self.a + h * ab) <= tol * tol
     }
 }
 
@@ -212,6 +232,8 @@ pub fn resolve(
     // How far in front a contour must pass for the face beside it to be taken as
     // covering the edge (far beyond the rays' own offsets).
     let cover_gap = 1e-3 * diag;
+    let join_tol =
+        JOIN_TOL_PX.max(JOIN_TOL_ULPS * f32::EPSILON * camera.width.max(camera.height) as f32);
 
     // The occlusion buffer pays where there are many candidates for the triangles
     // (assemblies, where most creases are hidden inside the model); on scans its raster
@@ -357,7 +379,8 @@ pub fn resolve(
                     matches!(source, LineSource::Edge(_)) && tl == 0.0,
                     matches!(source, LineSource::Edge(_)) && th == 1.0,
                 ];
-                let end_dt = (4.0 * SPLIT_EPS).max(JOIN_TOL_PX / image_len.max(1e-30) * (th - tl));
+                let px_dt = |px: f32| (4.0 * SPLIT_EPS).max(px / image_len.max(1e-30) * (th - tl));
+                let (end_dt, clean_dt) = (px_dt(join_tol), px_dt(CLEAN_END_PX.max(join_tol)));
                 let near_end = |joins: &mut [bool; 2], t: f32, dt: f32| {
                     if t <= tl + dt {
                         joins[0] = false;
@@ -370,7 +393,7 @@ pub fn resolve(
                 // 1. Image-space crossings with contours.
                 ids.clear();
                 // (Padded to find the contours near the ends as well.)
-                grid.visit_padded(a, b, JOIN_TOL_PX, |cell| {
+                grid.visit_padded(a, b, join_tol, |cell| {
                     ids.extend_from_slice(grid.cell(cell))
                 });
                 ids.sort_unstable();
@@ -378,7 +401,7 @@ pub fn resolve(
                 let depths = [camera.depth(pa), camera.depth(pb)];
                 // Nothing of a contour whose box misses this edge's (padded) box can
                 // cross it or pass near its ends.
-                let (lo, hi) = (a.min(b) - JOIN_TOL_PX, a.max(b) + JOIN_TOL_PX);
+                let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
                 for &s_id in ids.iter() {
                     let s = &segments[s_id as usize];
                     if s.a.max(s.b).cmplt(lo).any() || s.a.min(s.b).cmpgt(hi).any() {
@@ -387,7 +410,7 @@ pub fn resolve(
                     // A contour that passes right by an end (not one of that vertex's
                     // own edges), and not behind it, keeps the end from joining.
                     for (k, end) in [a, b].into_iter().enumerate() {
-                        if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end) {
+                        if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end, join_tol) {
                             let (c, d) = (
                                 mesh.positions[s.v[0] as usize],
                                 mesh.positions[s.v[1] as usize],
@@ -431,11 +454,13 @@ pub fn resolve(
                                 && u_frac > 1e-3
                                 && u_frac < 1.0 - 1e-3
                                 && turn.abs() > 1e-3 * sd.length() * (b - a).length();
-                            // Only away from the edge's ends (by JOIN_TOL_PX): the
-                            // faces around its vertices lie within the rays' offset
-                            // there, and a piece between the crossing and the vertex is
-                            // a sliver whose own ray may see past the face.
-                            let clean = clean && t > tl + end_dt && t < th - end_dt;
+                            // Only away from the ends of both (see [`CLEAN_END_PX`]).
+                            let s_len = sd.length();
+                            let clean = clean
+                                && t > tl + clean_dt
+                                && t < th - clean_dt
+                                && u_frac * s_len > CLEAN_END_PX
+                                && (1.0 - u_frac) * s_len > CLEAN_END_PX;
                             if clean && turn.signum() == side.signum() {
                                 entering.push(t);
                                 delta = s.weight;
