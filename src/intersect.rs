@@ -108,21 +108,11 @@ pub fn find(
     keys.par_sort_unstable();
     // One point per key, and one per position: where an edge crosses the other
     // triangle exactly on that triangle's edge, the segments on either side of it name
-    // the same point by two keys.
-    let mut point_of = vec![0u32; found.len() * 2];
-    let mut points = Vec::new();
-    let mut at: std::collections::HashMap<[u32; 3], u32> = Default::default();
-    for group in keys.chunk_by(|a, b| a.0 == b.0) {
-        let (seg, end) = ((group[0].1 / 2) as usize, (group[0].1 % 2) as usize);
-        let p = found[seg].1[end].as_vec3();
-        let id = *at.entry(p.to_array().map(f32::to_bits)).or_insert_with(|| {
-            points.push(p);
-            points.len() as u32 - 1
-        });
-        for &(_, j) in group {
-            point_of[j as usize] = id;
-        }
-    }
+    // the same point by two keys. Points are numbered in the order of the keys that
+    // name them first.
+    let (point_of, points) = name_points(&keys, |j| {
+        found[(j / 2) as usize].1[(j % 2) as usize].as_vec3()
+    });
     // A segment whose ends are one point (a crossing exactly at a corner) is dropped.
     let keep: Vec<usize> = (0..found.len())
         .filter(|&i| point_of[2 * i] != point_of[2 * i + 1])
@@ -135,6 +125,50 @@ pub fn find(
         faces: keep.iter().map(|&i| found[i].2).collect(),
         points,
     }
+}
+
+/// The point of every key's group of `keys` (sorted), one per distinct position
+/// (`at(j)` of a group's first entry `j`), numbered in the order of the groups that have
+/// them first: per entry `j` (the second of its pair), its point's index; and the
+/// points. On both cores: the groups' positions sorted, not hashed one by one.
+fn name_points(keys: &[(Key, u32)], at: impl Fn(u32) -> Vec3 + Sync) -> (Vec<u32>, Vec<Vec3>) {
+    // Where each group starts.
+    let starts: Vec<u32> = (0..keys.len() as u32)
+        .into_par_iter()
+        .filter(|&i| i == 0 || keys[i as usize].0 != keys[i as usize - 1].0)
+        .collect();
+    let position = |g: usize| at(keys[starts[g] as usize].1);
+    // The groups by position: in each run of one position, the first group names it.
+    let mut by_position: Vec<([u32; 3], u32)> = (0..starts.len())
+        .into_par_iter()
+        .map(|g| (position(g).to_array().map(f32::to_bits), g as u32))
+        .collect();
+    by_position.par_sort_unstable();
+    let mut first_of = vec![0u32; starts.len()];
+    for run in by_position.chunk_by(|a, b| a.0 == b.0) {
+        for &(_, g) in run {
+            first_of[g as usize] = run[0].1;
+        }
+    }
+    drop(by_position);
+    // A point per group that names one, in group order.
+    let mut id = vec![0u32; starts.len()];
+    let mut points = Vec::new();
+    for g in 0..starts.len() {
+        if first_of[g] as usize == g {
+            id[g] = points.len() as u32;
+            points.push(position(g));
+        }
+    }
+    let mut point_of = vec![0u32; keys.len()];
+    let group_ends = starts.iter().skip(1).copied().chain([keys.len() as u32]);
+    for (g, (s, e)) in starts.iter().zip(group_ends).enumerate() {
+        let p = id[first_of[g] as usize];
+        for &(_, j) in &keys[*s as usize..e as usize] {
+            point_of[j as usize] = p;
+        }
+    }
+    (point_of, points)
 }
 
 /// A segment found: its ends' keys and points, its two triangles.
