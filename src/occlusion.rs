@@ -335,27 +335,10 @@ impl Raster {
             let start = Vec2::new(x0 as f32, y as f32);
             let e0 = edges.map(|(p0, q0)| (q0 - p0).perp_dot(start - p0));
             let row = &mut self.rows[cur];
-            for (i, corner) in row.iter_mut().enumerate() {
-                // From the row's start with one rounding, not accumulated: the inside
-                // test must stay within its margin across a thousand corners.
-                let i = i as f32;
-                let e = [
-                    e0[0] + step[0] * i,
-                    e0[1] + step[1] * i,
-                    e0[2] + step[2] * i,
-                ];
-                // Depth where the corner is inside, infinity where it is not: a cell
-                // with a corner outside then takes no value.
-                *corner = if e[0] >= limits[0] && e[1] >= limits[1] && e[2] >= limits[2] {
-                    let v = (e[0] * va + e[1] * vb + e[2] * vc) * inv_area;
-                    if self.perspective {
-                        1.0 / v
-                    } else {
-                        v
-                    }
-                } else {
-                    f32::INFINITY
-                };
+            if self.perspective {
+                corner_values(row, e0, step, limits, [va, vb, vc], inv_area, true);
+            } else {
+                corner_values(row, e0, step, limits, [va, vb, vc], inv_area, false);
             }
             if k == 0 {
                 continue;
@@ -364,11 +347,54 @@ impl Raster {
             let cells = &mut depth[(y - 1) * self.nx + x0..][..ncols - 1];
             for (i, cell) in cells.iter_mut().enumerate() {
                 let most = prev[i].max(prev[i + 1]).max(now[i]).max(now[i + 1]);
-                if most < *cell {
-                    *cell = most;
-                }
+                *cell = cell.min(most);
             }
         }
+    }
+}
+
+/// The depths at the corners of a row whose edge functions start at `e0` and change by
+/// `step` per corner, where all three reach their `limits` (inside the triangle), and
+/// infinity where one does not: a cell with a corner outside then takes no value. The
+/// edge functions from the row's start with one rounding, not accumulated: the inside
+/// test must stay within its margin across a thousand corners. `v`: the values at the
+/// triangle's corners (depth, or 1/depth in `perspective`). Four corners at a time.
+#[inline(always)]
+fn corner_values(
+    row: &mut [f32],
+    e0: [f32; 3],
+    step: [f32; 3],
+    limits: [f32; 3],
+    v: [f32; 3],
+    inv_area: f32,
+    perspective: bool,
+) {
+    use glam::{BVec4A, Vec4};
+    let lane = Vec4::new(0.0, 1.0, 2.0, 3.0);
+    let (e0v, stepv, limv) = (
+        e0.map(Vec4::splat),
+        step.map(Vec4::splat),
+        limits.map(Vec4::splat),
+    );
+    let vv = v.map(Vec4::splat);
+    let mut chunks = row.chunks_exact_mut(4);
+    let mut at = 0usize;
+    for out in &mut chunks {
+        let i = Vec4::splat(at as f32) + lane;
+        let e = [0, 1, 2].map(|j| e0v[j] + stepv[j] * i);
+        let inside: BVec4A = e[0].cmpge(limv[0]) & e[1].cmpge(limv[1]) & e[2].cmpge(limv[2]);
+        let w = (e[0] * vv[0] + e[1] * vv[1] + e[2] * vv[2]) * inv_area;
+        let d = if perspective { Vec4::ONE / w } else { w };
+        Vec4::select(inside, d, Vec4::INFINITY).write_to_slice(out);
+        at += 4;
+    }
+    for (k, corner) in chunks.into_remainder().iter_mut().enumerate() {
+        let i = (at + k) as f32;
+        let e = [0, 1, 2].map(|j| e0[j] + step[j] * i);
+        let inside = (e[0] >= limits[0]) & (e[1] >= limits[1]) & (e[2] >= limits[2]);
+        let w = (e[0] * v[0] + e[1] * v[1] + e[2] * v[2]) * inv_area;
+        let d = if perspective { 1.0 / w } else { w };
+        *corner = if inside { d } else { f32::INFINITY };
     }
 }
 
