@@ -71,15 +71,23 @@ impl Mesh {
 
     /// Axis-aligned bounds of the vertices that triangles use, or `None` for no triangles.
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
-        let mut it = self.triangles.iter().flatten();
-        let first = self.positions[*it.next()? as usize];
-        let (mut lo, mut hi) = (first, first);
-        for &i in it {
-            let p = self.positions[i as usize];
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
-        Some((lo, hi))
+        use rayon::prelude::*;
+        let first = self.positions[*self.triangles.first()?.first()? as usize];
+        // (On both cores: three million corners on the AT-ST.)
+        Some(
+            self.triangles
+                .par_iter()
+                .fold(
+                    || (first, first),
+                    |(lo, hi), t| {
+                        t.iter().fold((lo, hi), |(lo, hi), &i| {
+                            let p = self.positions[i as usize];
+                            (lo.min(p), hi.max(p))
+                        })
+                    },
+                )
+                .reduce(|| (first, first), |a, b| (a.0.min(b.0), a.1.max(b.1))),
+        )
     }
 }
 

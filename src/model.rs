@@ -167,35 +167,27 @@ impl Model {
         // The BVH only needs the welded triangles (winding does not matter to it), so it
         // is built while the edge table is sorted and the winding repaired.
         // The edge table is the shorter of the two: the per-view blocks of facing and
-        // of the points are built after it, while the BVH still is.
-        let ((topology, adjacency_ms, facing, point_bounds), (bvh, bvh_ms)) = rayon::join(
-            || {
-                let t = Instant::now();
-                let topology = Topology::new(&welded);
-                let adjacency_ms = ms(t.elapsed());
-                let facing = crate::classify::FacingBlocks::new(&topology, &welded.positions);
-                let points = crate::camera::PointBounds::new(&welded.positions);
-                (topology, adjacency_ms, facing, points)
-            },
-            || {
-                let t = Instant::now();
-                let bvh = MeshBvh::new(&welded.positions, &welded.triangles);
-                (bvh, ms(t.elapsed()))
-            },
-        );
+        // of the points, and the components' bounds, are built after it, while the BVH
+        // still is.
+        let ((topology, adjacency_ms, facing, point_bounds, component_bounds), (bvh, bvh_ms)) =
+            rayon::join(
+                || {
+                    let t = Instant::now();
+                    let topology = Topology::new(&welded);
+                    let adjacency_ms = ms(t.elapsed());
+                    let facing = crate::classify::FacingBlocks::new(&topology, &welded.positions);
+                    let points = crate::camera::PointBounds::new(&welded.positions);
+                    let component_bounds = component_bounds(&topology, &welded.positions);
+                    (topology, adjacency_ms, facing, points, component_bounds)
+                },
+                || {
+                    let t = Instant::now();
+                    let bvh = MeshBvh::new(&welded.positions, &welded.triangles);
+                    (bvh, ms(t.elapsed()))
+                },
+            );
         timings.adjacency = adjacency_ms;
         timings.bvh = bvh_ms;
-
-        let ncomp = topology.component_closed.len();
-        let mut component_bounds = vec![(Vec3::INFINITY, Vec3::NEG_INFINITY); ncomp];
-        for (f, tri) in topology.triangles.iter().enumerate() {
-            let b = &mut component_bounds[topology.component[f] as usize];
-            for &v in tri {
-                let p = welded.positions[v as usize];
-                b.0 = b.0.min(p);
-                b.1 = b.1.max(p);
-            }
-        }
 
         let [boundary, _, inconsistent, nonmanifold] = topology.edge_counts();
         let stats = Stats {
@@ -872,6 +864,20 @@ impl PiercingCache {
         slot.store(lists.len() as u32 + 1, Release);
         r
     }
+}
+
+/// The bounds of each connected component of `topology`.
+fn component_bounds(topology: &Topology, positions: &[Vec3]) -> Vec<(Vec3, Vec3)> {
+    let mut bounds = vec![(Vec3::INFINITY, Vec3::NEG_INFINITY); topology.component_closed.len()];
+    for (f, tri) in topology.triangles.iter().enumerate() {
+        let b = &mut bounds[topology.component[f] as usize];
+        for &v in tri {
+            let p = positions[v as usize];
+            b.0 = b.0.min(p);
+            b.1 = b.1.max(p);
+        }
+    }
+    bounds
 }
 
 pub(crate) fn ms(d: Duration) -> f64 {

@@ -102,7 +102,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     for &i in mesh.triangles.iter().flatten() {
         used[i as usize] = true;
     }
-    let local: Vec<DVec3> = mesh.positions.iter().map(|&p| p - center).collect();
+    let local: Vec<DVec3> = mesh.positions.par_iter().map(|&p| p - center).collect();
 
     // Union–find over source vertices.
     let mut parent: Vec<u32> = (0..n as u32).collect();
