@@ -50,8 +50,9 @@ fn main() {
     ms.sort_by(f64::total_cmp);
     let d = model.draw(&CameraOptions::default(), &lines).unwrap();
     eprintln!(
-        "median per view {:.2} ms over {n} ({:?} total); {} triangles, {} candidates, {} rays",
+        "median per view {:.2} ms (least {:.2}) over {n} ({:?} total); {} triangles, {} candidates, {} rays",
         ms[n / 2],
+        ms[0],
         t.elapsed(),
         d.stats.triangles,
         d.stats.candidate_edges,

@@ -327,260 +327,253 @@ pub fn resolve(
         })
         .collect();
     let grid = Grid::new(&segments);
-    let split_pass = || -> Vec<Split> {
-        cls.candidates
-            .par_iter()
-            .map_init(
-                || (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-                |(ids, splits, entering, leaving, parts): &mut Scratch, cand| {
-                    let edge_v = lines.ends(cand.edge);
-                    let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
-                    // A smooth contour lies on faces that may be behind the surface near
-                    // it in the image: the occlusion buffer cannot vouch for it.
-                    let source = lines.source(cand.edge);
-                    let smooth = matches!(source, LineSource::Smooth(_));
-                    let occlusion = occlusion.as_ref().filter(|_| !smooth);
-                    let Some((tl, th)) = clip_near(camera, p, q, near) else {
-                        return Split::default();
-                    };
-                    // The whole edge as one hidden piece.
-                    let hidden_whole = |proven: bool| Split {
-                        parts: Parts::One(Part {
-                            t0: tl,
-                            t1: th,
-                            mid: 0.5 * (tl + th),
-                            hidden: true,
-                            step: UNKNOWN,
-                        }),
-                        proven: proven as u16,
-                        ..Split::default()
-                    };
-                    if cand.self_hidden {
-                        return hidden_whole(false);
+    let splits: Vec<Split> = cls
+        .candidates
+        .par_iter()
+        .map_init(
+            || (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+            |(ids, splits, entering, leaving, parts): &mut Scratch, cand| {
+                let edge_v = lines.ends(cand.edge);
+                let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
+                // A smooth contour lies on faces that may be behind the surface near
+                // it in the image: the occlusion buffer cannot vouch for it.
+                let source = lines.source(cand.edge);
+                let smooth = matches!(source, LineSource::Smooth(_));
+                let occlusion = occlusion.as_ref().filter(|_| !smooth);
+                let Some((tl, th)) = clip_near(camera, p, q, near) else {
+                    return Split::default();
+                };
+                // The whole edge as one hidden piece.
+                let hidden_whole = |proven: bool| Split {
+                    parts: Parts::One(Part {
+                        t0: tl,
+                        t1: th,
+                        mid: 0.5 * (tl + th),
+                        hidden: true,
+                        step: UNKNOWN,
+                    }),
+                    proven: proven as u16,
+                    ..Split::default()
+                };
+                if cand.self_hidden {
+                    return hidden_whole(false);
+                }
+                let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
+                let (a, wa) = camera.project(pa);
+                let (b, wb) = camera.project(pb);
+                // Hidden along its whole image: no splits, no rays.
+                if occlusion
+                    .is_some_and(|o| o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0))
+                {
+                    return hidden_whole(true);
+                }
+                splits.clear();
+                splits.push((tl, UNKNOWN));
+                splits.push((th, UNKNOWN));
+                entering.clear();
+                leaving.clear();
+                let image_len = (b - a).length();
+                // Only a mesh edge's unclipped end can share its visibility with the
+                // edges it meets there, and only when nothing happens right at it.
+                let mut joins = [
+                    matches!(source, LineSource::Edge(_)) && tl == 0.0,
+                    matches!(source, LineSource::Edge(_)) && th == 1.0,
+                ];
+                let px_dt = |px: f32| (4.0 * SPLIT_EPS).max(px / image_len.max(1e-30) * (th - tl));
+                let (end_dt, clean_dt) = (px_dt(join_tol), px_dt(CLEAN_END_PX.max(join_tol)));
+                let near_end = |joins: &mut [bool; 2], t: f32, dt: f32| {
+                    if t <= tl + dt {
+                        joins[0] = false;
                     }
-                    let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
-                    let (a, wa) = camera.project(pa);
-                    let (b, wb) = camera.project(pb);
-                    // Hidden along its whole image: no splits, no rays.
-                    if occlusion.is_some_and(|o| {
-                        o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0)
-                    }) {
-                        return hidden_whole(true);
+                    if t >= th - dt {
+                        joins[1] = false;
                     }
-                    splits.clear();
-                    splits.push((tl, UNKNOWN));
-                    splits.push((th, UNKNOWN));
-                    entering.clear();
-                    leaving.clear();
-                    let image_len = (b - a).length();
-                    // Only a mesh edge's unclipped end can share its visibility with the
-                    // edges it meets there, and only when nothing happens right at it.
-                    let mut joins = [
-                        matches!(source, LineSource::Edge(_)) && tl == 0.0,
-                        matches!(source, LineSource::Edge(_)) && th == 1.0,
-                    ];
-                    let px_dt =
-                        |px: f32| (4.0 * SPLIT_EPS).max(px / image_len.max(1e-30) * (th - tl));
-                    let (end_dt, clean_dt) = (px_dt(join_tol), px_dt(CLEAN_END_PX.max(join_tol)));
-                    let near_end = |joins: &mut [bool; 2], t: f32, dt: f32| {
-                        if t <= tl + dt {
-                            joins[0] = false;
-                        }
-                        if t >= th - dt {
-                            joins[1] = false;
-                        }
-                    };
+                };
 
-                    // 1. Image-space crossings with contours.
-                    ids.clear();
-                    // (Padded to find the contours near the ends as well.)
-                    grid.visit_padded(a, b, join_tol, |cell| {
-                        ids.extend_from_slice(grid.cell(cell))
-                    });
-                    ids.sort_unstable();
-                    ids.dedup();
-                    let depths = [camera.depth(pa), camera.depth(pb)];
-                    // Nothing of a contour whose box misses this edge's (padded) box can
-                    // cross it or pass near its ends.
-                    let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
-                    for &s_id in ids.iter() {
-                        let s = &segments[s_id as usize];
-                        if s.a.max(s.b).cmplt(lo).any() || s.a.min(s.b).cmpgt(hi).any() {
+                // 1. Image-space crossings with contours.
+                ids.clear();
+                // (Padded to find the contours near the ends as well.)
+                grid.visit_padded(a, b, join_tol, |cell| {
+                    ids.extend_from_slice(grid.cell(cell))
+                });
+                ids.sort_unstable();
+                ids.dedup();
+                let depths = [camera.depth(pa), camera.depth(pb)];
+                // Nothing of a contour whose box misses this edge's (padded) box can
+                // cross it or pass near its ends.
+                let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
+                for &s_id in ids.iter() {
+                    let s = &segments[s_id as usize];
+                    if s.a.max(s.b).cmplt(lo).any() || s.a.min(s.b).cmpgt(hi).any() {
+                        continue;
+                    }
+                    // A contour that passes right by an end (not one of that vertex's
+                    // own edges), and not behind it, keeps the end from joining.
+                    for (k, end) in [a, b].into_iter().enumerate() {
+                        if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end, join_tol) {
+                            let (c, d) = (
+                                mesh.positions[s.v[0] as usize],
+                                mesh.positions[s.v[1] as usize],
+                            );
+                            let behind =
+                                |t: f32| camera.depth(c.lerp(d, t)) > depths[k] + depth_eps;
+                            joins[k] = behind(s.tl) && behind(s.th);
+                        }
+                    }
+                    if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
+                        continue;
+                    }
+                    for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
+                        // Perspective-correct: image fraction -> 3D fraction.
+                        let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
+                        // Visibility only changes where the contour passes *in front of*
+                        // the edge: a contour behind it bounds nothing that covers it.
+                        let u = s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
+                        let c = mesh.positions[s.v[0] as usize]
+                            .lerp(mesh.positions[s.v[1] as usize], u);
+                        let (dc, dp) = (camera.depth(c), camera.depth(p.lerp(q, t)));
+                        if dc > dp + depth_eps {
                             continue;
                         }
-                        // A contour that passes right by an end (not one of that vertex's
-                        // own edges), and not behind it, keeps the end from joining.
-                        for (k, end) in [a, b].into_iter().enumerate() {
-                            if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end, join_tol)
-                            {
-                                let (c, d) = (
-                                    mesh.positions[s.v[0] as usize],
-                                    mesh.positions[s.v[1] as usize],
-                                );
-                                let behind =
-                                    |t: f32| camera.depth(c.lerp(d, t)) > depths[k] + depth_eps;
-                                joins[k] = behind(s.tl) && behind(s.th);
+                        near_end(&mut joins, t, end_dt);
+                        // Crossing a contour in front into the side its covering face
+                        // lies on: the edge goes behind that face, and stays behind the
+                        // surface until the next split (the covered region ends only
+                        // at a contour or where the edge pierces the surface). Crossing
+                        // out of that side: the edge was behind the face up to here,
+                        // so the piece before is hidden, for the same reason. A clean
+                        // crossing only: inside both segments, not along them.
+                        // (Not for a smooth contour: it lies up to a chord error
+                        // behind the surface it was interpolated from.)
+                        let mut delta = UNKNOWN;
+                        if let Some(cover) = s.cover.filter(|_| !smooth) {
+                            let sd = s.b - s.a;
+                            let (turn, side) = (sd.perp_dot(b - a), sd.perp_dot(cover - s.a));
+                            // Clearly in front, not a face the edge touches.
+                            let clean = dc < dp - cover_gap
+                                && u_frac > 1e-3
+                                && u_frac < 1.0 - 1e-3
+                                && turn.abs() > 1e-3 * sd.length() * (b - a).length();
+                            // Only away from the ends of both (see [`CLEAN_END_PX`]).
+                            let s_len = sd.length();
+                            let clean = clean
+                                && t > tl + clean_dt
+                                && t < th - clean_dt
+                                && u_frac * s_len > CLEAN_END_PX
+                                && (1.0 - u_frac) * s_len > CLEAN_END_PX;
+                            if clean && turn.signum() == side.signum() {
+                                entering.push(t);
+                                delta = s.weight;
+                            } else if clean {
+                                leaving.push(t);
+                                delta = -s.weight;
                             }
                         }
-                        if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
-                            continue;
-                        }
-                        for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
-                            // Perspective-correct: image fraction -> 3D fraction.
-                            let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
-                            // Visibility only changes where the contour passes *in front of*
-                            // the edge: a contour behind it bounds nothing that covers it.
-                            let u =
-                                s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
-                            let c = mesh.positions[s.v[0] as usize]
-                                .lerp(mesh.positions[s.v[1] as usize], u);
-                            let (dc, dp) = (camera.depth(c), camera.depth(p.lerp(q, t)));
-                            if dc > dp + depth_eps {
-                                continue;
-                            }
-                            near_end(&mut joins, t, end_dt);
-                            // Crossing a contour in front into the side its covering face
-                            // lies on: the edge goes behind that face, and stays behind the
-                            // surface until the next split (the covered region ends only
-                            // at a contour or where the edge pierces the surface). Crossing
-                            // out of that side: the edge was behind the face up to here,
-                            // so the piece before is hidden, for the same reason. A clean
-                            // crossing only: inside both segments, not along them.
-                            // (Not for a smooth contour: it lies up to a chord error
-                            // behind the surface it was interpolated from.)
-                            let mut delta = UNKNOWN;
-                            if let Some(cover) = s.cover.filter(|_| !smooth) {
-                                let sd = s.b - s.a;
-                                let (turn, side) = (sd.perp_dot(b - a), sd.perp_dot(cover - s.a));
-                                // Clearly in front, not a face the edge touches.
-                                let clean = dc < dp - cover_gap
-                                    && u_frac > 1e-3
-                                    && u_frac < 1.0 - 1e-3
-                                    && turn.abs() > 1e-3 * sd.length() * (b - a).length();
-                                // Only away from the ends of both (see [`CLEAN_END_PX`]).
-                                let s_len = sd.length();
-                                let clean = clean
-                                    && t > tl + clean_dt
-                                    && t < th - clean_dt
-                                    && u_frac * s_len > CLEAN_END_PX
-                                    && (1.0 - u_frac) * s_len > CLEAN_END_PX;
-                                if clean && turn.signum() == side.signum() {
-                                    entering.push(t);
-                                    delta = s.weight;
-                                } else if clean {
-                                    leaving.push(t);
-                                    delta = -s.weight;
-                                }
-                            }
-                            splits.push((t, delta));
-                        }
+                        splits.push((t, delta));
                     }
+                }
 
-                    // 2. Piercings (view-independent, kept in the model), within the part
-                    // of the edge before the near plane. A mesh edge's list also holds the
-                    // triangles its ends touch, just beyond them; a triangle that touches
-                    // an end, or passes within [`TOUCH_REL`] of it, splits nothing there
-                    // (the piece it would cut off is far below a pixel).
-                    let touch_dt = TOUCH_REL * diag / p.distance(q).max(1e-30);
-                    lines.with_piercings(cand.edge, |ts| {
-                        for &t in ts {
-                            near_end(&mut joins, t, end_dt.max(touch_dt));
-                        }
-                        let (lo, hi) = (tl.max(touch_dt), th.min(1.0 - touch_dt));
-                        splits.extend(
-                            ts.iter()
-                                .filter(|&&t| t > lo && t < hi)
-                                .map(|&t| (t, UNKNOWN)),
-                        );
-                    });
+                // 2. Piercings (view-independent, kept in the model), within the part
+                // of the edge before the near plane. A mesh edge's list also holds the
+                // triangles its ends touch, just beyond them; a triangle that touches
+                // an end, or passes within [`TOUCH_REL`] of it, splits nothing there
+                // (the piece it would cut off is far below a pixel).
+                let touch_dt = TOUCH_REL * diag / p.distance(q).max(1e-30);
+                lines.with_piercings(cand.edge, |ts| {
+                    for &t in ts {
+                        near_end(&mut joins, t, end_dt.max(touch_dt));
+                    }
+                    let (lo, hi) = (tl.max(touch_dt), th.min(1.0 - touch_dt));
+                    splits.extend(
+                        ts.iter()
+                            .filter(|&&t| t > lo && t < hi)
+                            .map(|&t| (t, UNKNOWN)),
+                    );
+                });
 
-                    splits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-                    // An entering split decides the piece after it, a leaving split the
-                    // piece before it, only when no other split lies near it (the merge
-                    // below could move the piece's ends).
-                    let isolated = |t: f32| {
-                        let k = splits.partition_point(|x| x.0 < t);
-                        let near = 4.0 * SPLIT_EPS;
-                        (k == 0 || t - splits[k - 1].0 > near)
-                            && splits.get(k + 1).is_none_or(|n| n.0 - t > near)
-                            && splits.get(k).map(|x| x.0) == Some(t)
-                    };
-                    entering.retain(|&t| isolated(t));
-                    leaving.retain(|&t| isolated(t));
-                    parts.clear();
-                    let (mut proven, mut entered) = (0, 0);
-                    let mut start = splits[0].0;
-                    // The change of quantitative invisibility over the splits since the last
-                    // part's middle (see `Part::step`).
-                    let mut step = 0i8;
-                    let add = |step: &mut i8, d: i8| {
-                        *step = match (*step, d) {
-                            (UNKNOWN, _) | (_, UNKNOWN) => UNKNOWN,
-                            (a, b) if (a as i16 + b as i16).abs() > MAX_STEP as i16 => UNKNOWN,
-                            (a, b) => a + b,
-                        }
-                    };
-                    // A piece this much shorter than a pixel in the image cannot be seen: it
-                    // takes its predecessor's answer instead of a ray of its own.
-                    let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
-                    for (k, &(t, delta)) in splits[1..].iter().enumerate() {
-                        if t - start <= SPLIT_EPS {
+                splits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+                // An entering split decides the piece after it, a leaving split the
+                // piece before it, only when no other split lies near it (the merge
+                // below could move the piece's ends).
+                let isolated = |t: f32| {
+                    let k = splits.partition_point(|x| x.0 < t);
+                    let near = 4.0 * SPLIT_EPS;
+                    (k == 0 || t - splits[k - 1].0 > near)
+                        && splits.get(k + 1).is_none_or(|n| n.0 - t > near)
+                        && splits.get(k).map(|x| x.0) == Some(t)
+                };
+                entering.retain(|&t| isolated(t));
+                leaving.retain(|&t| isolated(t));
+                parts.clear();
+                let (mut proven, mut entered) = (0, 0);
+                let mut start = splits[0].0;
+                // The change of quantitative invisibility over the splits since the last
+                // part's middle (see `Part::step`).
+                let mut step = 0i8;
+                let add = |step: &mut i8, d: i8| {
+                    *step = match (*step, d) {
+                        (UNKNOWN, _) | (_, UNKNOWN) => UNKNOWN,
+                        (a, b) if (a as i16 + b as i16).abs() > MAX_STEP as i16 => UNKNOWN,
+                        (a, b) => a + b,
+                    }
+                };
+                // A piece this much shorter than a pixel in the image cannot be seen: it
+                // takes its predecessor's answer instead of a ray of its own.
+                let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
+                for (k, &(t, delta)) in splits[1..].iter().enumerate() {
+                    if t - start <= SPLIT_EPS {
+                        add(&mut step, delta);
+                        continue;
+                    }
+                    let last_split = k + 2 == splits.len();
+                    if t - start < min_dt && !last_split {
+                        if let Some(last) = parts.last_mut() {
+                            last.t1 = t;
+                            start = t;
                             add(&mut step, delta);
                             continue;
                         }
-                        let last_split = k + 2 == splits.len();
-                        if t - start < min_dt && !last_split {
-                            if let Some(last) = parts.last_mut() {
-                                last.t1 = t;
-                                start = t;
-                                add(&mut step, delta);
-                                continue;
-                            }
-                        }
-                        let mid_t = 0.5 * (start + t);
-                        let mid = p.lerp(q, mid_t);
-                        let hidden = if entering.contains(&start) || leaving.contains(&t) {
-                            entered += 1;
-                            true
-                        } else if occlusion.is_some_and(|o| {
-                            o.hides_point(camera.project(mid).0, camera.depth(mid))
-                        }) {
-                            proven += 1;
-                            true
-                        } else {
-                            false
-                        };
-                        parts.push(Part {
-                            t0: start,
-                            t1: t,
-                            mid: mid_t,
-                            hidden,
-                            step: if parts.is_empty() { UNKNOWN } else { step },
-                        });
-                        start = t;
-                        step = 0;
-                        add(&mut step, delta);
                     }
-                    if let Some(last) = parts.last_mut() {
-                        // Absorb a sliver left at the end by the epsilon merge.
-                        last.t1 = th;
-                    }
-                    Split {
-                        parts: match parts.as_slice() {
-                            [one] => Parts::One(*one),
-                            many => Parts::Many(many.into()),
-                        },
-                        joins,
-                        proven: proven.min(u16::MAX as usize) as u16,
-                        entered: entered.min(u16::MAX as usize) as u16,
-                    }
-                },
-            )
-            .collect()
-    };
-    // The faces around each vertex (for step 3) are built on the first view, a serial
-    // pass: beside the split pass, which takes up the other core.
-    let (splits, _) = rayon::join(split_pass, || shared_rays.then(|| model.vertex_faces()));
+                    let mid_t = 0.5 * (start + t);
+                    let mid = p.lerp(q, mid_t);
+                    let hidden = if entering.contains(&start) || leaving.contains(&t) {
+                        entered += 1;
+                        true
+                    } else if occlusion
+                        .is_some_and(|o| o.hides_point(camera.project(mid).0, camera.depth(mid)))
+                    {
+                        proven += 1;
+                        true
+                    } else {
+                        false
+                    };
+                    parts.push(Part {
+                        t0: start,
+                        t1: t,
+                        mid: mid_t,
+                        hidden,
+                        step: if parts.is_empty() { UNKNOWN } else { step },
+                    });
+                    start = t;
+                    step = 0;
+                    add(&mut step, delta);
+                }
+                if let Some(last) = parts.last_mut() {
+                    // Absorb a sliver left at the end by the epsilon merge.
+                    last.t1 = th;
+                }
+                Split {
+                    parts: match parts.as_slice() {
+                        [one] => Parts::One(*one),
+                        many => Parts::Many(many.into()),
+                    },
+                    joins,
+                    proven: proven.min(u16::MAX as usize) as u16,
+                    entered: entered.min(u16::MAX as usize) as u16,
+                }
+            },
+        )
+        .collect();
 
     // 3. Pieces that meet at a vertex where nothing changes share one answer. Only
     // candidates with a part still to decide, or an end that may join, take part (not
