@@ -476,6 +476,46 @@ mod tests {
         );
     }
 
+    /// The points named on both cores are those of a plain pass over the sorted keys
+    /// with a map of positions: one per key, one per position, numbered in the order of
+    /// the keys that first name them. Random keys, many naming a shared position.
+    #[test]
+    fn points_are_named_as_one_pass_with_a_map_names_them() {
+        let mut lcg = crate::test_rng::Lcg(5);
+        for n in [1usize, 2, 7, 300, 5000] {
+            // Entry j (0..2n) has a key from a small range (so keys repeat) and a
+            // position from a smaller one (so positions repeat across keys).
+            let mut keys: Vec<(Key, u32)> = (0..2 * n as u32)
+                .map(|j| ((lcg.f32() * n as f32) as u64, j))
+                .collect();
+            keys.sort_unstable();
+            let key_of: std::collections::HashMap<u32, Key> =
+                keys.iter().map(|&(k, j)| (j, k)).collect();
+            let at = |j: u32| {
+                let k = key_of[&j];
+                Vec3::new((k % 7) as f32, (k % 3) as f32, 0.5)
+            };
+            let (point_of, points) = name_points(&keys, at);
+            let mut want_of = vec![u32::MAX; keys.len()];
+            let mut want = Vec::new();
+            let mut ids: std::collections::HashMap<[u32; 3], u32> = Default::default();
+            for group in keys.chunk_by(|a, b| a.0 == b.0) {
+                let p = at(group[0].1);
+                let id = *ids
+                    .entry(p.to_array().map(f32::to_bits))
+                    .or_insert_with(|| {
+                        want.push(p);
+                        want.len() as u32 - 1
+                    });
+                for &(_, j) in group {
+                    want_of[j as usize] = id;
+                }
+            }
+            assert_eq!(points, want, "{n} keys");
+            assert_eq!(point_of, want_of, "{n} keys");
+        }
+    }
+
     /// A square resting on another (touching along a face) has no intersection.
     #[test]
     fn touching_faces_do_not_intersect() {

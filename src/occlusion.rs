@@ -429,6 +429,41 @@ mod tests {
         Camera::new(&options, positions, DVec3::ZERO, 4.0).unwrap()
     }
 
+    /// Four corners at a time give what one at a time gives, bit for bit: rows of every
+    /// length up to 13 (whole lanes and the rest), corners in and out of the triangle,
+    /// depth and 1/depth.
+    #[test]
+    fn corners_four_at_a_time_are_corners_one_at_a_time() {
+        let mut lcg = crate::test_rng::Lcg(3);
+        let mut next = |scale: f32| (lcg.f32() - 0.5) * scale;
+        for trial in 0..400 {
+            let e0 = [next(40.0), next(40.0), next(40.0)];
+            let step = [next(8.0), next(8.0), next(8.0)];
+            let limits = [next(0.01).abs(); 3];
+            let v = [next(10.0) + 20.0, next(10.0) + 20.0, next(10.0) + 20.0];
+            let inv_area = 1.0 / (next(30.0).abs() + 1.0);
+            let perspective = trial % 2 == 0;
+            let len = trial % 14;
+            let mut row = vec![f32::NAN; len];
+            corner_values(&mut row, e0, step, limits, v, inv_area, perspective);
+            for (i, &got) in row.iter().enumerate() {
+                let i = i as f32;
+                let e = [0, 1, 2].map(|j| e0[j] + step[j] * i);
+                let want = if e.iter().zip(&limits).all(|(e, l)| e >= l) {
+                    let w = (e[0] * v[0] + e[1] * v[1] + e[2] * v[2]) * inv_area;
+                    if perspective {
+                        1.0 / w
+                    } else {
+                        w
+                    }
+                } else {
+                    f32::INFINITY
+                };
+                assert_eq!(got.to_bits(), want.to_bits(), "trial {trial}, corner {i}");
+            }
+        }
+    }
+
     #[test]
     fn a_square_hides_what_is_behind_it_and_nothing_else() {
         for perspective in [false, true] {
