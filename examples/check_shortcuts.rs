@@ -4,36 +4,16 @@
 //! seen and hidden lengths differ:
 //! `cargo run --release --example check_shortcuts MESH...` (`VIEW=k`: only the k-th
 //! view, 0–5: iso, front, top, perspective, an eye off to one side, iso at 16384 px).
-use glam::DVec3;
-use linework::{CameraOptions, HiddenLines, LineOptions, Model, ViewPreset, WeldOptions};
+use linework::{CameraOptions, HiddenLines, LineOptions, Model, WeldOptions};
 
 fn main() {
     for path in std::env::args().skip(1) {
         let m = Model::open(path.as_ref(), &WeldOptions::default()).unwrap();
-        let views = [
-            CameraOptions::default(),
-            CameraOptions {
-                view: ViewPreset::Front,
-                ..Default::default()
-            },
-            CameraOptions {
-                view: ViewPreset::Top,
-                size: (640, 480),
-                ..Default::default()
-            },
-            CameraOptions {
-                perspective_fov_deg: Some(50.0),
-                ..Default::default()
-            },
-            CameraOptions {
-                eye: Some(m.mesh.center + DVec3::new(-3.0, 2.0, -1.5) * m.mesh.diagonal),
-                ..Default::default()
-            },
-            CameraOptions {
-                size: (16384, 16384),
-                ..Default::default()
-            },
-        ];
+        let mut views = CameraOptions::views_around(m.mesh.center, m.mesh.diagonal);
+        views.push(CameraOptions {
+            size: (16384, 16384),
+            ..Default::default()
+        });
         let only: Option<usize> = std::env::var("VIEW").ok().map(|v| v.parse().unwrap());
         for (k, view) in views
             .iter()

@@ -222,6 +222,33 @@ impl CameraOptions {
             })
             .collect()
     }
+
+    /// Five views of a model (centre `center` in file coordinates, bounding-box
+    /// `diagonal`) that cover the cases a check of the drawing should: iso, front, top
+    /// (640 × 480, not square), perspective (50°), and an eye at (−3, 2, −1.5) diagonals
+    /// from the centre. The equivalence tests and `examples/check_shortcuts` draw these.
+    pub fn views_around(center: DVec3, diagonal: f64) -> Vec<CameraOptions> {
+        vec![
+            CameraOptions::default(),
+            CameraOptions {
+                view: ViewPreset::Front,
+                ..Default::default()
+            },
+            CameraOptions {
+                view: ViewPreset::Top,
+                size: (640, 480),
+                ..Default::default()
+            },
+            CameraOptions {
+                perspective_fov_deg: Some(50.0),
+                ..Default::default()
+            },
+            CameraOptions {
+                eye: Some(center + DVec3::new(-3.0, 2.0, -1.5) * diagonal),
+                ..Default::default()
+            },
+        ]
+    }
 }
 
 /// Orthographic or perspective.

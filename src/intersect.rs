@@ -161,11 +161,9 @@ fn name_points(keys: &[(Key, u32)], at: impl Fn(u32) -> Vec3 + Sync) -> (Vec<u32
         }
     }
     let mut point_of = vec![0u32; keys.len()];
-    let group_ends = starts.iter().skip(1).copied().chain([keys.len() as u32]);
-    for (g, (s, e)) in starts.iter().zip(group_ends).enumerate() {
-        let p = id[first_of[g] as usize];
-        for &(_, j) in &keys[*s as usize..e as usize] {
-            point_of[j as usize] = p;
+    for (g, group) in keys.chunk_by(|a, b| a.0 == b.0).enumerate() {
+        for &(_, j) in group {
+            point_of[j as usize] = id[first_of[g] as usize];
         }
     }
     (point_of, points)

@@ -335,6 +335,7 @@ impl Raster {
             let start = Vec2::new(x0 as f32, y as f32);
             let e0 = edges.map(|(p0, q0)| (q0 - p0).perp_dot(start - p0));
             let row = &mut self.rows[cur];
+            // (Two calls, so that each is compiled for its projection.)
             if self.perspective {
                 corner_values(row, e0, step, limits, [va, vb, vc], inv_area, true);
             } else {
@@ -377,24 +378,17 @@ fn corner_values(
         limits.map(Vec4::splat),
     );
     let vv = v.map(Vec4::splat);
-    let mut chunks = row.chunks_exact_mut(4);
     let mut at = 0usize;
-    for out in &mut chunks {
+    // (The last corners as a lane of four too, only as many of them written.)
+    for out in row.chunks_mut(4) {
         let i = Vec4::splat(at as f32) + lane;
         let e = [0, 1, 2].map(|j| e0v[j] + stepv[j] * i);
         let inside: BVec4A = e[0].cmpge(limv[0]) & e[1].cmpge(limv[1]) & e[2].cmpge(limv[2]);
         let w = (e[0] * vv[0] + e[1] * vv[1] + e[2] * vv[2]) * inv_area;
         let d = if perspective { Vec4::ONE / w } else { w };
-        Vec4::select(inside, d, Vec4::INFINITY).write_to_slice(out);
+        let values = Vec4::select(inside, d, Vec4::INFINITY).to_array();
+        out.copy_from_slice(&values[..out.len()]);
         at += 4;
-    }
-    for (k, corner) in chunks.into_remainder().iter_mut().enumerate() {
-        let i = (at + k) as f32;
-        let e = [0, 1, 2].map(|j| e0[j] + step[j] * i);
-        let inside = (e[0] >= limits[0]) & (e[1] >= limits[1]) & (e[2] >= limits[2]);
-        let w = (e[0] * v[0] + e[1] * v[1] + e[2] * v[2]) * inv_area;
-        let d = if perspective { 1.0 / w } else { w };
-        *corner = if inside { d } else { f32::INFINITY };
     }
 }
 

@@ -375,29 +375,9 @@ fn min_length_drops_only_the_specks() {
     );
 }
 
-/// Views of `m` that the equivalence tests below try: iso, front, top (640 × 480),
-/// perspective (50°), and an eye at (−3, 2, −1.5) model sizes from its centre.
+/// The views the equivalence tests below try ([`CameraOptions::views_around`]).
 fn views_around(m: &Model) -> Vec<CameraOptions> {
-    vec![
-        CameraOptions::default(),
-        CameraOptions {
-            view: ViewPreset::Front,
-            ..Default::default()
-        },
-        CameraOptions {
-            view: ViewPreset::Top,
-            size: (640, 480),
-            ..Default::default()
-        },
-        CameraOptions {
-            perspective_fov_deg: Some(50.0),
-            ..Default::default()
-        },
-        CameraOptions {
-            eye: Some(m.mesh.center + DVec3::new(-3.0, 2.0, -1.5) * m.mesh.diagonal),
-            ..Default::default()
-        },
-    ]
+    CameraOptions::views_around(m.mesh.center, m.mesh.diagonal)
 }
 
 /// The occlusion buffer only saves rays: with it and without it, the same polylines, on
