@@ -5,7 +5,10 @@
 //! (classify → visibility → chain for the default iso view, drawn again: the steady
 //! state of a turntable or the viewer, piercings kept from the view before),
 //! `view-first` (the same, as a fresh model's first view), `view-no-occlusion` (`view`
-//! with the occlusion buffer off: what it saves), `inspect` (the inspection
+//! with the occlusion buffer off: what it saves), `view-alone` (a fresh model's one
+//! view with its intersection lines, as `linework draw` draws a single view: the walk for
+//! them pruned by the view's occlusion buffer; `view-first` plus the full walk is what a
+//! first view of several costs), `inspect` (the inspection
 //! report from a loaded mesh: weld, edge table, histogram; no BVH), and `whole` (load →
 //! SVG string, what `linework draw` does minus the file write).
 
@@ -81,13 +84,29 @@ fn stages(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("view-no-occlusion", n), |b| {
             b.iter(|| model.draw_with(&cam, &no_occlusion))
         });
+        // A model that never finds all its intersection lines.
+        let alone = Model::new(&mesh, &weld_opts).unwrap();
+        g.bench_function(BenchmarkId::new("view-alone", n), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    alone.forget_piercings();
+                    let t = std::time::Instant::now();
+                    criterion::black_box(alone.draw_single_view(&cam, &lines));
+                    total += t.elapsed();
+                }
+                total
+            })
+        });
+        drop(alone);
         g.bench_function(BenchmarkId::new("inspect", n), |b| {
             b.iter(|| linework::inspect::Report::analyze(&p, &mesh, &weld_opts, 40.0).unwrap())
         });
         g.bench_function(BenchmarkId::new("whole", n), |b| {
             b.iter(|| {
                 let m = Model::open(&p, &weld_opts).unwrap();
-                let d = m.draw(&CameraOptions::default(), &lines).unwrap();
+                let cam = m.camera(&CameraOptions::default()).unwrap();
+                let d = m.draw_single_view(&cam, &lines);
                 to_svg(&d, &SvgOptions::default())
             })
         });

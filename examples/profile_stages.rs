@@ -1,5 +1,5 @@
 //! Times the once-per-model stages on their own, each run N times on one loaded mesh:
-//! `cargo run --release --example profile_stages MESH N [load|weld|adjacency|bvh|intersections]...`.
+//! `cargo run --release --example profile_stages MESH N [load|weld|adjacency|bvh|intersections|single]...`.
 use linework::{Model, WeldOptions};
 use std::time::Instant;
 
@@ -31,7 +31,16 @@ fn main() {
                         &model.topology.triangles,
                         &model.topology.face_edges,
                         &model.bvh,
+                        None,
                     )),
+                    // The one view of a process that draws one: the walk for the
+                    // intersection lines pruned by its occlusion buffer, then the view.
+                    "single" => {
+                        let cam = model.camera(&Default::default()).unwrap();
+                        model.forget_piercings();
+                        let d = model.draw_single_view(&cam, &Default::default());
+                        eprintln!("  intersections {:.1} ms", d.stats.timings_ms.intersections);
+                    }
                     other => panic!("no stage {other}"),
                 }
                 t.elapsed().as_secs_f64() * 1e3

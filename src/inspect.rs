@@ -634,6 +634,7 @@ pub fn picture_svg(model: &Model, camera: &Camera, report: &Report) -> String {
         &cls,
         false,
         Default::default(),
+        None,
         true,
         false,
     );

@@ -36,11 +36,18 @@ const VERTEX_KEY: u64 = 1 << 63;
 /// Finds the intersection segments of `triangles` over `positions`, with `bvh` built
 /// over them. `face_edges[t][i]` is the edge between corners `i` and `i + 1` of
 /// triangle `t`.
+///
+/// `skip`, where given, names boxes (their least and greatest corners) whose segments
+/// are not wanted: the walk does not search them (a view's occlusion buffer proving
+/// them hidden). The segments found are then those of the full search that do not lie
+/// in a skipped box, in the same order, their points numbered in the same order and
+/// placed bit for bit the same.
 pub fn find(
     positions: &[Vec3],
     triangles: &[[u32; 3]],
     face_edges: &[[u32; 3]],
     bvh: &MeshBvh,
+    skip: Option<&(dyn Fn(Vec3, Vec3) -> bool + Sync)>,
 ) -> Intersections {
     if triangles.len() < 2 || bvh.bvh.nodes.is_empty() {
         return Intersections::default();
@@ -75,6 +82,7 @@ pub fn find(
         bvh,
         kids,
         start,
+        skip,
         test: &|i: usize, j: usize, out: &mut Vec<Found>| {
             let (tria, trib) = (ids[i], ids[j]);
             if tria.iter().any(|v| trib.contains(v)) {
@@ -187,6 +195,8 @@ struct Walk<'a> {
     /// `kids[start[n]..start[n + 1]]`.
     kids: Vec<(Child, Aabb)>,
     start: Vec<u32>,
+    /// Boxes not to search (see [`find`]).
+    skip: Option<&'a (dyn Fn(Vec3, Vec3) -> bool + Sync)>,
     /// Tests the pair of triangles `i`, `j` of the BVH's order.
     test: &'a (dyn Fn(usize, usize, &mut Vec<Found>) + Sync),
 }
@@ -195,6 +205,13 @@ struct Walk<'a> {
 const PARALLEL_DEPTH: u32 = 3;
 
 impl Walk<'_> {
+    /// Whether the walk need not search `b`.
+    #[inline]
+    fn skips(&self, b: &Aabb) -> bool {
+        self.skip
+            .is_some_and(|skip| skip(b.min.into(), b.max.into()))
+    }
+
     fn children(&self, node: u32) -> &[(Child, Aabb)] {
         let (s, e) = (self.start[node as usize], self.start[node as usize + 1]);
         &self.kids[s as usize..e as usize]
@@ -207,6 +224,9 @@ impl Walk<'_> {
         let run = |i: usize, j: usize, out: &mut Vec<Found>| {
             let (a, b) = (kids[i], kids[j]);
             if i == j {
+                if self.skips(&a.1) {
+                    return;
+                }
                 match a.0 {
                     Child::Node(n) => self.node_with_itself(n, depth + 1, out),
                     Child::Leaf(s, c) => self.leaf_with_itself(s, c, out),
@@ -256,6 +276,10 @@ impl Walk<'_> {
     }
 
     fn pair(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
+        // The segments of a pair lie where the two boxes overlap.
+        if self.skips(&a.1.intersection(&b.1)) {
+            return;
+        }
         match (a.0, b.0) {
             (Child::Leaf(sa, ca), Child::Leaf(sb, cb)) => {
                 for i in self.bvh.leaf_range(sa, ca) {
@@ -403,11 +427,75 @@ mod tests {
 
     /// [`super::find`] with each triangle's edges numbered on their own (3t, 3t + 1, 3t + 2).
     fn find(positions: &[Vec3], triangles: &[[u32; 3]]) -> Intersections {
+        find_skipping(positions, triangles, None)
+    }
+
+    fn find_skipping(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        skip: Option<&(dyn Fn(Vec3, Vec3) -> bool + Sync)>,
+    ) -> Intersections {
         let face_edges: Vec<[u32; 3]> = (0..triangles.len() as u32)
             .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
             .collect();
         let bvh = MeshBvh::new(positions, triangles);
-        super::find(positions, triangles, &face_edges, &bvh)
+        super::find(positions, triangles, &face_edges, &bvh, skip)
+    }
+
+    /// A walk that skips boxes finds the full walk's segments in the same order, their
+    /// points bit for bit and numbered in the same order, leaving out only segments
+    /// inside a skipped box: in a soup of small random triangles, with every box that
+    /// lies wholly at x > 0 skipped, every segment reaching x < 0 is found, and some of
+    /// those at x > 0 are not.
+    #[test]
+    fn skipped_boxes_leave_out_only_their_own_segments() {
+        let mut lcg = crate::test_rng::Lcg(5);
+        let mut next = || lcg.f32() * 2.0 - 1.0;
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for t in 0..3000u32 {
+            let c = Vec3::new(next(), next(), next());
+            for _ in 0..3 {
+                positions.push(c + 0.15 * Vec3::new(next(), next(), next()));
+            }
+            triangles.push([3 * t, 3 * t + 1, 3 * t + 2]);
+        }
+        let full = find(&positions, &triangles);
+        let part = find_skipping(&positions, &triangles, Some(&|lo: Vec3, _| lo.x > 0.0));
+        let segment =
+            |ix: &Intersections, k: usize| (ix.faces[k], ix.ends[k].map(|p| ix.points[p as usize]));
+        // The part's segments, matched in order to the full walk's.
+        let mut at = 0;
+        let mut point_of = vec![None; part.points.len()];
+        for k in 0..part.ends.len() {
+            let s = segment(&part, k);
+            while segment(&full, at) != s {
+                let (_, ends) = segment(&full, at);
+                assert!(
+                    ends.iter().all(|p| p.x > 0.0),
+                    "segment {at} of the full walk reaches x < 0 and is missing"
+                );
+                at += 1;
+            }
+            for (p, q) in part.ends[k].into_iter().zip(full.ends[at]) {
+                assert!(point_of[p as usize].is_none_or(|f| f == q));
+                point_of[p as usize] = Some(q);
+            }
+            at += 1;
+        }
+        for k in at..full.ends.len() {
+            assert!(segment(&full, k).1.iter().all(|p| p.x > 0.0));
+        }
+        // Points numbered in the same order (those of a segment dropped for ending
+        // where it starts have none).
+        let point_of: Vec<u32> = point_of.into_iter().flatten().collect();
+        assert!(point_of.windows(2).all(|w| w[0] < w[1]));
+        let left_out = full.ends.len() - part.ends.len();
+        assert!(
+            full.ends.len() > 1000 && left_out > 100 && part.ends.len() > 500,
+            "{} segments, {left_out} left out",
+            full.ends.len()
+        );
     }
 
     /// Two unit squares (two triangles each) crossing at right angles: one in z = 0,

@@ -246,14 +246,21 @@ impl Model {
 
     /// Draws one view with a concrete camera.
     pub fn draw_with(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
+        self.draw_view(cam, lines, false)
+    }
+
+    /// [`Model::draw_with`] for a process that draws this one view of the model: the
+    /// same drawing, sooner where the model's intersection lines are not found yet and
+    /// hidden lines are left out. The walk for them then skips every box this view's
+    /// occlusion buffer proves hidden (on an assembly, most of the model), and what it
+    /// finds is not kept: a further view pays for the whole walk as usual.
+    pub fn draw_single_view(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
+        self.draw_view(cam, lines, true)
+    }
+
+    fn draw_view(&self, cam: &Camera, lines: &LineOptions, single: bool) -> Drawing {
         let mut stats = self.stats;
-        let intersections = lines
-            .kinds
-            .contains(LineKind::Intersection)
-            .then(|| self.intersections());
-        if let Some(ix) = intersections {
-            stats.timings_ms.intersections = ix.ms;
-        }
+        let want_intersections = lines.kinds.contains(LineKind::Intersection);
         let t = Instant::now();
         let smooth =
             lines.contours == Contours::Smooth && lines.kinds.contains(LineKind::Silhouette);
@@ -276,6 +283,42 @@ impl Model {
             let wedges = self.wedges(lines.crease_angle_deg);
             smooth_contours(&self.topology, &self.mesh.positions, &wedges, cam)
         });
+        let classify_ms = ms(t.elapsed());
+        // Only a view that draws no hidden lines can leave hidden intersection lines
+        // unfound, and only one drawn alone gains by it. Smooth contours need them all:
+        // the faces crossing theirs are where they are pierced, and the occlusion
+        // buffer cannot vouch for them.
+        let prune = single
+            && want_intersections
+            && lines.hidden == HiddenLines::Hide
+            && !smooth
+            && self.intersections.get().is_none();
+        let t = Instant::now();
+        let buffer = prune
+            .then(|| {
+                let smooth = contour.as_ref().map_or(0, |c| c.ends.len());
+                crate::visibility::occlusion_buffer(
+                    self,
+                    cam,
+                    &cls,
+                    cls.candidates.len() + smooth,
+                    lines.occlusion,
+                )
+            })
+            .flatten();
+        // (The buffer is visibility's work, done before the intersection lines here.)
+        let buffer_ms = ms(t.elapsed());
+        let own_intersections = buffer
+            .as_ref()
+            .map(|b| IntersectionLines::find(self, Some(&|lo, hi| b.hides_box(cam, lo, hi))));
+        let intersections = match &own_intersections {
+            Some(ix) => Some(ix),
+            None => want_intersections.then(|| self.intersections()),
+        };
+        if let Some(ix) = intersections {
+            stats.timings_ms.intersections = ix.ms;
+        }
+        let t = Instant::now();
         let view_lines = Lines::new(self, intersections, contour.as_ref());
         for (ids, kind) in [
             (view_lines.intersection_ids(), LineKind::Intersection),
@@ -287,7 +330,7 @@ impl Model {
                 self_hidden: false,
             }));
         }
-        stats.timings_ms.classify = ms(t.elapsed());
+        stats.timings_ms.classify = classify_ms + ms(t.elapsed());
         stats.candidate_edges = cls.candidates.len();
 
         let t = Instant::now();
@@ -298,10 +341,11 @@ impl Model {
             &cls,
             keep_hidden,
             lines.occlusion,
+            buffer,
             lines.shared_rays,
             lines.check_shortcuts,
         );
-        stats.timings_ms.visibility = ms(t.elapsed());
+        stats.timings_ms.visibility = buffer_ms + ms(t.elapsed());
         stats.rays = vis.rays;
         stats.proven_hidden = vis.proven_hidden;
         stats.entered_hidden = vis.entered_hidden;
@@ -426,6 +470,34 @@ pub struct IntersectionLines {
 }
 
 impl IntersectionLines {
+    /// The intersection lines of `model`, but for those in the boxes `skip` names (see
+    /// [`crate::intersect::find`]).
+    fn find(model: &Model, skip: Option<&(dyn Fn(Vec3, Vec3) -> bool + Sync)>) -> Self {
+        let t = Instant::now();
+        let topo = &model.topology;
+        let lines = crate::intersect::find(
+            &model.mesh.positions,
+            &topo.triangles,
+            &topo.face_edges,
+            &model.bvh,
+            skip,
+        );
+        let piercings = PiercingCache::new(lines.ends.len());
+        let mut crossing: Vec<(u32, u32)> = lines
+            .faces
+            .iter()
+            .flat_map(|&[a, b]| [(a, b), (b, a)])
+            .collect();
+        crossing.par_sort_unstable();
+        crossing.dedup();
+        IntersectionLines {
+            lines,
+            ms: ms(t.elapsed()),
+            piercings,
+            crossing,
+        }
+    }
+
     /// The faces that pass through face `f` (sharing no vertex with it).
     pub fn crossing(&self, f: u32) -> impl Iterator<Item = u32> + '_ {
         let lo = self.crossing.partition_point(|&(a, _)| a < f);
@@ -438,30 +510,8 @@ impl Model {
     /// The intersection lines, found on the first call (a walk of the BVH against
     /// itself) and kept.
     pub fn intersections(&self) -> &IntersectionLines {
-        self.intersections.get_or_init(|| {
-            let t = Instant::now();
-            let topo = &self.topology;
-            let lines = crate::intersect::find(
-                &self.mesh.positions,
-                &topo.triangles,
-                &topo.face_edges,
-                &self.bvh,
-            );
-            let piercings = PiercingCache::new(lines.ends.len());
-            let mut crossing: Vec<(u32, u32)> = lines
-                .faces
-                .iter()
-                .flat_map(|&[a, b]| [(a, b), (b, a)])
-                .collect();
-            crossing.par_sort_unstable();
-            crossing.dedup();
-            IntersectionLines {
-                lines,
-                ms: ms(t.elapsed()),
-                piercings,
-                crossing,
-            }
-        })
+        self.intersections
+            .get_or_init(|| IntersectionLines::find(self, None))
     }
 
     /// The per-corner normals for `crease_deg` (see [`Wedges`]), built on the first call
@@ -663,7 +713,8 @@ impl<'a> Lines<'a> {
                 let ring = self.ring(k);
                 let mut ts = match self.intersections {
                     // Only a triangle that passes through the segment's face can pierce
-                    // it: the intersection lines list them.
+                    // it: the intersection lines list them (all of them: a view with
+                    // smooth contours finds every intersection line).
                     Some(ix) => {
                         let ray = Ray::new(Vec3A::from(p), Vec3A::from(q - p), 0.0, 1.0);
                         ix.crossing(self.sm().faces[k as usize])

@@ -47,6 +47,8 @@ pub struct OcclusionBuffer {
     /// ray offset, so that the ray test would meet the occluder past its starting offset.
     margin: f32,
     perspective: bool,
+    /// The near plane's view depth.
+    near: f32,
 }
 
 impl OcclusionBuffer {
@@ -169,6 +171,7 @@ impl OcclusionBuffer {
             by,
             margin: 2.0 * RAY_OFFSET_REL * diagonal,
             perspective,
+            near,
         })
     }
 
@@ -268,6 +271,67 @@ impl OcclusionBuffer {
             }
         }
         true
+    }
+}
+
+impl OcclusionBuffer {
+    /// Whether every point of the box `lo`..`hi` (centred frame) is certainly hidden
+    /// from `camera`, the view the buffer was built for: the box's image (its corners'
+    /// bounds, padded) lies within the buffer, and every cell it touches is nearer than
+    /// the box's nearest corner by the margin. The box's image must be small (a few
+    /// hundred cells) to be walked; a larger one is proven only by the blocks.
+    pub fn hides_box(&self, camera: &Camera, lo: Vec3, hi: Vec3) -> bool {
+        const PAD: f32 = 1e-3;
+        let (a, b, least) = if self.perspective {
+            let mut least = f32::INFINITY;
+            let (mut a, mut b) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
+            for k in 0..8 {
+                let c = Vec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo);
+                let d = camera.depth(c);
+                // (NaN fails here too.)
+                if d.is_nan() || d < self.near {
+                    return false;
+                }
+                least = least.min(d);
+                let q = camera.project(c).0;
+                a = a.min(q);
+                b = b.max(q);
+            }
+            (a, b, least)
+        } else {
+            // An orthographic image of the box: its centre's, give or take the half
+            // extent along each image axis.
+            let (c, h) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+            let q = camera.project(c).0;
+            let r =
+                camera.scale * Vec2::new(camera.right.abs().dot(h), camera.true_up.abs().dot(h));
+            (q - r, q + r, camera.depth(c) - camera.forward.abs().dot(h))
+        };
+        let least = least - self.margin;
+        let (a, b) = (a * self.cells_per_px - PAD, b * self.cells_per_px + PAD);
+        if !(a.x >= 0.0 && a.y >= 0.0 && b.x < self.nx as f32 && b.y < self.ny as f32) {
+            return false;
+        }
+        // Most boxes that are not hidden fail here.
+        let mid = (a + b) * 0.5;
+        if self.depth[mid.y as usize * self.nx + mid.x as usize] >= least {
+            return false;
+        }
+        let (i0, i1, j0, j1) = (a.x as usize, b.x as usize, a.y as usize, b.y as usize);
+        let (bi0, bi1) = (i0 / BLOCK, i1 / BLOCK);
+        if (j0 / BLOCK..=j1 / BLOCK).all(|bj| {
+            self.block_max[bj * self.bx + bi0..=bj * self.bx + bi1]
+                .iter()
+                .all(|&d| d < least)
+        }) {
+            return true;
+        }
+        (i1 - i0 + 1) * (j1 - j0 + 1) <= 256
+            && (j0..=j1).all(|j| {
+                self.depth[j * self.nx + i0..=j * self.nx + i1]
+                    .iter()
+                    .all(|&d| d < least)
+            })
     }
 }
 
@@ -491,6 +555,70 @@ mod tests {
             assert!(!seg(Vec3::new(-0.7, -0.5, 0.0), Vec3::new(0.6, 0.7, 0.0)));
             // An edge of the square itself.
             assert!(!seg(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)));
+        }
+    }
+
+    /// A box is proven hidden only where every point of it is (its corners and points
+    /// inside it, one at a time), and is proven behind the square's middle: small boxes
+    /// (walked cell by cell) and large ones (by blocks), in both projections.
+    #[test]
+    fn a_box_is_hidden_only_where_all_its_points_are() {
+        for perspective in [false, true] {
+            let (mut pos, tris) = square(0.0, 0);
+            pos.push(Vec3::new(0.0, 0.0, -1.0));
+            let cam = camera(&pos, perspective);
+            let buf = OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096, f64::INFINITY)
+                .unwrap();
+            let hides = |lo: Vec3, hi: Vec3| buf.hides_box(&cam, lo, hi);
+            let point = |p: Vec3| buf.hides_point(cam.project(p).0, cam.depth(p));
+            // Small and large, behind one of the square's triangles (the cells along
+            // the diagonal between them are covered by neither as a whole).
+            assert!(hides(
+                Vec3::new(0.3, -0.4, -0.9),
+                Vec3::new(0.5, -0.2, -0.5)
+            ));
+            assert!(hides(
+                Vec3::new(0.2, -0.9, -1.0),
+                Vec3::new(0.9, -0.2, -0.5)
+            ));
+            // Across the diagonal, reaching the square's plane, in front of it, or out
+            // of its image.
+            assert!(!hides(
+                Vec3::new(0.2, -0.5, -0.9),
+                Vec3::new(0.9, 0.8, -0.5)
+            ));
+            assert!(!hides(
+                Vec3::new(0.3, -0.4, -0.9),
+                Vec3::new(0.5, -0.2, 0.0)
+            ));
+            assert!(!hides(Vec3::new(0.3, -0.4, 0.5), Vec3::new(0.5, -0.2, 0.9)));
+            assert!(!hides(
+                Vec3::new(0.3, -0.4, -0.9),
+                Vec3::new(1.2, -0.2, -0.5)
+            ));
+
+            let mut lcg = crate::test_rng::Lcg(11);
+            let mut next = |lo: f32, hi: f32| lo + (hi - lo) * lcg.f32();
+            let mut hidden = 0;
+            for trial in 0..2000 {
+                let c = Vec3::new(next(-1.3, 1.3), next(-1.3, 1.3), next(-1.2, 0.3));
+                let h = Vec3::new(next(0.0, 0.6), next(0.0, 0.6), next(0.0, 0.4));
+                let (lo, hi) = (c - h, c + h);
+                if !hides(lo, hi) {
+                    continue;
+                }
+                hidden += 1;
+                for k in 0..40 {
+                    let f = if k < 8 {
+                        Vec3::new((k & 1) as f32, (k >> 1 & 1) as f32, (k >> 2 & 1) as f32)
+                    } else {
+                        Vec3::new(next(0.0, 1.0), next(0.0, 1.0), next(0.0, 1.0))
+                    };
+                    let p = lo + (hi - lo) * f;
+                    assert!(point(p), "{perspective}, trial {trial}: {lo} {hi}, {p}");
+                }
+            }
+            assert!(hidden > 100, "{perspective}: {hidden} boxes proven hidden");
         }
     }
 }

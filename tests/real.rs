@@ -431,6 +431,85 @@ fn occlusion_buffer_changes_nothing() {
     }
 }
 
+/// A view drawn alone (its intersection walk skipping what its occlusion buffer proves
+/// hidden) draws what any view of a model with all its intersection lines draws: the
+/// same polylines, point for point, on assemblies seen from around and from inside,
+/// with mesh and smooth contours; and the walk does skip lines.
+#[test]
+fn a_view_drawn_alone_draws_what_every_view_draws() {
+    let mut skipped = 0;
+    for name in [
+        "ldraw-car.obj",
+        "ldraw-part-3649-split.obj",
+        "ldraw-30051-x-wing-mini.obj",
+        "ldraw-6965-tie-interceptor.obj",
+        "newell-teapot-patches.obj",
+    ] {
+        skipped += drawn_alone_as_with_all_lines(name, &[Contours::Mesh, Contours::Smooth], None);
+    }
+    assert!(skipped > 1000, "the walks skip {skipped} lines");
+}
+
+/// [`a_view_drawn_alone_draws_what_every_view_draws`] on the AT-ST, where the walk
+/// skips most of the model's 385k intersection lines: from the default and a
+/// perspective view.
+#[test]
+fn the_at_st_drawn_alone_draws_what_every_view_draws() {
+    let skipped =
+        drawn_alone_as_with_all_lines("ldraw-10174-at-st.obj", &[Contours::Mesh], Some(&[0, 3]));
+    assert!(skipped > 200_000, "the walks skip {skipped} lines");
+}
+
+/// Draws the views of [`views_around`] (those listed in `only`, where given) and one
+/// from inside the model with each of `contours`, alone and with all intersection
+/// lines, and checks that they agree; returns how many intersection lines the views
+/// drawn alone did not find.
+fn drawn_alone_as_with_all_lines(
+    name: &str,
+    contours: &[Contours],
+    only: Option<&[usize]>,
+) -> usize {
+    let path = shared_mesh(name);
+    let all = Model::open(&path, &WeldOptions::default()).unwrap();
+    let alone = Model::open(&path, &WeldOptions::default()).unwrap();
+    let (center, diagonal) = (all.mesh.center, all.mesh.diagonal);
+    let mut views = views_around(&all);
+    // From inside the model, looking out past its middle.
+    views.push(CameraOptions {
+        eye: Some(center + DVec3::new(0.05, 0.1, 0.02) * diagonal),
+        target: Some(center + DVec3::new(-0.3, -0.1, -0.2) * diagonal),
+        perspective_fov_deg: Some(70.0),
+        ..Default::default()
+    });
+    let mut skipped = 0;
+    for (k, view) in views.iter().enumerate() {
+        if only.is_some_and(|only| !only.contains(&k)) {
+            continue;
+        }
+        for &contours in contours {
+            let lines = LineOptions {
+                contours,
+                ..Default::default()
+            };
+            let cam = all.camera(view).unwrap();
+            let want = all.draw_with(&cam, &lines);
+            let got = alone.draw_single_view(&cam, &lines);
+            assert!(got.stats.candidate_edges <= want.stats.candidate_edges);
+            skipped += want.stats.candidate_edges - got.stats.candidate_edges;
+            assert_eq!(
+                got.polylines.len(),
+                want.polylines.len(),
+                "{name}, view {k}, {contours:?}"
+            );
+            for (a, b) in got.polylines.iter().zip(&want.polylines) {
+                assert_eq!(a, b, "{name}, view {k}, {contours:?}");
+            }
+        }
+    }
+    eprintln!("{name}: {skipped} intersection lines left unfound over the views");
+    skipped
+}
+
 /// Pieces that share a ray where they meet at a clean vertex draw what one ray per
 /// piece draws, up to the few pieces whose own ray is numerically doubtful (a ray that
 /// slips through a crack between two triangles, a surface within the rays' offset):

@@ -36,7 +36,7 @@ use rayon::prelude::*;
 use crate::adjacency::EdgeTopology;
 use crate::camera::{Camera, NEAR_REL};
 use crate::classify::{Classification, LineKind};
-use crate::model::{LineSource, Lines, TOUCH_REL};
+use crate::model::{LineSource, Lines, Model, TOUCH_REL};
 use crate::occlusion::OcclusionBuffer;
 use grid::{crossings, Grid};
 
@@ -212,14 +212,60 @@ pub enum Occlusion {
     Off,
 }
 
+/// The occlusion buffer [`resolve`] uses for a view classified as `cls` with
+/// `candidates` candidate lines under policy `occlusion` (`None`: no buffer).
+///
+/// The buffer pays where there are many candidates for the triangles (assemblies, where
+/// most creases are hidden inside the model); on scans its raster costs more than the
+/// rays it saves. Back faces of closed components the eye is outside of always lie
+/// behind a front face of their own: no need to draw them.
+pub fn occlusion_buffer(
+    model: &Model,
+    camera: &Camera,
+    cls: &Classification,
+    candidates: usize,
+    occlusion: Occlusion,
+) -> Option<OcclusionBuffer> {
+    let topo = &model.topology;
+    let use_occlusion = match occlusion {
+        Occlusion::Auto => candidates * OCCLUSION_MIN_RATIO >= topo.triangles.len(),
+        Occlusion::On => true,
+        Occlusion::Off => false,
+    };
+    let budget = match occlusion {
+        Occlusion::On => f64::INFINITY,
+        _ => candidates as f64 * OCCLUSION_CELLS_PER_CANDIDATE,
+    };
+    if !use_occlusion {
+        return None;
+    }
+    let eye_outside = model.eye_outside(camera);
+    OcclusionBuffer::new(
+        &model.mesh.positions,
+        &topo.triangles,
+        |f| {
+            let c = topo.component[f] as usize;
+            cls.front[f] || !(topo.component_closed[c] && eye_outside[c])
+        },
+        camera,
+        model.mesh.diagonal as f32,
+        OCCLUSION_SIDE,
+        budget,
+    )
+}
+
 /// Splits and ray-tests every candidate of `cls`. `keep_hidden`: also return the hidden
-/// pieces (otherwise only visible ones).
+/// pieces (otherwise only visible ones). `prebuilt`: the view's occlusion buffer, where
+/// the caller built it (with [`occlusion_buffer`]); otherwise it is built here as
+/// `occlusion` says.
+#[allow(clippy::too_many_arguments)]
 pub fn resolve(
     lines: &Lines,
     camera: &Camera,
     cls: &Classification,
     keep_hidden: bool,
     occlusion: Occlusion,
+    prebuilt: Option<OcclusionBuffer>,
     shared_rays: bool,
     check: bool,
 ) -> Visibility {
@@ -235,37 +281,11 @@ pub fn resolve(
     let join_tol =
         JOIN_TOL_PX.max(JOIN_TOL_ULPS * f32::EPSILON * camera.width.max(camera.height) as f32);
 
-    // The occlusion buffer pays where there are many candidates for the triangles
-    // (assemblies, where most creases are hidden inside the model); on scans its raster
-    // costs more than the rays it saves. Back faces of closed components the eye is
-    // outside of always lie behind a front face of their own: no need to draw them.
     let auto = occlusion == Occlusion::Auto;
-    let use_occlusion = match occlusion {
-        Occlusion::Auto => cls.candidates.len() * OCCLUSION_MIN_RATIO >= topo.triangles.len(),
-        Occlusion::On => true,
-        Occlusion::Off => false,
+    let occlusion = match prebuilt {
+        Some(buffer) => Some(buffer),
+        None => occlusion_buffer(model, camera, cls, cls.candidates.len(), occlusion),
     };
-    let budget = match occlusion {
-        Occlusion::On => f64::INFINITY,
-        _ => cls.candidates.len() as f64 * OCCLUSION_CELLS_PER_CANDIDATE,
-    };
-    let occlusion = use_occlusion
-        .then(|| {
-            let eye_outside = model.eye_outside(camera);
-            OcclusionBuffer::new(
-                &mesh.positions,
-                &topo.triangles,
-                |f| {
-                    let c = topo.component[f] as usize;
-                    cls.front[f] || !(topo.component_closed[c] && eye_outside[c])
-                },
-                camera,
-                diag,
-                OCCLUSION_SIDE,
-                budget,
-            )
-        })
-        .flatten();
 
     let segments: Vec<Segment> = cls
         .contours

@@ -350,9 +350,14 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
         Underlay::Tone => Some(ToneUnderlay::new(&args)?),
     };
     let progress = Progress::new(views.len());
+    let single = views.len() == 1;
     let draw_one = |(_, camera): &(String, linework::CameraOptions), out: &PathBuf| {
         let camera = model.camera(camera)?;
-        let mut drawing = model.draw_with(&camera, &lines);
+        let mut drawing = if single {
+            model.draw_single_view(&camera, &lines)
+        } else {
+            model.draw_with(&camera, &lines)
+        };
         let tone = match &underlay {
             Some(u) => Some(u.png_data_url(&model, &camera)?),
             None => None,
@@ -762,7 +767,13 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let lines = args.lines.options();
     let draw = |camera: &linework::CameraOptions| -> anyhow::Result<_> {
         let camera = model.camera(camera)?;
-        let drawing = draw_lines.then(|| model.draw_with(&camera, &lines));
+        let drawing = draw_lines.then(|| {
+            if views.len() == 1 {
+                model.draw_single_view(&camera, &lines)
+            } else {
+                model.draw_with(&camera, &lines)
+            }
+        });
         Ok((camera, drawing))
     };
     let mut first = Some(draw(&views[0].1)?);
