@@ -22,7 +22,10 @@
 //!    boundary edge and where it pierces a triangle (kept per edge in the model, for
 //!    every later view); one BVH ray per piece decides it — unless an [`occlusion`]
 //!    buffer, built per view where there are many candidate edges, proves the piece or
-//!    the whole edge hidden without one (the same answer, sooner).
+//!    the whole edge hidden without one (the same answer, sooner). Intersection lines
+//!    ([`intersect`]) are found once per model; a view drawn alone
+//!    ([`Model::draw_single_view`]) finds only those its occlusion buffer does not prove
+//!    hidden.
 //! 6. [`chain`]: pieces of the same kind and visibility join into long polylines → a
 //!    [`Drawing`].
 //! 7. [`output`]: the drawing as layered SVG or JSON; `render` (feature `gpu`) draws it

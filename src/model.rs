@@ -294,16 +294,11 @@ impl Model {
             && !smooth
             && self.intersections.get().is_none();
         let t = Instant::now();
+        // (Its candidates are the view's edges: no smooth contour, no intersection yet.)
         let buffer = prune
             .then(|| {
-                let smooth = contour.as_ref().map_or(0, |c| c.ends.len());
-                crate::visibility::occlusion_buffer(
-                    self,
-                    cam,
-                    &cls,
-                    cls.candidates.len() + smooth,
-                    lines.occlusion,
-                )
+                let candidates = cls.candidates.len();
+                crate::visibility::occlusion_buffer(self, cam, &cls, candidates, lines.occlusion)
             })
             .flatten();
         // (The buffer is visibility's work, done before the intersection lines here.)
