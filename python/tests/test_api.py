@@ -57,6 +57,19 @@ def without_timings(doc: str) -> dict:
     return d
 
 
+# The counts of a view's work: the CLI draws its one view alone, finding only the
+# intersection lines that view may show, so it considers fewer candidates than a model
+# drawn from any number of views (the same lines).
+WORK = ("candidate_edges", "rays", "proven_hidden", "entered_hidden", "shared_rays")
+
+
+def drawing_of(doc: str) -> dict:
+    d = without_timings(doc)
+    for k in WORK:
+        d["stats"].pop(k)
+    return d
+
+
 @pytest.fixture(scope="module")
 def models():
     cache = {}
@@ -73,7 +86,7 @@ def models():
 def test_json_and_svg_equal_the_cli(cli, models, tmp_path, mesh, flags, kwargs):
     drawing = models(mesh).draw(**kwargs)
     out = cli("draw", mesh, "--format", "json", *flags).stdout.decode()
-    assert without_timings(drawing.json()) == without_timings(out)
+    assert drawing_of(drawing.json()) == drawing_of(out)
     svg = cli("draw", mesh, "--format", "svg", *flags).stdout.decode()
     assert drawing.svg() == svg
 
