@@ -66,16 +66,7 @@ fn stages(c: &mut Criterion) {
             b.iter(|| model.draw_with(&cam, &lines))
         });
         g.bench_function(BenchmarkId::new("view-first", n), |b| {
-            b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for _ in 0..iters {
-                    model.forget_piercings();
-                    let t = std::time::Instant::now();
-                    criterion::black_box(model.draw_with(&cam, &lines));
-                    total += t.elapsed();
-                }
-                total
-            })
+            b.iter_custom(|iters| first_views(iters, &model, || model.draw_with(&cam, &lines)))
         });
         let no_occlusion = LineOptions {
             occlusion: linework::Occlusion::Off,
@@ -88,14 +79,7 @@ fn stages(c: &mut Criterion) {
         let alone = Model::new(&mesh, &weld_opts).unwrap();
         g.bench_function(BenchmarkId::new("view-alone", n), |b| {
             b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for _ in 0..iters {
-                    alone.forget_piercings();
-                    let t = std::time::Instant::now();
-                    criterion::black_box(alone.draw_single_view(&cam, &lines));
-                    total += t.elapsed();
-                }
-                total
+                first_views(iters, &alone, || alone.draw_single_view(&cam, &lines))
             })
         });
         drop(alone);
@@ -112,6 +96,19 @@ fn stages(c: &mut Criterion) {
         });
         g.finish();
     }
+}
+
+/// The time `iters` calls of `draw` take, each as `model`'s first view (its piercings
+/// forgotten before, not timed).
+fn first_views(iters: u64, model: &Model, draw: impl Fn() -> linework::Drawing) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        model.forget_piercings();
+        let t = std::time::Instant::now();
+        criterion::black_box(draw());
+        total += t.elapsed();
+    }
+    total
 }
 
 criterion_group!(benches, stages);

@@ -28,6 +28,10 @@ const BLOCK: usize = 4;
 /// Corners closer than this to a triangle's edge (in cells) do not count as inside it.
 const INSIDE_MARGIN: f32 = 1e-3;
 
+/// How far (in cells) the image of what is tested is padded, past the rounding of its
+/// projection.
+const PAD: f32 = 1e-3;
+
 /// The buffer of one view.
 pub struct OcclusionBuffer {
     nx: usize,
@@ -213,23 +217,8 @@ impl OcclusionBuffer {
         // (The segment is least deep at one of its ends, in either projection.)
         let least = da.min(db) - margin;
         // (The box padded as the walk below pads its cells.)
-        const PAD: f32 = 1e-3;
         let (lo, hi) = ((a.min(b) - PAD).max(Vec2::ZERO), a.max(b) + PAD);
-        let (i0, i1) = (
-            lo.x as usize / BLOCK,
-            (hi.x as usize / BLOCK).min(self.bx - 1),
-        );
-        let (j0, j1) = (
-            lo.y as usize / BLOCK,
-            (hi.y as usize / BLOCK).min(self.by - 1),
-        );
-        if (i1 - i0 + 1) * (j1 - j0 + 1) <= 9
-            && (j0..=j1).all(|j| {
-                self.block_max[j * self.bx + i0..=j * self.bx + i1]
-                    .iter()
-                    .all(|&d| d < least)
-            })
-        {
+        if self.blocks_nearer(lo, hi, least, 9) {
             return true;
         }
         // Depth at image fraction s: linear in orthographic views; in perspective 1/depth
@@ -272,16 +261,13 @@ impl OcclusionBuffer {
         }
         true
     }
-}
 
-impl OcclusionBuffer {
     /// Whether every point of the box `lo`..`hi` (centred frame) is certainly hidden
     /// from `camera`, the view the buffer was built for: the box's image (its corners'
     /// bounds, padded) lies within the buffer, and every cell it touches is nearer than
     /// the box's nearest corner by the margin. The box's image must be small (a few
     /// hundred cells) to be walked; a larger one is proven only by the blocks.
     pub fn hides_box(&self, camera: &Camera, lo: Vec3, hi: Vec3) -> bool {
-        const PAD: f32 = 1e-3;
         let (a, b, least) = if self.perspective {
             let mut least = f32::INFINITY;
             let (mut a, mut b) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
@@ -317,18 +303,33 @@ impl OcclusionBuffer {
         if self.depth[mid.y as usize * self.nx + mid.x as usize] >= least {
             return false;
         }
-        let (i0, i1, j0, j1) = (a.x as usize, b.x as usize, a.y as usize, b.y as usize);
-        let (bi0, bi1) = (i0 / BLOCK, i1 / BLOCK);
-        if (j0 / BLOCK..=j1 / BLOCK).all(|bj| {
-            self.block_max[bj * self.bx + bi0..=bj * self.bx + bi1]
-                .iter()
-                .all(|&d| d < least)
-        }) {
+        if self.blocks_nearer(a, b, least, usize::MAX) {
             return true;
         }
+        let (i0, i1, j0, j1) = (a.x as usize, b.x as usize, a.y as usize, b.y as usize);
         (i1 - i0 + 1) * (j1 - j0 + 1) <= 256
             && (j0..=j1).all(|j| {
                 self.depth[j * self.nx + i0..=j * self.nx + i1]
+                    .iter()
+                    .all(|&d| d < least)
+            })
+    }
+
+    /// Whether every cell of the blocks that the cells `lo..=hi` (cell coordinates,
+    /// `lo` not negative) touch is nearer than `least`: at most `most` blocks are read,
+    /// `false` beyond.
+    fn blocks_nearer(&self, lo: Vec2, hi: Vec2, least: f32, most: usize) -> bool {
+        let (i0, i1) = (
+            lo.x as usize / BLOCK,
+            (hi.x as usize / BLOCK).min(self.bx - 1),
+        );
+        let (j0, j1) = (
+            lo.y as usize / BLOCK,
+            (hi.y as usize / BLOCK).min(self.by - 1),
+        );
+        (i1 - i0 + 1) * (j1 - j0 + 1) <= most
+            && (j0..=j1).all(|j| {
+                self.block_max[j * self.bx + i0..=j * self.bx + i1]
                     .iter()
                     .all(|&d| d < least)
             })
@@ -476,6 +477,17 @@ mod tests {
         )
     }
 
+    /// The unit square at z = 0 with a point behind it (so that the view fits both), the
+    /// camera seeing them from the front, and the buffer of the square alone.
+    fn square_seen(perspective: bool) -> (Camera, OcclusionBuffer) {
+        let (mut pos, tris) = square(0.0, 0);
+        pos.push(Vec3::new(0.0, 0.0, -1.0));
+        let cam = camera(&pos, perspective);
+        let buf =
+            OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096, f64::INFINITY).unwrap();
+        (cam, buf)
+    }
+
     fn camera(positions: &[Vec3], perspective: bool) -> Camera {
         let options = CameraOptions {
             view: ViewPreset::Front,
@@ -525,12 +537,7 @@ mod tests {
     #[test]
     fn a_square_hides_what_is_behind_it_and_nothing_else() {
         for perspective in [false, true] {
-            let (mut pos, tris) = square(0.0, 0);
-            // Points that fit the camera: the square and something behind it.
-            pos.push(Vec3::new(0.0, 0.0, -1.0));
-            let cam = camera(&pos, perspective);
-            let buf = OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096, f64::INFINITY)
-                .unwrap();
+            let (cam, buf) = square_seen(perspective);
             let behind = Vec3::new(0.3, -0.2, -1.0);
             let front = Vec3::new(0.3, -0.2, 1.0);
             let on = Vec3::new(0.3, -0.2, 0.0);
@@ -564,11 +571,7 @@ mod tests {
     #[test]
     fn a_box_is_hidden_only_where_all_its_points_are() {
         for perspective in [false, true] {
-            let (mut pos, tris) = square(0.0, 0);
-            pos.push(Vec3::new(0.0, 0.0, -1.0));
-            let cam = camera(&pos, perspective);
-            let buf = OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096, f64::INFINITY)
-                .unwrap();
+            let (cam, buf) = square_seen(perspective);
             let hides = |lo: Vec3, hi: Vec3| buf.hides_box(&cam, lo, hi);
             let point = |p: Vec3| buf.hides_point(cam.project(p).0, cam.depth(p));
             // Small and large, behind one of the square's triangles (the cells along

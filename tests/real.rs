@@ -415,14 +415,11 @@ fn occlusion_buffer_changes_nothing() {
                         assert!(on.stats.rays <= off.stats.rays, "{name}, view {k}");
                     }
                     proven += on.stats.proven_hidden;
-                    assert_eq!(
-                        on.polylines.len(),
-                        off.polylines.len(),
-                        "{name}, view {k}, {hidden:?}, {mode:?}"
+                    assert_same_polylines(
+                        &on,
+                        &off,
+                        &format!("{name}, view {k}, {hidden:?}, {mode:?}"),
                     );
-                    for (a, b) in on.polylines.iter().zip(&off.polylines) {
-                        assert_eq!(a, b, "{name}, view {k}, {hidden:?}, {mode:?}");
-                    }
                 }
             }
         }
@@ -496,14 +493,7 @@ fn drawn_alone_as_with_all_lines(
             let got = alone.draw_single_view(&cam, &lines);
             assert!(got.stats.candidate_edges <= want.stats.candidate_edges);
             skipped += want.stats.candidate_edges - got.stats.candidate_edges;
-            assert_eq!(
-                got.polylines.len(),
-                want.polylines.len(),
-                "{name}, view {k}, {contours:?}"
-            );
-            for (a, b) in got.polylines.iter().zip(&want.polylines) {
-                assert_eq!(a, b, "{name}, view {k}, {contours:?}");
-            }
+            assert_same_polylines(&got, &want, &format!("{name}, view {k}, {contours:?}"));
         }
     }
     eprintln!("{name}: {skipped} intersection lines left unfound over the views");

@@ -87,6 +87,14 @@ pub fn segments(d: &Drawing, visible: bool) -> Vec<(DVec3, DVec3)> {
     out
 }
 
+/// That `got` and `want` hold the same polylines, point for point, in the same order.
+pub fn assert_same_polylines(got: &Drawing, want: &Drawing, what: &str) {
+    assert_eq!(got.polylines.len(), want.polylines.len(), "{what}");
+    for (a, b) in got.polylines.iter().zip(&want.polylines) {
+        assert_eq!(a, b, "{what}");
+    }
+}
+
 pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
     assert!((a - b).abs() <= tol, "{what}: {a} != {b} (tolerance {tol})");
 }

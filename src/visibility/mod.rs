@@ -227,18 +227,12 @@ pub fn occlusion_buffer(
     occlusion: Occlusion,
 ) -> Option<OcclusionBuffer> {
     let topo = &model.topology;
-    let use_occlusion = match occlusion {
-        Occlusion::Auto => candidates * OCCLUSION_MIN_RATIO >= topo.triangles.len(),
-        Occlusion::On => true,
-        Occlusion::Off => false,
-    };
     let budget = match occlusion {
+        Occlusion::Auto if candidates * OCCLUSION_MIN_RATIO < topo.triangles.len() => return None,
+        Occlusion::Auto => candidates as f64 * OCCLUSION_CELLS_PER_CANDIDATE,
         Occlusion::On => f64::INFINITY,
-        _ => candidates as f64 * OCCLUSION_CELLS_PER_CANDIDATE,
+        Occlusion::Off => return None,
     };
-    if !use_occlusion {
-        return None;
-    }
     let eye_outside = model.eye_outside(camera);
     OcclusionBuffer::new(
         &model.mesh.positions,
@@ -282,10 +276,8 @@ pub fn resolve(
         JOIN_TOL_PX.max(JOIN_TOL_ULPS * f32::EPSILON * camera.width.max(camera.height) as f32);
 
     let auto = occlusion == Occlusion::Auto;
-    let occlusion = match prebuilt {
-        Some(buffer) => Some(buffer),
-        None => occlusion_buffer(model, camera, cls, cls.candidates.len(), occlusion),
-    };
+    let occlusion =
+        prebuilt.or_else(|| occlusion_buffer(model, camera, cls, cls.candidates.len(), occlusion));
 
     let segments: Vec<Segment> = cls
         .contours

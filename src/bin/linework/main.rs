@@ -350,14 +350,9 @@ fn draw(args: DrawArgs) -> anyhow::Result<()> {
         Underlay::Tone => Some(ToneUnderlay::new(&args)?),
     };
     let progress = Progress::new(views.len());
-    let single = views.len() == 1;
     let draw_one = |(_, camera): &(String, linework::CameraOptions), out: &PathBuf| {
         let camera = model.camera(camera)?;
-        let mut drawing = if single {
-            model.draw_single_view(&camera, &lines)
-        } else {
-            model.draw_with(&camera, &lines)
-        };
+        let mut drawing = draw_view(&model, &camera, &lines, views.len());
         let tone = match &underlay {
             Some(u) => Some(u.png_data_url(&model, &camera)?),
             None => None,
@@ -556,6 +551,21 @@ fn output_paths(
 
 /// Opens a model, with a bar of the bytes parsed (then a note of the preparing stages)
 /// on stderr when it is a terminal and opening takes more than a second.
+/// One view's lines in a run of `views` views: the only one is drawn alone (finding
+/// only the intersection lines it may show), one of several as the model's views are.
+fn draw_view(
+    model: &Model,
+    camera: &linework::Camera,
+    lines: &linework::LineOptions,
+    views: usize,
+) -> linework::Drawing {
+    if views == 1 {
+        model.draw_single_view(camera, lines)
+    } else {
+        model.draw_with(camera, lines)
+    }
+}
+
 fn open_model(path: &Path, weld: &linework::WeldOptions) -> linework::Result<Model> {
     use std::io::IsTerminal;
     use std::sync::atomic::{AtomicBool, AtomicU64, Ordering::Relaxed};
@@ -767,13 +777,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let lines = args.lines.options();
     let draw = |camera: &linework::CameraOptions| -> anyhow::Result<_> {
         let camera = model.camera(camera)?;
-        let drawing = draw_lines.then(|| {
-            if views.len() == 1 {
-                model.draw_single_view(&camera, &lines)
-            } else {
-                model.draw_with(&camera, &lines)
-            }
-        });
+        let drawing = draw_lines.then(|| draw_view(&model, &camera, &lines, views.len()));
         Ok((camera, drawing))
     };
     let mut first = Some(draw(&views[0].1)?);
