@@ -1,6 +1,9 @@
 //! Draws one mesh N times (for profiling the per-view stage), with the occlusion buffer
 //! `auto`, `on` or `off`, and mesh or smooth contours:
 //! `cargo run --release --example profile_views MESH N [auto|on|off] [mesh|smooth]`.
+//! Prints the median wall time per view and the CPU time per view (user and system,
+//! both cores): on a busy virtual machine the wall time moves with the host's load, the
+//! CPU time much less.
 use linework::{CameraOptions, LineOptions, Model, WeldOptions};
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -21,6 +24,7 @@ fn main() {
         ..Default::default()
     };
     let t = std::time::Instant::now();
+    let cpu0 = cpu_seconds();
     let mut ms = Vec::new();
     let mut stages = Vec::new();
     for _ in 0..n {
@@ -47,10 +51,11 @@ fn main() {
         median(1),
         median(2)
     );
+    let cpu = (cpu_seconds() - cpu0) / n as f64 * 1e3;
     ms.sort_by(f64::total_cmp);
     let d = model.draw(&CameraOptions::default(), &lines).unwrap();
     eprintln!(
-        "median per view {:.2} ms (least {:.2}) over {n} ({:?} total); {} triangles, {} candidates, {} rays",
+        "median per view {:.2} ms (least {:.2}) over {n} ({:?} total; CPU {cpu:.1} ms a view); {} triangles, {} candidates, {} rays",
         ms[n / 2],
         ms[0],
         t.elapsed(),
@@ -58,4 +63,14 @@ fn main() {
         d.stats.candidate_edges,
         d.stats.rays
     );
+}
+
+/// User and system CPU time of this process so far (time stolen by the hypervisor from
+/// a virtual machine is not in it, so it is steadier than wall time on a busy host).
+fn cpu_seconds() -> f64 {
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `usage` is a valid, writable rusage.
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) };
+    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    secs(usage.ru_utime) + secs(usage.ru_stime)
 }

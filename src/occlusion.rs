@@ -22,6 +22,9 @@ use crate::visibility::RAY_OFFSET_REL;
 /// The smallest buffer worth building, in cells along the longer image side.
 const MIN_SIDE: f32 = 128.0;
 
+/// Triangles sampled, at most, to estimate the occluders' projected area.
+const AREA_SAMPLE: usize = 1 << 16;
+
 /// Cells a side of the blocks of [`OcclusionBuffer::block_max`].
 const BLOCK: usize = 4;
 
@@ -89,10 +92,14 @@ impl OcclusionBuffer {
                 [q.x, q.y, d]
             })
             .collect();
-        // Projected bounding-box area of the occluders, each clipped to the image.
+        // Projected bounding-box area of the occluders, each clipped to the image: on a
+        // large mesh estimated from an even sample of the triangles (it only sizes the
+        // cells; the buffer's answers are exact at any size).
+        let stride = (triangles.len() / AREA_SAMPLE).max(1);
         let area: f64 = triangles
             .par_iter()
             .enumerate()
+            .step_by(stride)
             .filter(|&(f, _)| occluder(f))
             .map(|(_, t)| {
                 let [a, b, c] = t.map(|v| projected[v as usize]);
@@ -111,7 +118,8 @@ impl OcclusionBuffer {
                     0.0
                 }
             })
-            .sum();
+            .sum::<f64>()
+            * stride as f64;
         let cells_per_px = (max_side as f32 / w.max(h))
             .min((budget / area.max(1.0)).sqrt() as f32)
             .min(1.0);

@@ -28,7 +28,7 @@
 //! web of pieces. Where a count is in doubt, or two paths disagree, every piece there
 //! casts its own ray.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
@@ -161,6 +161,9 @@ struct Segment {
     a: Vec2,
     b: Vec2,
     v: [u32; 2],
+    /// The view depths of the vertices `v` (depth is affine: at fraction `u` of the
+    /// edge it is `d[0] + u·(d[1] − d[0])`).
+    d: [f32; 2],
     tl: f32,
     th: f32,
     wa: f32,
@@ -176,6 +179,12 @@ struct Segment {
 }
 
 impl Segment {
+    /// The view depth at fraction `u` of the (unclipped) 3D edge.
+    #[inline]
+    fn depth_at(&self, u: f32) -> f32 {
+        self.d[0] + u * (self.d[1] - self.d[0])
+    }
+
     /// Whether the segment passes within `tol` of image point `p`.
     #[inline]
     fn passes_near(&self, p: Vec2, tol: f32) -> bool {
@@ -329,6 +338,7 @@ pub fn resolve(
                 a,
                 b,
                 v: edge.v,
+                d: [camera.depth(p), camera.depth(q)],
                 tl,
                 th,
                 wa,
@@ -339,6 +349,16 @@ pub fn resolve(
         })
         .collect();
     let grid = Grid::new(&segments);
+    // Each segment's image box, packed for the test that drops most of a cell's
+    // segments: (max x, max y, −min x, −min y), against an edge's (min x, min y, −max x,
+    // −max y); any lane less means the boxes are apart.
+    let boxes: Vec<Vec4> = segments
+        .par_iter()
+        .map(|s| {
+            let (lo, hi) = (s.a.min(s.b), s.a.max(s.b));
+            Vec4::new(hi.x, hi.y, -lo.x, -lo.y)
+        })
+        .collect();
     let splits: Vec<Split> = cls
         .candidates
         .par_iter()
@@ -411,24 +431,22 @@ pub fn resolve(
                 ids.sort_unstable();
                 ids.dedup();
                 let depths = [camera.depth(pa), camera.depth(pb)];
+                // (At the unclipped ends, for depths along the edge.)
+                let (dp0, dq0) = (camera.depth(p), camera.depth(q));
                 // Nothing of a contour whose box misses this edge's (padded) box can
                 // cross it or pass near its ends.
                 let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
+                let apart = Vec4::new(lo.x, lo.y, -hi.x, -hi.y);
                 for &s_id in ids.iter() {
-                    let s = &segments[s_id as usize];
-                    if s.a.max(s.b).cmplt(lo).any() || s.a.min(s.b).cmpgt(hi).any() {
+                    if boxes[s_id as usize].cmplt(apart).any() {
                         continue;
                     }
+                    let s = &segments[s_id as usize];
                     // A contour that passes right by an end (not one of that vertex's
                     // own edges), and not behind it, keeps the end from joining.
                     for (k, end) in [a, b].into_iter().enumerate() {
                         if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end, join_tol) {
-                            let (c, d) = (
-                                mesh.positions[s.v[0] as usize],
-                                mesh.positions[s.v[1] as usize],
-                            );
-                            let behind =
-                                |t: f32| camera.depth(c.lerp(d, t)) > depths[k] + depth_eps;
+                            let behind = |t: f32| s.depth_at(t) > depths[k] + depth_eps;
                             joins[k] = behind(s.tl) && behind(s.th);
                         }
                     }
@@ -441,9 +459,7 @@ pub fn resolve(
                         // Visibility only changes where the contour passes *in front of*
                         // the edge: a contour behind it bounds nothing that covers it.
                         let u = s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
-                        let c = mesh.positions[s.v[0] as usize]
-                            .lerp(mesh.positions[s.v[1] as usize], u);
-                        let (dc, dp) = (camera.depth(c), camera.depth(p.lerp(q, t)));
+                        let (dc, dp) = (s.depth_at(u), dp0 + t * (dq0 - dp0));
                         if dc > dp + depth_eps {
                             continue;
                         }
@@ -574,12 +590,16 @@ pub fn resolve(
                     // Absorb a sliver left at the end by the epsilon merge.
                     last.t1 = th;
                 }
+                let open =
+                    !parts.is_empty() && (joins[0] || joins[1] || parts.iter().any(|p| !p.hidden));
                 Split {
                     parts: match parts.as_slice() {
                         [one] => Parts::One(*one),
                         many => Parts::Many(many.into()),
                     },
+                    v: edge_v,
                     joins,
+                    open,
                     proven: proven.min(u16::MAX as usize) as u16,
                     entered: entered.min(u16::MAX as usize) as u16,
                 }
@@ -590,15 +610,17 @@ pub fn resolve(
     // 3. Pieces that meet at a vertex where nothing changes share one answer. Only
     // candidates with a part still to decide, or an end that may join, take part (not
     // the many an occlusion buffer proves hidden whole): their parts are the nodes.
+    // (The open ones found on both cores: on an assembly most are not.)
+    let open: Vec<u32> = (0..splits.len() as u32)
+        .into_par_iter()
+        .filter(|&c| splits[c as usize].open)
+        .collect();
     let mut first = vec![u32::MAX; splits.len()];
     let mut owner: Vec<u32> = Vec::new();
     let mut ends: Vec<End> = Vec::new();
-    for (c, s) in splits.iter().enumerate() {
-        let parts = s.parts();
-        if parts.is_empty() || !(s.joins[0] || s.joins[1] || parts.iter().any(|p| !p.hidden)) {
-            continue;
-        }
-        let v = lines.ends(cls.candidates[c].edge);
+    for &c in &open {
+        let (c, s) = (c as usize, &splits[c as usize]);
+        let (parts, v) = (s.parts(), s.v);
         let base = owner.len() as u32;
         first[c] = base;
         owner.extend(std::iter::repeat_n(c as u32, parts.len()));
@@ -672,9 +694,11 @@ pub fn resolve(
         0
     };
 
-    // 5. The pieces, consecutive ones of an edge merged where their answers agree.
+    // 5. The pieces, consecutive ones of an edge merged where their answers agree. (Only
+    // the open candidates can have a visible piece.)
     let mut pieces: Vec<Piece> = Vec::new();
-    for (c, (s, cand)) in splits.iter().zip(&cls.candidates).enumerate() {
+    let mut add_pieces = |c: usize| {
+        let (s, cand) = (&splits[c], &cls.candidates[c]);
         let parts = s.parts();
         let at = pieces.len();
         if first[c] == u32::MAX {
@@ -688,7 +712,7 @@ pub fn resolve(
                     visible: false,
                 });
             }
-            continue;
+            return;
         }
         for (k, part) in parts.iter().enumerate() {
             let visible = answers.visible(first[c] + k as u32);
@@ -704,6 +728,11 @@ pub fn resolve(
                 });
             }
         }
+    };
+    if keep_hidden {
+        (0..splits.len()).for_each(add_pieces);
+    } else {
+        open.iter().for_each(|&c| add_pieces(c as usize));
     }
     if !keep_hidden {
         pieces.retain(|p| p.visible);
@@ -712,8 +741,8 @@ pub fn resolve(
         pieces,
         rays: answers.rays,
         shared_rays: answers.shared,
-        proven_hidden: splits.iter().map(|s| s.proven as usize).sum(),
-        entered_hidden: splits.iter().map(|s| s.entered as usize).sum(),
+        proven_hidden: splits.par_iter().map(|s| s.proven as usize).sum(),
+        entered_hidden: splits.par_iter().map(|s| s.entered as usize).sum(),
         disagreements,
     }
 }
@@ -751,8 +780,13 @@ enum Parts {
 #[derive(Default)]
 struct Split {
     parts: Parts,
+    /// Its end points (point ids; set where `open`).
+    v: [u32; 2],
     /// Per end: may its piece share the answer of the pieces it meets there?
     joins: [bool; 2],
+    /// Whether a part is left to decide, or an end may join: the candidate takes part
+    /// in the joins and the rays.
+    open: bool,
     proven: u16,
     entered: u16,
 }
