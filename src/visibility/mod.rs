@@ -737,12 +737,16 @@ pub fn resolve(
     if !keep_hidden {
         pieces.retain(|p| p.visible);
     }
+    let (proven_hidden, entered_hidden) = splits
+        .par_iter()
+        .map(|s| (s.proven as usize, s.entered as usize))
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
     Visibility {
         pieces,
         rays: answers.rays,
         shared_rays: answers.shared,
-        proven_hidden: splits.par_iter().map(|s| s.proven as usize).sum(),
-        entered_hidden: splits.par_iter().map(|s| s.entered as usize).sum(),
+        proven_hidden,
+        entered_hidden,
         disagreements,
     }
 }
