@@ -40,7 +40,7 @@ fn stages(c: &mut Criterion) {
         let n = mesh.triangles.len() as u64;
         let weld_opts = WeldOptions::default();
         let welded = weld(&mesh, &weld_opts).unwrap();
-        let model = Model::new(&mesh, &weld_opts).unwrap();
+        let mut model = Model::new(&mesh, &weld_opts).unwrap();
         let cam = model.camera(&CameraOptions::default()).unwrap();
         let lines = LineOptions::default();
         let big = n > 200_000;
@@ -66,7 +66,7 @@ fn stages(c: &mut Criterion) {
             b.iter(|| model.draw_with(&cam, &lines))
         });
         g.bench_function(BenchmarkId::new("view-first", n), |b| {
-            b.iter_custom(|iters| first_views(iters, &model, || model.draw_with(&cam, &lines)))
+            b.iter_custom(|iters| first_views(iters, &mut model, |m| m.draw_with(&cam, &lines)))
         });
         let no_occlusion = LineOptions {
             occlusion: linework::Occlusion::Off,
@@ -76,10 +76,10 @@ fn stages(c: &mut Criterion) {
             b.iter(|| model.draw_with(&cam, &no_occlusion))
         });
         // A model that never finds all its intersection lines.
-        let alone = Model::new(&mesh, &weld_opts).unwrap();
+        let mut alone = Model::new(&mesh, &weld_opts).unwrap();
         g.bench_function(BenchmarkId::new("view-alone", n), |b| {
             b.iter_custom(|iters| {
-                first_views(iters, &alone, || alone.draw_single_view(&cam, &lines))
+                first_views(iters, &mut alone, |m| m.draw_single_view(&cam, &lines))
             })
         });
         drop(alone);
@@ -100,12 +100,16 @@ fn stages(c: &mut Criterion) {
 
 /// The time `iters` calls of `draw` take, each as `model`'s first view (its piercings
 /// forgotten before, not timed).
-fn first_views(iters: u64, model: &Model, draw: impl Fn() -> linework::Drawing) -> Duration {
+fn first_views(
+    iters: u64,
+    model: &mut Model,
+    draw: impl Fn(&Model) -> linework::Drawing,
+) -> Duration {
     let mut total = Duration::ZERO;
     for _ in 0..iters {
         model.forget_piercings();
         let t = std::time::Instant::now();
-        criterion::black_box(draw());
+        criterion::black_box(draw(model));
         total += t.elapsed();
     }
     total

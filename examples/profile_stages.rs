@@ -13,7 +13,7 @@ fn main() {
         vec!["load", "weld", "adjacency", "bvh", "intersections"]
     };
     let mesh = linework::load_mesh(path).unwrap();
-    let model = Model::open(path, &WeldOptions::default()).unwrap();
+    let mut model = Model::open(path, &WeldOptions::default()).unwrap();
     for stage in stages {
         let mut ms: Vec<f64> = (0..n)
             .map(|_| {

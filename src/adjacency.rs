@@ -577,25 +577,27 @@ mod tests {
     }
 }
 
-/// The faces around each vertex, in increasing order.
+/// The faces around each vertex, in increasing order, each as the corner's two other
+/// vertices in the face's winding order (`[a, b]` for the face `(v, a, b)`): what a
+/// per-view test of the fan reads, with no load of the face itself.
 #[derive(Clone, Debug, Default)]
-pub struct VertexFaces(crate::csr::Csr);
+pub struct VertexFaces(crate::csr::Csr<[u32; 2]>);
 
 impl VertexFaces {
     /// A counting sort of the 3n corners.
     pub fn new(triangles: &[[u32; 3]], vertices: usize) -> VertexFaces {
         VertexFaces(crate::csr::Csr::build(vertices, |emit| {
-            for (f, t) in triangles.iter().enumerate() {
-                for &v in t {
-                    emit(v as usize, f as u32);
+            for t in triangles {
+                for i in 0..3 {
+                    emit(t[i] as usize, [t[(i + 1) % 3], t[(i + 2) % 3]]);
                 }
             }
         }))
     }
 
-    /// The faces around vertex `v`.
+    /// The faces around vertex `v`, as their corners' other vertices.
     #[inline]
-    pub fn of(&self, v: u32) -> &[u32] {
+    pub fn of(&self, v: u32) -> &[[u32; 2]] {
         self.0.row(v as usize)
     }
 }

@@ -1,25 +1,34 @@
 //! Compressed rows: lists of ids per row (a vertex, a grid cell) in two flat arrays,
 //! built by a counting sort. Row `r` is `items[start[r]..start[r + 1]]`.
 
-/// Lists of `u32` per row, in two flat arrays.
-#[derive(Clone, Debug, Default)]
-pub struct Csr {
+/// Lists of items (ids, by default) per row, in two flat arrays.
+#[derive(Clone, Debug)]
+pub struct Csr<T = u32> {
     start: Vec<u32>,
-    items: Vec<u32>,
+    items: Vec<T>,
 }
 
-impl Csr {
+impl<T> Default for Csr<T> {
+    fn default() -> Self {
+        Csr {
+            start: Vec::new(),
+            items: Vec::new(),
+        }
+    }
+}
+
+impl<T: Copy + Default> Csr<T> {
     /// Builds `rows` rows from the entries `each` hands to its callback as
     /// `(row, item)`. `each` is called twice (count, then fill) and must hand the same
     /// entries both times; within a row, items keep the order they were handed in.
-    pub fn build(rows: usize, each: impl Fn(&mut dyn FnMut(usize, u32))) -> Csr {
+    pub fn build(rows: usize, each: impl Fn(&mut dyn FnMut(usize, T))) -> Csr<T> {
         let mut start = vec![0u32; rows + 1];
         each(&mut |r, _| start[r + 1] += 1);
         for i in 1..start.len() {
             start[i] += start[i - 1];
         }
         let mut fill = start.clone();
-        let mut items = vec![0u32; start[rows] as usize];
+        let mut items = vec![T::default(); start[rows] as usize];
         each(&mut |r, item| {
             items[fill[r] as usize] = item;
             fill[r] += 1;
@@ -28,7 +37,10 @@ impl Csr {
     }
 
     /// Every row, mutable, in parallel.
-    pub fn par_rows_mut(&mut self) -> impl rayon::iter::ParallelIterator<Item = &mut [u32]> {
+    pub fn par_rows_mut(&mut self) -> impl rayon::iter::ParallelIterator<Item = &mut [T]>
+    where
+        T: Send,
+    {
         use rayon::prelude::*;
         // Split the items at the row starts, then hand the rows out in parallel.
         let mut rows = Vec::with_capacity(self.start.len().saturating_sub(1));
@@ -42,13 +54,13 @@ impl Csr {
     }
 
     /// Every row's items, row after row.
-    pub fn items(&self) -> &[u32] {
+    pub fn items(&self) -> &[T] {
         &self.items
     }
 
     /// The items of row `r`.
     #[inline]
-    pub fn row(&self, r: usize) -> &[u32] {
+    pub fn row(&self, r: usize) -> &[T] {
         &self.items[self.start[r] as usize..self.start[r + 1] as usize]
     }
 }

@@ -795,13 +795,8 @@ impl<'a> Lines<'a> {
 impl Model {
     /// Forgets the piercings kept from earlier views (their memory, and the work they
     /// save the next view): the next view draws as a fresh model's first one.
-    pub fn forget_piercings(&self) {
-        use std::sync::atomic::Ordering::Relaxed;
-        let mut lists = self.piercings.lists();
-        for slot in &self.piercings.slots {
-            slot.store(PiercingCache::UNKNOWN, Relaxed);
-        }
-        lists.clear();
+    pub fn forget_piercings(&mut self) {
+        self.piercings = PiercingCache::new(self.piercings.slots.len());
     }
 
     /// The faces around each vertex, built on the first call and kept.
@@ -864,10 +859,24 @@ impl Model {
 
 /// Per edge: [`PiercingCache::UNKNOWN`], [`PiercingCache::NONE`] (most edges), or
 /// `2 + k` for the `k`-th list of parameters.
+///
+/// Read without a lock: the lists lie in chunks that never move once made (chunk `j`
+/// holds `CHUNK_BASE · 2^j` lists), each list is set once, before its number is
+/// published in its slot, and the slot's acquire load makes both visible to the
+/// reader. Every view reads the list of every candidate it splits, from both cores.
 struct PiercingCache {
     slots: Vec<std::sync::atomic::AtomicU32>,
-    lists: std::sync::Mutex<Vec<Box<[f32]>>>,
+    chunks: [std::sync::OnceLock<Box<[PiercingList]>>; CHUNKS],
+    /// Lists handed out so far.
+    next: std::sync::atomic::AtomicU32,
 }
+
+/// One edge's piercing parameters, set once.
+type PiercingList = std::sync::OnceLock<Box<[f32]>>;
+
+/// Lists in the first chunk, and chunks: enough for every `u32` slot.
+const CHUNK_BASE: u32 = 1024;
+const CHUNKS: usize = 23;
 
 impl PiercingCache {
     const UNKNOWN: u32 = 0;
@@ -876,28 +885,42 @@ impl PiercingCache {
     fn new(edges: usize) -> PiercingCache {
         PiercingCache {
             slots: (0..edges).map(|_| Default::default()).collect(),
-            lists: Default::default(),
+            chunks: Default::default(),
+            next: Default::default(),
         }
     }
 
-    fn lists(&self) -> std::sync::MutexGuard<'_, Vec<Box<[f32]>>> {
-        self.lists.lock().unwrap_or_else(|e| e.into_inner())
+    /// The chunk and the place in it of list `k`.
+    fn locate(k: u32) -> (usize, usize) {
+        let j = (k / CHUNK_BASE + 1).ilog2();
+        (j as usize, (k - CHUNK_BASE * ((1 << j) - 1)) as usize)
+    }
+
+    /// List `k`, once set.
+    fn list(&self, k: u32) -> Option<&[f32]> {
+        let (j, at) = PiercingCache::locate(k);
+        Some(self.chunks.get(j)?.get()?.get(at)?.get()?)
     }
 
     /// Calls `f` with the list of `k`, computing it with `compute` the first time.
-    /// Computed without a lock: two threads may compute the same list, harmlessly.
+    /// Computed without a lock: two threads may compute the same list, harmlessly
+    /// (each keeps its own copy; the slot names the last).
     fn with<R>(
         &self,
         k: u32,
         compute: impl FnOnce() -> Vec<f32>,
         f: impl FnOnce(&[f32]) -> R,
     ) -> R {
-        use std::sync::atomic::Ordering::{Acquire, Release};
+        use std::sync::atomic::Ordering::{Acquire, Relaxed, Release};
         let slot = &self.slots[k as usize];
         match slot.load(Acquire) {
             PiercingCache::UNKNOWN => {}
             PiercingCache::NONE => return f(&[]),
-            k => return f(&self.lists()[(k - 2) as usize]),
+            n => {
+                if let Some(list) = self.list(n - 2) {
+                    return f(list);
+                }
+            }
         }
         let ts = compute();
         if ts.is_empty() {
@@ -905,9 +928,18 @@ impl PiercingCache {
             return f(&[]);
         }
         let r = f(&ts);
-        let mut lists = self.lists();
-        lists.push(ts.into_boxed_slice());
-        slot.store(lists.len() as u32 + 1, Release);
+        let n = self.next.fetch_add(1, Relaxed);
+        let (j, at) = PiercingCache::locate(n);
+        if j < CHUNKS && n < u32::MAX - 2 {
+            let chunk = self.chunks[j].get_or_init(|| {
+                (0..(CHUNK_BASE as usize) << j)
+                    .map(|_| std::sync::OnceLock::new())
+                    .collect()
+            });
+            if chunk[at].set(ts.into_boxed_slice()).is_ok() {
+                slot.store(n + 2, Release);
+            }
+        }
         r
     }
 }
@@ -928,4 +960,59 @@ fn component_bounds(topology: &Topology, positions: &[Vec3]) -> Vec<(Vec3, Vec3)
 
 pub(crate) fn ms(d: Duration) -> f64 {
     (d.as_secs_f64() * 1e6).round() / 1e3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PiercingCache;
+
+    #[test]
+    fn piercing_lists_lie_in_chunks_that_double() {
+        assert_eq!(PiercingCache::locate(0), (0, 0));
+        assert_eq!(PiercingCache::locate(1023), (0, 1023));
+        assert_eq!(PiercingCache::locate(1024), (1, 0));
+        assert_eq!(PiercingCache::locate(3071), (1, 2047));
+        assert_eq!(PiercingCache::locate(3072), (2, 0));
+        // The last list a slot can name still has a chunk.
+        let (j, at) = PiercingCache::locate(u32::MAX - 3);
+        assert!(j < super::CHUNKS && at < (super::CHUNK_BASE as usize) << j);
+    }
+
+    #[test]
+    fn piercing_lists_are_computed_once_and_read_back_from_any_thread() {
+        // Edges across several chunks, every third with no piercings; four threads ask
+        // for all of them, twice.
+        let n = 5000u32;
+        let cache = PiercingCache::new(n as usize);
+        let computed = std::sync::atomic::AtomicU32::new(0);
+        let want = |k: u32| (0..k % 3).map(|i| (k * 3 + i) as f32).collect::<Vec<f32>>();
+        std::thread::scope(|s| {
+            for _ in 0..4 {
+                s.spawn(|| {
+                    for _ in 0..2 {
+                        for k in 0..n {
+                            let got = cache.with(
+                                k,
+                                || {
+                                    computed.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                                    want(k)
+                                },
+                                |ts| ts.to_vec(),
+                            );
+                            assert_eq!(got, want(k), "edge {k}");
+                        }
+                    }
+                });
+            }
+        });
+        // Two threads may compute one list at once, but not many more than once each.
+        let c = computed.into_inner();
+        assert!(c >= n && c <= 4 * n, "{c} computations");
+        for k in 0..n {
+            assert_eq!(
+                cache.with(k, || panic!("edge {k} again"), |ts| ts.to_vec()),
+                want(k)
+            );
+        }
+    }
 }

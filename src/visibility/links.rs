@@ -44,7 +44,7 @@ pub(super) fn joins(
 ) -> (Vec<(u32, u32)>, Vec<Step>) {
     ends.par_sort_unstable_by_key(|e| (e.vertex, e.part));
     let model = lines.model;
-    let (positions, triangles) = (&model.mesh.positions, &model.topology.triangles);
+    let positions = &model.mesh.positions;
     let faces = model.vertex_faces();
     ends.par_chunk_by(|a, b| a.vertex == b.vertex)
         .filter(|ends| ends.len() > 1)
@@ -54,7 +54,7 @@ pub(super) fn joins(
                 let v = ends[0].vertex;
                 let pv = positions[v as usize];
                 let r = camera.toward_eye(pv).0;
-                Fan::around(&mut fan, positions, triangles, faces.of(v), v, pv, r);
+                Fan::around(&mut fan, positions, faces.of(v), pv, r);
                 let (mut head, mut reference) = (None, None);
                 for e in ends {
                     let c = Fan::cover(&mut fan, positions, pv, r, e.other);
@@ -105,21 +105,11 @@ struct Fan {
 }
 
 impl Fan {
-    /// The faces of `fan` around `v` (at `pv`, the eye along `r`) that have an area.
-    fn around(
-        out: &mut Vec<Fan>,
-        positions: &[Vec3],
-        triangles: &[[u32; 3]],
-        fan: &[u32],
-        v: u32,
-        pv: Vec3,
-        r: Vec3,
-    ) {
+    /// The faces of `fan` around a vertex at `pv` (each as its corner's other two
+    /// vertices, the eye along `r`) that have an area.
+    fn around(out: &mut Vec<Fan>, positions: &[Vec3], fan: &[[u32; 2]], pv: Vec3, r: Vec3) {
         out.clear();
-        for &f in fan {
-            let t = triangles[f as usize];
-            let i = (t[1] == v) as usize + 2 * (t[2] == v) as usize;
-            let (a, b) = (t[(i + 1) % 3], t[(i + 2) % 3]);
+        for &[a, b] in fan {
             let (ea, eb) = (positions[a as usize] - pv, positions[b as usize] - pv);
             let n = ea.cross(eb);
             let nn = n.length_squared();
@@ -194,20 +184,18 @@ impl Fan {
     }
 }
 
-/// [`Fan::cover`] of the faces `fan` around `v` (at `pv`).
+/// [`Fan::cover`] of the faces `fan` around a vertex at `pv`.
 #[cfg(test)]
 fn fan_cover(
     positions: &[Vec3],
-    triangles: &[[u32; 3]],
     camera: &Camera,
-    fan: &[u32],
-    v: u32,
+    fan: &[[u32; 2]],
     pv: Vec3,
     w: u32,
 ) -> Option<u32> {
     let r = camera.toward_eye(pv).0;
     let mut faces = Vec::new();
-    Fan::around(&mut faces, positions, triangles, fan, v, pv, r);
+    Fan::around(&mut faces, positions, fan, pv, r);
     Fan::cover(&mut faces, positions, pv, r, w)
 }
 
@@ -495,15 +483,7 @@ mod tests {
         let faces = VertexFaces::new(&triangles, positions.len());
         // No face around the vertex other than the edge's own hides it beside the
         // vertex, and no doubt.
-        fan_cover(
-            &positions,
-            &triangles,
-            &camera,
-            faces.of(0),
-            0,
-            Vec3::ZERO,
-            1,
-        ) == Some(0)
+        fan_cover(&positions, &camera, faces.of(0), Vec3::ZERO, 1) == Some(0)
     }
 
     #[test]

@@ -359,271 +359,295 @@ pub fn resolve(
             Vec4::new(hi.x, hi.y, -lo.x, -lo.y)
         })
         .collect();
-    let splits: Vec<Split> = cls
+    let split_one = |(ids, splits, entering, leaving, parts): &mut Scratch,
+                     cand: &crate::classify::Candidate| {
+        let edge_v = lines.ends(cand.edge);
+        let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
+        // A smooth contour lies on faces that may be behind the surface near
+        // it in the image: the occlusion buffer cannot vouch for it.
+        let source = lines.source(cand.edge);
+        let smooth = matches!(source, LineSource::Smooth(_));
+        let occlusion = occlusion.as_ref().filter(|_| !smooth);
+        let Some((tl, th)) = clip_near(camera, p, q, near) else {
+            return Split::default();
+        };
+        // The whole edge as one hidden piece.
+        let hidden_whole = |proven: bool| Split {
+            parts: Parts::One(Part {
+                t0: tl,
+                t1: th,
+                mid: 0.5 * (tl + th),
+                hidden: true,
+                step: UNKNOWN,
+            }),
+            proven: proven as u16,
+            ..Split::default()
+        };
+        if cand.self_hidden {
+            return hidden_whole(false);
+        }
+        let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
+        let (a, wa) = camera.project(pa);
+        let (b, wb) = camera.project(pb);
+        // Hidden along its whole image: no splits, no rays.
+        if occlusion.is_some_and(|o| o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0))
+        {
+            return hidden_whole(true);
+        }
+        splits.clear();
+        splits.push((tl, UNKNOWN));
+        splits.push((th, UNKNOWN));
+        entering.clear();
+        leaving.clear();
+        let image_len = (b - a).length();
+        // Only a mesh edge's unclipped end can share its visibility with the
+        // edges it meets there, and only when nothing happens right at it.
+        let mut joins = [
+            matches!(source, LineSource::Edge(_)) && tl == 0.0,
+            matches!(source, LineSource::Edge(_)) && th == 1.0,
+        ];
+        let px_dt = |px: f32| (4.0 * SPLIT_EPS).max(px / image_len.max(1e-30) * (th - tl));
+        let (end_dt, clean_dt) = (px_dt(join_tol), px_dt(CLEAN_END_PX.max(join_tol)));
+        let near_end = |joins: &mut [bool; 2], t: f32, dt: f32| {
+            if t <= tl + dt {
+                joins[0] = false;
+            }
+            if t >= th - dt {
+                joins[1] = false;
+            }
+        };
+
+        // 1. Image-space crossings with contours.
+        ids.clear();
+        // (Padded to find the contours near the ends as well.)
+        grid.visit_padded(a, b, join_tol, |cell| {
+            ids.extend_from_slice(grid.cell(cell))
+        });
+        ids.sort_unstable();
+        ids.dedup();
+        let depths = [camera.depth(pa), camera.depth(pb)];
+        // (At the unclipped ends, for depths along the edge.)
+        let (dp0, dq0) = (camera.depth(p), camera.depth(q));
+        // Nothing of a contour whose box misses this edge's (padded) box can
+        // cross it or pass near its ends.
+        let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
+        let apart = Vec4::new(lo.x, lo.y, -hi.x, -hi.y);
+        for &s_id in ids.iter() {
+            if boxes[s_id as usize].cmplt(apart).any() {
+                continue;
+            }
+            let s = &segments[s_id as usize];
+            // A contour that passes right by an end (not one of that vertex's
+            // own edges), and not behind it, keeps the end from joining.
+            for (k, end) in [a, b].into_iter().enumerate() {
+                if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end, join_tol) {
+                    let behind = |t: f32| s.depth_at(t) > depths[k] + depth_eps;
+                    joins[k] = behind(s.tl) && behind(s.th);
+                }
+            }
+            if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
+                continue;
+            }
+            for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
+                // Perspective-correct: image fraction -> 3D fraction.
+                let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
+                // Visibility only changes where the contour passes *in front of*
+                // the edge: a contour behind it bounds nothing that covers it.
+                let u = s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
+                let (dc, dp) = (s.depth_at(u), dp0 + t * (dq0 - dp0));
+                if dc > dp + depth_eps {
+                    continue;
+                }
+                near_end(&mut joins, t, end_dt);
+                // Crossing a contour in front into the side its covering face
+                // lies on: the edge goes behind that face, and stays behind the
+                // surface until the next split (the covered region ends only
+                // at a contour or where the edge pierces the surface). Crossing
+                // out of that side: the edge was behind the face up to here,
+                // so the piece before is hidden, for the same reason. A clean
+                // crossing only: inside both segments, not along them.
+                // (Not for a smooth contour: it lies up to a chord error
+                // behind the surface it was interpolated from.)
+                let mut delta = UNKNOWN;
+                if let Some(cover) = s.cover.filter(|_| !smooth) {
+                    let sd = s.b - s.a;
+                    let (turn, side) = (sd.perp_dot(b - a), sd.perp_dot(cover - s.a));
+                    // Clearly in front, not a face the edge touches.
+                    let clean = dc < dp - cover_gap
+                        && u_frac > 1e-3
+                        && u_frac < 1.0 - 1e-3
+                        && turn.abs() > 1e-3 * sd.length() * (b - a).length();
+                    // Only away from the ends of both (see [`CLEAN_END_PX`]).
+                    let s_len = sd.length();
+                    let clean = clean
+                        && t > tl + clean_dt
+                        && t < th - clean_dt
+                        && u_frac * s_len > CLEAN_END_PX
+                        && (1.0 - u_frac) * s_len > CLEAN_END_PX;
+                    if clean && turn.signum() == side.signum() {
+                        entering.push(t);
+                        delta = s.weight;
+                    } else if clean {
+                        leaving.push(t);
+                        delta = -s.weight;
+                    }
+                }
+                splits.push((t, delta));
+            }
+        }
+
+        // 2. Piercings (view-independent, kept in the model), within the part
+        // of the edge before the near plane. A mesh edge's list also holds the
+        // triangles its ends touch, just beyond them; a triangle that touches
+        // an end, or passes within [`TOUCH_REL`] of it, splits nothing there
+        // (the piece it would cut off is far below a pixel).
+        let touch_dt = TOUCH_REL * diag / p.distance(q).max(1e-30);
+        lines.with_piercings(cand.edge, |ts| {
+            for &t in ts {
+                near_end(&mut joins, t, end_dt.max(touch_dt));
+            }
+            let (lo, hi) = (tl.max(touch_dt), th.min(1.0 - touch_dt));
+            splits.extend(
+                ts.iter()
+                    .filter(|&&t| t > lo && t < hi)
+                    .map(|&t| (t, UNKNOWN)),
+            );
+        });
+
+        splits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        // An entering split decides the piece after it, a leaving split the
+        // piece before it, only when no other split lies near it (the merge
+        // below could move the piece's ends).
+        let isolated = |t: f32| {
+            let k = splits.partition_point(|x| x.0 < t);
+            let near = 4.0 * SPLIT_EPS;
+            (k == 0 || t - splits[k - 1].0 > near)
+                && splits.get(k + 1).is_none_or(|n| n.0 - t > near)
+                && splits.get(k).map(|x| x.0) == Some(t)
+        };
+        entering.retain(|&t| isolated(t));
+        leaving.retain(|&t| isolated(t));
+        parts.clear();
+        let (mut proven, mut entered) = (0, 0);
+        let mut start = splits[0].0;
+        // The change of quantitative invisibility over the splits since the last
+        // part's middle (see `Part::step`).
+        let mut step = 0i8;
+        let add = |step: &mut i8, d: i8| {
+            *step = match (*step, d) {
+                (UNKNOWN, _) | (_, UNKNOWN) => UNKNOWN,
+                (a, b) if (a as i16 + b as i16).abs() > MAX_STEP as i16 => UNKNOWN,
+                (a, b) => a + b,
+            }
+        };
+        // A piece this much shorter than a pixel in the image cannot be seen: it
+        // takes its predecessor's answer instead of a ray of its own.
+        let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
+        for (k, &(t, delta)) in splits[1..].iter().enumerate() {
+            if t - start <= SPLIT_EPS {
+                add(&mut step, delta);
+                continue;
+            }
+            let last_split = k + 2 == splits.len();
+            if t - start < min_dt && !last_split {
+                if let Some(last) = parts.last_mut() {
+                    last.t1 = t;
+                    start = t;
+                    add(&mut step, delta);
+                    continue;
+                }
+            }
+            let mid_t = 0.5 * (start + t);
+            let mid = p.lerp(q, mid_t);
+            let hidden = if entering.contains(&start) || leaving.contains(&t) {
+                entered += 1;
+                true
+            } else if occlusion
+                .is_some_and(|o| o.hides_point(camera.project(mid).0, camera.depth(mid)))
+            {
+                proven += 1;
+                true
+            } else {
+                false
+            };
+            parts.push(Part {
+                t0: start,
+                t1: t,
+                mid: mid_t,
+                hidden,
+                step: if parts.is_empty() { UNKNOWN } else { step },
+            });
+            start = t;
+            step = 0;
+            add(&mut step, delta);
+        }
+        if let Some(last) = parts.last_mut() {
+            // Absorb a sliver left at the end by the epsilon merge.
+            last.t1 = th;
+        }
+        let open = !parts.is_empty() && (joins[0] || joins[1] || parts.iter().any(|p| !p.hidden));
+        Split {
+            parts: match parts.as_slice() {
+                [one] => Parts::One(*one),
+                many => Parts::Many(many.into()),
+            },
+            v: edge_v,
+            joins,
+            open,
+            proven: proven.min(u16::MAX as usize) as u16,
+            entered: entered.min(u16::MAX as usize) as u16,
+            ..Split::default()
+        }
+    };
+    // Only the candidates that the later steps read keep their split: the open ones,
+    // and where hidden pieces are kept, every one with a part (on an assembly most
+    // candidates are neither, and a split per candidate would be most of the view's
+    // memory traffic). In candidate order, a chunk of candidates at a time.
+    const CHUNK: usize = 1024;
+    let chunks: Vec<(Vec<Split>, usize, usize)> = cls
         .candidates
-        .par_iter()
+        .par_chunks(CHUNK)
+        .enumerate()
         .map_init(
             || (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-            |(ids, splits, entering, leaving, parts): &mut Scratch, cand| {
-                let edge_v = lines.ends(cand.edge);
-                let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
-                // A smooth contour lies on faces that may be behind the surface near
-                // it in the image: the occlusion buffer cannot vouch for it.
-                let source = lines.source(cand.edge);
-                let smooth = matches!(source, LineSource::Smooth(_));
-                let occlusion = occlusion.as_ref().filter(|_| !smooth);
-                let Some((tl, th)) = clip_near(camera, p, q, near) else {
-                    return Split::default();
-                };
-                // The whole edge as one hidden piece.
-                let hidden_whole = |proven: bool| Split {
-                    parts: Parts::One(Part {
-                        t0: tl,
-                        t1: th,
-                        mid: 0.5 * (tl + th),
-                        hidden: true,
-                        step: UNKNOWN,
-                    }),
-                    proven: proven as u16,
-                    ..Split::default()
-                };
-                if cand.self_hidden {
-                    return hidden_whole(false);
-                }
-                let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
-                let (a, wa) = camera.project(pa);
-                let (b, wb) = camera.project(pb);
-                // Hidden along its whole image: no splits, no rays.
-                if occlusion
-                    .is_some_and(|o| o.hides_segment(a, b, camera.depth(pa), camera.depth(pb), 0.0))
-                {
-                    return hidden_whole(true);
-                }
-                splits.clear();
-                splits.push((tl, UNKNOWN));
-                splits.push((th, UNKNOWN));
-                entering.clear();
-                leaving.clear();
-                let image_len = (b - a).length();
-                // Only a mesh edge's unclipped end can share its visibility with the
-                // edges it meets there, and only when nothing happens right at it.
-                let mut joins = [
-                    matches!(source, LineSource::Edge(_)) && tl == 0.0,
-                    matches!(source, LineSource::Edge(_)) && th == 1.0,
-                ];
-                let px_dt = |px: f32| (4.0 * SPLIT_EPS).max(px / image_len.max(1e-30) * (th - tl));
-                let (end_dt, clean_dt) = (px_dt(join_tol), px_dt(CLEAN_END_PX.max(join_tol)));
-                let near_end = |joins: &mut [bool; 2], t: f32, dt: f32| {
-                    if t <= tl + dt {
-                        joins[0] = false;
-                    }
-                    if t >= th - dt {
-                        joins[1] = false;
-                    }
-                };
-
-                // 1. Image-space crossings with contours.
-                ids.clear();
-                // (Padded to find the contours near the ends as well.)
-                grid.visit_padded(a, b, join_tol, |cell| {
-                    ids.extend_from_slice(grid.cell(cell))
-                });
-                ids.sort_unstable();
-                ids.dedup();
-                let depths = [camera.depth(pa), camera.depth(pb)];
-                // (At the unclipped ends, for depths along the edge.)
-                let (dp0, dq0) = (camera.depth(p), camera.depth(q));
-                // Nothing of a contour whose box misses this edge's (padded) box can
-                // cross it or pass near its ends.
-                let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
-                let apart = Vec4::new(lo.x, lo.y, -hi.x, -hi.y);
-                for &s_id in ids.iter() {
-                    if boxes[s_id as usize].cmplt(apart).any() {
-                        continue;
-                    }
-                    let s = &segments[s_id as usize];
-                    // A contour that passes right by an end (not one of that vertex's
-                    // own edges), and not behind it, keeps the end from joining.
-                    for (k, end) in [a, b].into_iter().enumerate() {
-                        if joins[k] && !s.v.contains(&edge_v[k]) && s.passes_near(end, join_tol) {
-                            let behind = |t: f32| s.depth_at(t) > depths[k] + depth_eps;
-                            joins[k] = behind(s.tl) && behind(s.th);
-                        }
-                    }
-                    if s.v.contains(&edge_v[0]) || s.v.contains(&edge_v[1]) {
-                        continue;
-                    }
-                    for (s_frac, u_frac) in crossings(a, b, s.a, s.b) {
-                        // Perspective-correct: image fraction -> 3D fraction.
-                        let t = tl + perspective_t(camera, s_frac, wa, wb) * (th - tl);
-                        // Visibility only changes where the contour passes *in front of*
-                        // the edge: a contour behind it bounds nothing that covers it.
-                        let u = s.tl + perspective_t(camera, u_frac, s.wa, s.wb) * (s.th - s.tl);
-                        let (dc, dp) = (s.depth_at(u), dp0 + t * (dq0 - dp0));
-                        if dc > dp + depth_eps {
-                            continue;
-                        }
-                        near_end(&mut joins, t, end_dt);
-                        // Crossing a contour in front into the side its covering face
-                        // lies on: the edge goes behind that face, and stays behind the
-                        // surface until the next split (the covered region ends only
-                        // at a contour or where the edge pierces the surface). Crossing
-                        // out of that side: the edge was behind the face up to here,
-                        // so the piece before is hidden, for the same reason. A clean
-                        // crossing only: inside both segments, not along them.
-                        // (Not for a smooth contour: it lies up to a chord error
-                        // behind the surface it was interpolated from.)
-                        let mut delta = UNKNOWN;
-                        if let Some(cover) = s.cover.filter(|_| !smooth) {
-                            let sd = s.b - s.a;
-                            let (turn, side) = (sd.perp_dot(b - a), sd.perp_dot(cover - s.a));
-                            // Clearly in front, not a face the edge touches.
-                            let clean = dc < dp - cover_gap
-                                && u_frac > 1e-3
-                                && u_frac < 1.0 - 1e-3
-                                && turn.abs() > 1e-3 * sd.length() * (b - a).length();
-                            // Only away from the ends of both (see [`CLEAN_END_PX`]).
-                            let s_len = sd.length();
-                            let clean = clean
-                                && t > tl + clean_dt
-                                && t < th - clean_dt
-                                && u_frac * s_len > CLEAN_END_PX
-                                && (1.0 - u_frac) * s_len > CLEAN_END_PX;
-                            if clean && turn.signum() == side.signum() {
-                                entering.push(t);
-                                delta = s.weight;
-                            } else if clean {
-                                leaving.push(t);
-                                delta = -s.weight;
-                            }
-                        }
-                        splits.push((t, delta));
+            |scratch: &mut Scratch, (i, chunk)| {
+                let (mut kept, mut proven, mut entered) = (Vec::new(), 0, 0);
+                for (j, cand) in chunk.iter().enumerate() {
+                    let mut s = split_one(scratch, cand);
+                    proven += s.proven as usize;
+                    entered += s.entered as usize;
+                    if s.open || (keep_hidden && !s.parts().is_empty()) {
+                        s.candidate = (i * CHUNK + j) as u32;
+                        kept.push(s);
                     }
                 }
-
-                // 2. Piercings (view-independent, kept in the model), within the part
-                // of the edge before the near plane. A mesh edge's list also holds the
-                // triangles its ends touch, just beyond them; a triangle that touches
-                // an end, or passes within [`TOUCH_REL`] of it, splits nothing there
-                // (the piece it would cut off is far below a pixel).
-                let touch_dt = TOUCH_REL * diag / p.distance(q).max(1e-30);
-                lines.with_piercings(cand.edge, |ts| {
-                    for &t in ts {
-                        near_end(&mut joins, t, end_dt.max(touch_dt));
-                    }
-                    let (lo, hi) = (tl.max(touch_dt), th.min(1.0 - touch_dt));
-                    splits.extend(
-                        ts.iter()
-                            .filter(|&&t| t > lo && t < hi)
-                            .map(|&t| (t, UNKNOWN)),
-                    );
-                });
-
-                splits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-                // An entering split decides the piece after it, a leaving split the
-                // piece before it, only when no other split lies near it (the merge
-                // below could move the piece's ends).
-                let isolated = |t: f32| {
-                    let k = splits.partition_point(|x| x.0 < t);
-                    let near = 4.0 * SPLIT_EPS;
-                    (k == 0 || t - splits[k - 1].0 > near)
-                        && splits.get(k + 1).is_none_or(|n| n.0 - t > near)
-                        && splits.get(k).map(|x| x.0) == Some(t)
-                };
-                entering.retain(|&t| isolated(t));
-                leaving.retain(|&t| isolated(t));
-                parts.clear();
-                let (mut proven, mut entered) = (0, 0);
-                let mut start = splits[0].0;
-                // The change of quantitative invisibility over the splits since the last
-                // part's middle (see `Part::step`).
-                let mut step = 0i8;
-                let add = |step: &mut i8, d: i8| {
-                    *step = match (*step, d) {
-                        (UNKNOWN, _) | (_, UNKNOWN) => UNKNOWN,
-                        (a, b) if (a as i16 + b as i16).abs() > MAX_STEP as i16 => UNKNOWN,
-                        (a, b) => a + b,
-                    }
-                };
-                // A piece this much shorter than a pixel in the image cannot be seen: it
-                // takes its predecessor's answer instead of a ray of its own.
-                let min_dt = MIN_PIECE_PX / image_len.max(1e-30) * (th - tl);
-                for (k, &(t, delta)) in splits[1..].iter().enumerate() {
-                    if t - start <= SPLIT_EPS {
-                        add(&mut step, delta);
-                        continue;
-                    }
-                    let last_split = k + 2 == splits.len();
-                    if t - start < min_dt && !last_split {
-                        if let Some(last) = parts.last_mut() {
-                            last.t1 = t;
-                            start = t;
-                            add(&mut step, delta);
-                            continue;
-                        }
-                    }
-                    let mid_t = 0.5 * (start + t);
-                    let mid = p.lerp(q, mid_t);
-                    let hidden = if entering.contains(&start) || leaving.contains(&t) {
-                        entered += 1;
-                        true
-                    } else if occlusion
-                        .is_some_and(|o| o.hides_point(camera.project(mid).0, camera.depth(mid)))
-                    {
-                        proven += 1;
-                        true
-                    } else {
-                        false
-                    };
-                    parts.push(Part {
-                        t0: start,
-                        t1: t,
-                        mid: mid_t,
-                        hidden,
-                        step: if parts.is_empty() { UNKNOWN } else { step },
-                    });
-                    start = t;
-                    step = 0;
-                    add(&mut step, delta);
-                }
-                if let Some(last) = parts.last_mut() {
-                    // Absorb a sliver left at the end by the epsilon merge.
-                    last.t1 = th;
-                }
-                let open =
-                    !parts.is_empty() && (joins[0] || joins[1] || parts.iter().any(|p| !p.hidden));
-                Split {
-                    parts: match parts.as_slice() {
-                        [one] => Parts::One(*one),
-                        many => Parts::Many(many.into()),
-                    },
-                    v: edge_v,
-                    joins,
-                    open,
-                    proven: proven.min(u16::MAX as usize) as u16,
-                    entered: entered.min(u16::MAX as usize) as u16,
-                }
+                (kept, proven, entered)
             },
         )
         .collect();
+    let (proven_hidden, entered_hidden) = chunks.iter().fold((0, 0), |a, c| (a.0 + c.1, a.1 + c.2));
+    let mut splits: Vec<Split> = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
+    for (kept, ..) in chunks {
+        splits.extend(kept);
+    }
 
     // 3. Pieces that meet at a vertex where nothing changes share one answer. Only
     // candidates with a part still to decide, or an end that may join, take part (not
     // the many an occlusion buffer proves hidden whole): their parts are the nodes.
-    // (The open ones found on both cores: on an assembly most are not.)
+    // `first[i]`: the node of split `i`'s first part (`u32::MAX` where it is not open);
+    // `owner[k]`: the split of node `k`.
     let open: Vec<u32> = (0..splits.len() as u32)
-        .into_par_iter()
-        .filter(|&c| splits[c as usize].open)
+        .filter(|&i| splits[i as usize].open)
         .collect();
     let mut first = vec![u32::MAX; splits.len()];
     let mut owner: Vec<u32> = Vec::new();
     let mut ends: Vec<End> = Vec::new();
-    for &c in &open {
-        let (c, s) = (c as usize, &splits[c as usize]);
+    for &i in &open {
+        let s = &splits[i as usize];
         let (parts, v) = (s.parts(), s.v);
         let base = owner.len() as u32;
-        first[c] = base;
-        owner.extend(std::iter::repeat_n(c as u32, parts.len()));
+        first[i as usize] = base;
+        owner.extend(std::iter::repeat_n(i, parts.len()));
         for (k, node) in [(0, base), (1, owner.len() as u32 - 1)] {
             if s.joins[k] {
                 ends.push(End {
@@ -635,8 +659,8 @@ pub fn resolve(
         }
     }
     let part_at = |k: u32| {
-        let c = owner[k as usize] as usize;
-        (c, &splits[c].parts()[(k - first[c]) as usize])
+        let i = owner[k as usize] as usize;
+        (i, &splits[i].parts()[(k - first[i]) as usize])
     };
     let hidden: Vec<bool> = (0..owner.len() as u32)
         .map(|k| part_at(k).1.hidden)
@@ -658,13 +682,13 @@ pub fn resolve(
     let mut steps = vertex_steps;
     if counted {
         steps.extend((0..owner.len() as u32).filter_map(|k| {
-            let (c, part) = part_at(k);
-            (k > first[c] && part.step != UNKNOWN).then(|| (k, k - 1, part.step))
+            let (i, part) = part_at(k);
+            (k > first[i] && part.step != UNKNOWN).then(|| (k, k - 1, part.step))
         }));
     }
     let at_mid = |k: u32| {
-        let (c, part) = part_at(k);
-        let edge = cls.candidates[c].edge;
+        let (i, part) = part_at(k);
+        let edge = cls.candidates[splits[i].candidate as usize].edge;
         let (p, q) = lines.points(edge);
         (lines.own(edge), p.lerp(q, part.mid))
     };
@@ -697,11 +721,11 @@ pub fn resolve(
     // 5. The pieces, consecutive ones of an edge merged where their answers agree. (Only
     // the open candidates can have a visible piece.)
     let mut pieces: Vec<Piece> = Vec::new();
-    let mut add_pieces = |c: usize| {
-        let (s, cand) = (&splits[c], &cls.candidates[c]);
-        let parts = s.parts();
+    let mut add_pieces = |i: usize| {
+        let s = &splits[i];
+        let (cand, parts) = (&cls.candidates[s.candidate as usize], s.parts());
         let at = pieces.len();
-        if first[c] == u32::MAX {
+        if first[i] == u32::MAX {
             // Hidden all along.
             if keep_hidden && !parts.is_empty() {
                 pieces.push(Piece {
@@ -715,7 +739,7 @@ pub fn resolve(
             return;
         }
         for (k, part) in parts.iter().enumerate() {
-            let visible = answers.visible(first[c] + k as u32);
+            let visible = answers.visible(first[i] + k as u32);
             if pieces.len() > at && pieces[pieces.len() - 1].visible == visible {
                 pieces.last_mut().unwrap().t1 = part.t1;
             } else {
@@ -732,15 +756,11 @@ pub fn resolve(
     if keep_hidden {
         (0..splits.len()).for_each(add_pieces);
     } else {
-        open.iter().for_each(|&c| add_pieces(c as usize));
+        open.iter().for_each(|&i| add_pieces(i as usize));
     }
     if !keep_hidden {
         pieces.retain(|p| p.visible);
     }
-    let (proven_hidden, entered_hidden) = splits
-        .par_iter()
-        .map(|s| (s.proven as usize, s.entered as usize))
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
     Visibility {
         pieces,
         rays: answers.rays,
@@ -783,6 +803,8 @@ enum Parts {
 /// One candidate, split.
 #[derive(Default)]
 struct Split {
+    /// Its index in the classification's candidates.
+    candidate: u32,
     parts: Parts,
     /// Its end points (point ids; set where `open`).
     v: [u32; 2],
