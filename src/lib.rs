@@ -66,6 +66,7 @@ pub mod page;
 pub mod pdf;
 #[cfg(feature = "gpu")]
 pub mod render;
+mod round;
 pub mod shapes;
 pub mod sheet;
 #[cfg(feature = "viewer")]

@@ -17,6 +17,7 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::{Camera, NEAR_REL};
+use crate::round::{ceil_i32, floor_i32};
 use crate::visibility::RAY_OFFSET_REL;
 
 /// The smallest buffer worth building, in cells along the longer image side.
@@ -372,12 +373,12 @@ impl Raster {
         }
         let (lo, hi) = (a.0.min(b.0).min(c.0), a.0.max(b.0).max(c.0));
         // Corner indices inside the bounding box, clamped to the buffer.
-        let x0 = lo.x.ceil().max(0.0);
-        let y0 = lo.y.ceil().max(0.0);
-        let x1 = hi.x.floor().min(self.nx as f32);
-        let y1 = hi.y.floor().min(self.ny as f32);
+        let x0 = ceil_i32(lo.x).max(0);
+        let y0 = ceil_i32(lo.y).max(0);
+        let x1 = floor_i32(hi.x).min(self.nx as i32);
+        let y1 = floor_i32(hi.y).min(self.ny as i32);
         // A whole cell needs two corner columns and two corner rows.
-        if !(x1 >= x0 + 1.0 && y1 >= y0 + 1.0) {
+        if !(x1 > x0 && y1 > y0) {
             return;
         }
         let mut area = (b.0 - a.0).perp_dot(c.0 - a.0);
@@ -397,9 +398,10 @@ impl Raster {
         let (va, vb, vc) = (val(a.1), val(b.1), val(c.1));
         let inv_area = 1.0 / area;
         let ncols = x1 - x0 + 1;
+        // (Rows padded to whole lanes of four corners.)
         for r in &mut self.rows {
             r.clear();
-            r.resize(ncols, f32::INFINITY);
+            r.resize(ncols.next_multiple_of(4), f32::INFINITY);
         }
         // Edge functions change by a constant per corner along a row.
         let step = edges.map(|(p0, q0)| -(q0 - p0).y);
@@ -432,7 +434,7 @@ impl Raster {
 /// infinity where one does not: a cell with a corner outside then takes no value. The
 /// edge functions from the row's start with one rounding, not accumulated: the inside
 /// test must stay within its margin across a thousand corners. `v`: the values at the
-/// triangle's corners (depth, or 1/depth in `perspective`). Four corners at a time.
+/// triangle's corners (depth, or 1/depth in `perspective`). Four corners at a time: `row` holds a whole number of fours.
 #[inline(always)]
 fn corner_values(
     row: &mut [f32],
@@ -452,15 +454,15 @@ fn corner_values(
     );
     let vv = v.map(Vec4::splat);
     let mut at = 0usize;
-    // (The last corners as a lane of four too, only as many of them written.)
-    for out in row.chunks_mut(4) {
+    // (`row` is whole lanes: the last corners as a lane of four too.)
+    debug_assert!(row.len().is_multiple_of(4));
+    for out in row.chunks_exact_mut(4) {
         let i = Vec4::splat(at as f32) + lane;
         let e = [0, 1, 2].map(|j| e0v[j] + stepv[j] * i);
         let inside: BVec4A = e[0].cmpge(limv[0]) & e[1].cmpge(limv[1]) & e[2].cmpge(limv[2]);
         let w = (e[0] * vv[0] + e[1] * vv[1] + e[2] * vv[2]) * inv_area;
         let d = if perspective { Vec4::ONE / w } else { w };
-        let values = Vec4::select(inside, d, Vec4::INFINITY).to_array();
-        out.copy_from_slice(&values[..out.len()]);
+        Vec4::select(inside, d, Vec4::INFINITY).write_to_slice(out);
         at += 4;
     }
 }
@@ -521,7 +523,7 @@ mod tests {
             let v = [next(10.0) + 20.0, next(10.0) + 20.0, next(10.0) + 20.0];
             let inv_area = 1.0 / (next(30.0).abs() + 1.0);
             let perspective = trial % 2 == 0;
-            let len = trial % 14;
+            let len = 4 * (trial % 5);
             let mut row = vec![f32::NAN; len];
             corner_values(&mut row, e0, step, limits, v, inv_area, perspective);
             for (i, &got) in row.iter().enumerate() {

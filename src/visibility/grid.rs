@@ -6,6 +6,7 @@ use rayon::prelude::*;
 
 use super::Segment;
 use crate::csr::Csr;
+use crate::round::floor_i32;
 
 /// Where a→b meets segment c→d: a proper crossing, an end of c→d touching a→b
 /// (T-junction), or the ends of an overlap when the two are collinear. Yields the fraction
@@ -117,8 +118,8 @@ impl Grid {
         }
         let (p, q) = if pa.x <= pb.x { (pa, pb) } else { (pb, pa) };
         let pad = 1e-3 + pad * self.inv_cell;
-        let clampx = |x: f32| (x.floor() as i32).clamp(0, self.nx - 1);
-        let clampy = |y: f32| (y.floor() as i32).clamp(0, self.ny - 1);
+        let clampx = |x: f32| floor_i32(x).clamp(0, self.nx - 1);
+        let clampy = |y: f32| floor_i32(y).clamp(0, self.ny - 1);
         let (cx0, cx1) = (clampx(p.x - pad), clampx(q.x + pad));
         let dx = q.x - p.x;
         for cx in cx0..=cx1 {
