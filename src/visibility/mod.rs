@@ -129,9 +129,31 @@ pub fn intersect(tri: &Triangle, ray: &Ray) -> f32 {
     }
 }
 
-/// Per worker: contour ids near the edge, split parameters, and the splits where the
-/// edge enters and leaves a contour's covering face.
-type Scratch = (Vec<u32>, Vec<(f32, i8)>, Vec<f32>, Vec<f32>, Vec<Part>);
+/// Per worker: contour ids near the edge, split parameters, the splits where the edge
+/// enters and leaves a contour's covering face, and its parts.
+#[derive(Default)]
+struct Scratch {
+    ids: Vec<u32>,
+    splits: Vec<(f32, i8)>,
+    entering: Vec<f32>,
+    leaving: Vec<f32>,
+    parts: Vec<Part>,
+    /// Per contour segment: the `stamp` of the last edge that took it from the grid
+    /// (a segment in several of an edge's cells is tested once, with no sort).
+    seen: Vec<u32>,
+    stamp: u32,
+}
+
+/// The next edge's stamp for `seen`, sized for `segments` segments (see [`Scratch`]).
+fn next_stamp(seen: &mut Vec<u32>, stamp: &mut u32, segments: usize) -> u32 {
+    if seen.len() != segments || *stamp == u32::MAX {
+        seen.clear();
+        seen.resize(segments, 0);
+        *stamp = 0;
+    }
+    *stamp += 1;
+    *stamp
+}
 
 /// The result of the visibility stage.
 #[derive(Clone, Debug, Default)]
@@ -359,8 +381,16 @@ pub fn resolve(
             Vec4::new(hi.x, hi.y, -lo.x, -lo.y)
         })
         .collect();
-    let split_one = |(ids, splits, entering, leaving, parts): &mut Scratch,
-                     cand: &crate::classify::Candidate| {
+    let split_one = |scratch: &mut Scratch, cand: &crate::classify::Candidate| {
+        let Scratch {
+            ids,
+            splits,
+            entering,
+            leaving,
+            parts,
+            seen,
+            stamp,
+        } = scratch;
         let edge_v = lines.ends(cand.edge);
         let (p, q) = (lines.point(edge_v[0]), lines.point(edge_v[1]));
         // A smooth contour lies on faces that may be behind the surface near
@@ -417,25 +447,29 @@ pub fn resolve(
             }
         };
 
-        // 1. Image-space crossings with contours.
+        // 1. Image-space crossings with contours: each segment in the (padded) cells
+        // once, and only if its box meets the edge's. (Nothing of a contour whose box
+        // misses this edge's padded box can cross it or pass near its ends.)
+        let stamp = next_stamp(seen, stamp, segments.len());
         ids.clear();
+        let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
+        let apart = Vec4::new(lo.x, lo.y, -hi.x, -hi.y);
         // (Padded to find the contours near the ends as well.)
         grid.visit_padded(a, b, join_tol, |cell| {
-            ids.extend_from_slice(grid.cell(cell))
+            for &id in grid.cell(cell) {
+                let last = &mut seen[id as usize];
+                if *last != stamp {
+                    *last = stamp;
+                    if !boxes[id as usize].cmplt(apart).any() {
+                        ids.push(id);
+                    }
+                }
+            }
         });
-        ids.sort_unstable();
-        ids.dedup();
         let depths = [camera.depth(pa), camera.depth(pb)];
         // (At the unclipped ends, for depths along the edge.)
         let (dp0, dq0) = (camera.depth(p), camera.depth(q));
-        // Nothing of a contour whose box misses this edge's (padded) box can
-        // cross it or pass near its ends.
-        let (lo, hi) = (a.min(b) - join_tol, a.max(b) + join_tol);
-        let apart = Vec4::new(lo.x, lo.y, -hi.x, -hi.y);
         for &s_id in ids.iter() {
-            if boxes[s_id as usize].cmplt(apart).any() {
-                continue;
-            }
             let s = &segments[s_id as usize];
             // A contour that passes right by an end (not one of that vertex's
             // own edges), and not behind it, keeps the end from joining.
@@ -608,22 +642,19 @@ pub fn resolve(
         .candidates
         .par_chunks(CHUNK)
         .enumerate()
-        .map_init(
-            || (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-            |scratch: &mut Scratch, (i, chunk)| {
-                let (mut kept, mut proven, mut entered) = (Vec::new(), 0, 0);
-                for (j, cand) in chunk.iter().enumerate() {
-                    let mut s = split_one(scratch, cand);
-                    proven += s.proven as usize;
-                    entered += s.entered as usize;
-                    if s.open || (keep_hidden && !s.parts().is_empty()) {
-                        s.candidate = (i * CHUNK + j) as u32;
-                        kept.push(s);
-                    }
+        .map_init(Scratch::default, |scratch: &mut Scratch, (i, chunk)| {
+            let (mut kept, mut proven, mut entered) = (Vec::new(), 0, 0);
+            for (j, cand) in chunk.iter().enumerate() {
+                let mut s = split_one(scratch, cand);
+                proven += s.proven as usize;
+                entered += s.entered as usize;
+                if s.open || (keep_hidden && !s.parts().is_empty()) {
+                    s.candidate = (i * CHUNK + j) as u32;
+                    kept.push(s);
                 }
-                (kept, proven, entered)
-            },
-        )
+            }
+            (kept, proven, entered)
+        })
         .collect();
     let (proven_hidden, entered_hidden) = chunks.iter().fold((0, 0), |a, c| (a.0 + c.1, a.1 + c.2));
     let mut splits: Vec<Split> = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
