@@ -116,7 +116,8 @@ fn chain_group(
             }
         }
     }
-    inc.sort_unstable();
+    // (By vertex, then piece and end: they come in that order.)
+    crate::csr::sort_by_u32_key(&mut inc, |i| i.0);
     // Per piece end, the run of `inc` at its vertex (empty at a split point): found once,
     // in one pass over the sorted incidences.
     let mut span = vec![(0u32, 0u32); group.len() * 2];

@@ -1,5 +1,7 @@
 //! Compressed rows: lists of ids per row (a vertex, a grid cell) in two flat arrays,
-//! built by a counting sort. Row `r` is `items[start[r]..start[r + 1]]`.
+//! built by a counting sort. Row `r` is `items[start[r]..start[r + 1]]`. And a radix
+//! sort, for grouping a view's items by vertex where a table per vertex would be larger
+//! than the items.
 
 /// Lists of items (ids, by default) per row, in two flat arrays.
 #[derive(Clone, Debug)]
@@ -65,9 +67,59 @@ impl<T: Copy + Default> Csr<T> {
     }
 }
 
+/// Sorts `items` by `key`, stably: a least-significant-digit radix sort, 11 bits a
+/// pass, as many passes as the largest key needs (two for a million vertices). Linear,
+/// where a comparison sort of the same items costs a few hundred instructions each.
+pub fn sort_by_u32_key<T: Copy>(items: &mut Vec<T>, key: impl Fn(&T) -> u32) {
+    const BITS: u32 = 11;
+    const RADIX: usize = 1 << BITS;
+    if items.len() < 256 {
+        items.sort_by_key(|t| key(t));
+        return;
+    }
+    let largest = items.iter().map(&key).max().unwrap_or(0);
+    let passes = (u32::BITS - largest.leading_zeros()).div_ceil(BITS);
+    let mut from = std::mem::take(items);
+    let mut to = from.clone();
+    for pass in 0..passes {
+        let digit = |t: &T| (key(t) >> (pass * BITS)) as usize & (RADIX - 1);
+        let mut at = vec![0u32; RADIX];
+        for t in &from {
+            at[digit(t)] += 1;
+        }
+        let mut sum = 0;
+        for a in &mut at {
+            (*a, sum) = (sum, sum + *a);
+        }
+        for t in &from {
+            let d = digit(t);
+            to[at[d] as usize] = *t;
+            at[d] += 1;
+        }
+        std::mem::swap(&mut from, &mut to);
+    }
+    *items = from;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_radix_sort_is_a_stable_sort() {
+        let mut lcg = crate::test_rng::Lcg(11);
+        for (n, bits) in [(10, 32), (300, 4), (5000, 19), (5000, 32), (70_000, 22)] {
+            // (key, place in the input): stability shows in the second.
+            let items: Vec<(u32, u32)> = (0..n)
+                .map(|i| ((lcg.f64() * (1u64 << bits) as f64) as u32, i))
+                .collect();
+            let mut want = items.clone();
+            want.sort_by_key(|t| t.0);
+            let mut got = items;
+            sort_by_u32_key(&mut got, |t| t.0);
+            assert_eq!(got, want, "{n} items of {bits} bits");
+        }
+    }
 
     #[test]
     fn rows_hold_their_items_in_order() {

@@ -42,7 +42,8 @@ pub(super) fn joins(
     mut ends: Vec<End>,
     with_steps: bool,
 ) -> (Vec<(u32, u32)>, Vec<Step>) {
-    ends.par_sort_unstable_by_key(|e| (e.vertex, e.part));
+    // (By vertex, then part: `ends` come in order of their parts.)
+    crate::csr::sort_by_u32_key(&mut ends, |e| e.vertex);
     let model = lines.model;
     let positions = &model.mesh.positions;
     let faces = model.vertex_faces();
