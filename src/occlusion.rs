@@ -420,10 +420,13 @@ impl Raster {
                 continue;
             }
             let (prev, now) = (&self.rows[1 - cur], &self.rows[cur]);
-            let cells = &mut depth[(y - 1) * self.nx + x0..][..ncols - 1];
-            for (i, cell) in cells.iter_mut().enumerate() {
-                let most = prev[i].max(prev[i + 1]).max(now[i]).max(now[i + 1]);
-                *cell = cell.min(most);
+            let m = ncols - 1;
+            let cells = &mut depth[(y - 1) * self.nx + x0..][..m];
+            // (Four slices of one length, so that the loop compiles to vector code.)
+            let (p0, p1, n0, n1) = (&prev[..m], &prev[1..=m], &now[..m], &now[1..=m]);
+            for i in 0..m {
+                let most = p0[i].max(p1[i]).max(n0[i]).max(n1[i]);
+                cells[i] = cells[i].min(most);
             }
         }
     }
