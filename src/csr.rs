@@ -81,9 +81,10 @@ pub fn sort_by_u32_key<T: Copy>(items: &mut Vec<T>, key: impl Fn(&T) -> u32) {
     let passes = (u32::BITS - largest.leading_zeros()).div_ceil(BITS);
     let mut from = std::mem::take(items);
     let mut to = from.clone();
+    let mut at = vec![0u32; RADIX];
     for pass in 0..passes {
         let digit = |t: &T| (key(t) >> (pass * BITS)) as usize & (RADIX - 1);
-        let mut at = vec![0u32; RADIX];
+        at.fill(0);
         for t in &from {
             at[digit(t)] += 1;
         }

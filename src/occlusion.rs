@@ -437,7 +437,8 @@ impl Raster {
 /// infinity where one does not: a cell with a corner outside then takes no value. The
 /// edge functions from the row's start with one rounding, not accumulated: the inside
 /// test must stay within its margin across a thousand corners. `v`: the values at the
-/// triangle's corners (depth, or 1/depth in `perspective`). Four corners at a time: `row` holds a whole number of fours.
+/// triangle's corners (depth, or 1/depth in `perspective`). Four corners at a time:
+/// `row` holds a whole number of fours.
 #[inline(always)]
 fn corner_values(
     row: &mut [f32],

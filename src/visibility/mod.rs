@@ -752,7 +752,7 @@ pub fn resolve(
     // 5. The pieces, consecutive ones of an edge merged where their answers agree. (Only
     // the open candidates can have a visible piece.)
     let mut pieces: Vec<Piece> = Vec::new();
-    let mut add_pieces = |i: usize| {
+    let add_pieces = |i: usize| {
         let s = &splits[i];
         let (cand, parts) = (&cls.candidates[s.candidate as usize], s.parts());
         let at = pieces.len();
@@ -784,11 +784,8 @@ pub fn resolve(
             }
         }
     };
-    if keep_hidden {
-        (0..splits.len()).for_each(add_pieces);
-    } else {
-        open.iter().for_each(|&i| add_pieces(i as usize));
-    }
+    // (Without hidden pieces, every split kept is open.)
+    (0..splits.len()).for_each(add_pieces);
     if !keep_hidden {
         pieces.retain(|p| p.visible);
     }
