@@ -38,10 +38,11 @@ const VERTEX_KEY: u64 = 1 << 63;
 /// triangle `t`.
 ///
 /// `skip`, where given, names boxes (their least and greatest corners) whose segments
-/// are not wanted: the walk does not search them (a view's occlusion buffer proving
-/// them hidden). The segments found are then those of the full search that do not lie
-/// in a skipped box, in the same order, their points numbered in the same order and
-/// placed bit for bit the same.
+/// are not wanted (a view's occlusion buffer proving them hidden): the walk does not
+/// search the BVH's nodes and triangles it names. The segments found are then those of
+/// the full search that do not lie in a skipped box (the box of one of their triangles,
+/// or of a node around it), in the same order, their points numbered in the same order
+/// and placed bit for bit the same.
 pub fn find(
     positions: &[Vec3],
     triangles: &[[u32; 3]],
@@ -66,10 +67,28 @@ pub fn find(
             } else {
                 Child::Node(n.child_node_index(c))
             };
-            (child, n.child_aabb(c))
+            Kid {
+                child,
+                bounds: n.child_aabb(c),
+                skipped: false,
+            }
         }));
         start.push(kids.len() as u32);
     }
+    // Each node's and each triangle's box asked about once, up front: asking about the
+    // overlap of every pair the walk meets instead (a smaller box, so more often
+    // skipped) took more time than it saved, 5 million boxes on the AT-ST against
+    // 0.7 million nodes and 1 million triangles.
+    let skip_box = |b: &Aabb| skip.is_some_and(|skip| skip(b.min.into(), b.max.into()));
+    let skipped = if skip.is_some() {
+        kids.par_iter_mut().for_each(|k| k.skipped = skip_box(&k.bounds));
+        (0..bvh.faces().len())
+            .into_par_iter()
+            .map(|i| skip_box(&bvh.bounds(i)))
+            .collect()
+    } else {
+        Vec::new()
+    };
     // The corners' vertex ids in the BVH's order, beside its triangles: the walk meets
     // the pairs leaf by leaf, and most of them share a vertex (neighbours) or lie
     // clear of each other's plane, which these two decide without touching the mesh.
@@ -82,7 +101,7 @@ pub fn find(
         bvh,
         kids,
         start,
-        skip,
+        skipped,
         test: &|i: usize, j: usize, out: &mut Vec<Found>| {
             let (tria, trib) = (ids[i], ids[j]);
             if tria.iter().any(|v| trib.contains(v)) {
@@ -187,16 +206,25 @@ enum Child {
     Leaf(u32, u32),
 }
 
+/// A child with its box, and whether the walk skips it.
+#[derive(Clone, Copy)]
+struct Kid {
+    child: Child,
+    bounds: Aabb,
+    skipped: bool,
+}
+
 /// The BVH walked against itself: every pair of triangles whose bounds overlap is
 /// tested once, and only those (cost ≈ overlapping node pairs).
 struct Walk<'a> {
     bvh: &'a MeshBvh,
     /// The children of every node, decoded once: those of node `n` are
     /// `kids[start[n]..start[n + 1]]`.
-    kids: Vec<(Child, Aabb)>,
+    kids: Vec<Kid>,
     start: Vec<u32>,
-    /// Boxes not to search (see [`find`]).
-    skip: Option<&'a (dyn Fn(Vec3, Vec3) -> bool + Sync)>,
+    /// Per triangle of the BVH's order, whether the walk skips it (empty where it
+    /// skips none).
+    skipped: Vec<bool>,
     /// Tests the pair of triangles `i`, `j` of the BVH's order.
     test: &'a (dyn Fn(usize, usize, &mut Vec<Found>) + Sync),
 }
@@ -205,16 +233,16 @@ struct Walk<'a> {
 const PARALLEL_DEPTH: u32 = 3;
 
 impl Walk<'_> {
-    /// Whether the walk need not search `b`.
-    #[inline]
-    fn skips(&self, b: &Aabb) -> bool {
-        self.skip
-            .is_some_and(|skip| skip(b.min.into(), b.max.into()))
-    }
-
-    fn children(&self, node: u32) -> &[(Child, Aabb)] {
+    fn children(&self, node: u32) -> &[Kid] {
         let (s, e) = (self.start[node as usize], self.start[node as usize + 1]);
         &self.kids[s as usize..e as usize]
+    }
+
+    /// The triangles of a leaf that the walk does not skip.
+    fn leaf(&self, start: u32, count: u32) -> impl Iterator<Item = usize> + Clone + '_ {
+        self.bvh
+            .leaf_range(start, count)
+            .filter(|&i| self.skipped.get(i) != Some(&true))
     }
 
     /// The pairs within node `node` (at `depth`), added to `out`.
@@ -224,14 +252,14 @@ impl Walk<'_> {
         let run = |i: usize, j: usize, out: &mut Vec<Found>| {
             let (a, b) = (kids[i], kids[j]);
             if i == j {
-                if self.skips(&a.1) {
+                if a.skipped {
                     return;
                 }
-                match a.0 {
+                match a.child {
                     Child::Node(n) => self.node_with_itself(n, depth + 1, out),
                     Child::Leaf(s, c) => self.leaf_with_itself(s, c, out),
                 }
-            } else if a.1.intersect_aabb(&b.1) {
+            } else if a.bounds.intersect_aabb(&b.bounds) {
                 self.pair(a, b, out);
             }
         };
@@ -255,10 +283,10 @@ impl Walk<'_> {
     }
 
     fn leaf_with_itself(&self, start: u32, count: u32, out: &mut Vec<Found>) {
-        let range = self.bvh.leaf_range(start, count);
-        for i in range.clone() {
+        let mut tris = self.leaf(start, count);
+        while let Some(i) = tris.next() {
             let bi = self.bvh.bounds(i);
-            for j in i + 1..range.end {
+            for j in tris.clone() {
                 if bi.intersect_aabb(&self.bvh.bounds(j)) {
                     (self.test)(i, j, out);
                 }
@@ -266,28 +294,28 @@ impl Walk<'_> {
         }
     }
 
-    fn open_b(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
-        let Child::Node(nb) = b.0 else { return };
+    fn open_b(&self, a: Kid, b: Kid, out: &mut Vec<Found>) {
+        let Child::Node(nb) = b.child else { return };
         for &c in self.children(nb) {
-            if a.1.intersect_aabb(&c.1) {
+            if a.bounds.intersect_aabb(&c.bounds) {
                 self.pair(a, c, out);
             }
         }
     }
 
-    fn pair(&self, a: (Child, Aabb), b: (Child, Aabb), out: &mut Vec<Found>) {
-        // The segments of a pair lie where the two boxes overlap.
-        if self.skips(&a.1.intersection(&b.1)) {
+    fn pair(&self, a: Kid, b: Kid, out: &mut Vec<Found>) {
+        // The segments of a pair lie in both boxes.
+        if a.skipped || b.skipped {
             return;
         }
-        match (a.0, b.0) {
+        match (a.child, b.child) {
             (Child::Leaf(sa, ca), Child::Leaf(sb, cb)) => {
-                for i in self.bvh.leaf_range(sa, ca) {
+                for i in self.leaf(sa, ca) {
                     let bi = self.bvh.bounds(i);
-                    if !bi.intersect_aabb(&b.1) {
+                    if !bi.intersect_aabb(&b.bounds) {
                         continue;
                     }
-                    for j in self.bvh.leaf_range(sb, cb) {
+                    for j in self.leaf(sb, cb) {
                         if bi.intersect_aabb(&self.bvh.bounds(j)) {
                             (self.test)(i, j, out);
                         }
@@ -297,10 +325,10 @@ impl Walk<'_> {
             // Open the inner node with the larger box (or the only inner one).
             (Child::Node(na), bk) => {
                 let open_a = matches!(bk, Child::Leaf(..))
-                    || a.1.diagonal().length_squared() >= b.1.diagonal().length_squared();
+                    || a.bounds.diagonal().length_squared() >= b.bounds.diagonal().length_squared();
                 if open_a {
                     for &c in self.children(na) {
-                        if c.1.intersect_aabb(&b.1) {
+                        if c.bounds.intersect_aabb(&b.bounds) {
                             self.pair(c, b, out);
                         }
                     }
