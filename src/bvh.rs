@@ -12,6 +12,8 @@
 //! The clusters are stored in the BVH's own primitive order, so a leaf's triangles are
 //! one contiguous run of [`MeshBvh::faces`] and of the triangles used for the ray tests.
 
+use std::cell::Cell;
+
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
@@ -23,6 +25,23 @@ use obvhs::BvhBuildParams;
 use rayon::prelude::*;
 
 use crate::visibility::intersect;
+
+/// How many of the faces that hid a thread's latest occlusion rays [`MeshBvh::misses`]
+/// tries before it walks the tree. On the AT-ST's view, where 107k of the 126k rays are
+/// hidden, the last face alone answers 41 % of them, the last 4 58 %, the last 8 64 %;
+/// each costs one triangle test, a walk about 7,000 instructions.
+pub const RECENT_OCCLUDERS: usize = 8;
+
+thread_local! {
+    /// Per thread: positions in [`MeshBvh`]'s triangles of the faces that hid its
+    /// latest occlusion rays, the latest first. Only a guess at where to look: whatever
+    /// mesh a position came from, the face it names in another is tested like any other.
+    static RECENT: Cell<[u32; RECENT_OCCLUDERS]> = const { Cell::new([u32::MAX; RECENT_OCCLUDERS]) };
+}
+
+/// The least distance along a ray at which obvhs' traversal tests boxes (`EPSILON` of
+/// its `cwbvh::node`): a hit nearer than that may never be reached.
+const BOX_TMIN: f32 = 1e-4;
 
 /// Most triangles in one BVH primitive.
 pub const CLUSTER: usize = 4;
@@ -177,17 +196,55 @@ impl MeshBvh {
 
     /// Whether nothing but the faces `ignore` accepts lies on `ray` within its
     /// `[tmin, tmax]`.
+    ///
+    /// The triangles that hid this thread's latest rays are tried first (see
+    /// [`RECENT_OCCLUDERS`]): a hidden piece's neighbours are mostly hidden by the same
+    /// few faces. They only decide sooner, never differently: one of them answers only
+    /// for a hit the traversal would reach too.
     #[inline]
     pub fn misses(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> bool {
+        let mut recent = RECENT.with(Cell::get);
+        for k in 0..RECENT_OCCLUDERS {
+            let i = recent[k] as usize;
+            if i < self.tris.len() {
+                let t = intersect(&self.tris[i], &ray);
+                // (Past the traversal's own least distance: it would reach this box.)
+                if t.is_finite() && t >= BOX_TMIN && !ignore(self.faces[i]) {
+                    if k > 0 {
+                        recent[..=k].rotate_right(1);
+                        RECENT.with(|r| r.set(recent));
+                    }
+                    return false;
+                }
+            }
+        }
+        match self.first_occluder(ray, ignore) {
+            Some(i) => {
+                recent.rotate_right(1);
+                recent[0] = i;
+                RECENT.with(|r| r.set(recent));
+                false
+            }
+            None => true,
+        }
+    }
+
+    /// The position in the BVH's triangles of the first face (but those `ignore`
+    /// accepts) that the traversal meets on `ray` within its `[tmin, tmax]`.
+    #[inline]
+    fn first_occluder(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> Option<u32> {
+        let mut occluder = None;
         self.bvh.ray_traverse_miss(ray, |ray, k| {
             for i in self.leaf_range(k as u32, 1) {
                 let t = intersect(&self.tris[i], ray);
                 if t.is_finite() && !ignore(self.faces[i]) {
+                    occluder = Some(i as u32);
                     return t;
                 }
             }
             f32::INFINITY
-        })
+        });
+        occluder
     }
 
     /// Whether a face (but those `ignore` accepts) clearly lies on `ray` within its
@@ -339,6 +396,69 @@ fn morton(x: u32, y: u32, z: u32) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Trying the recent occluders first changes no answer: random rays through a
+    /// soup of random triangles, each ignoring one face, answered with the hints warm
+    /// (also from another mesh) and by the traversal alone; and the hints answer many.
+    #[test]
+    fn recent_occluders_change_no_answer() {
+        let mut lcg = crate::test_rng::Lcg(11);
+        let mut soup = |n: u32, size: f32| {
+            let mut next = || lcg.f32() * 2.0 - 1.0;
+            let mut positions = Vec::new();
+            for _ in 0..n {
+                let c = Vec3::new(next(), next(), next()) * 10.0;
+                for _ in 0..3 {
+                    positions.push(c + size * Vec3::new(next(), next(), next()));
+                }
+            }
+            let triangles: Vec<[u32; 3]> = (0..n).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+            (positions, triangles)
+        };
+        let (positions, triangles) = soup(4000, 1.5);
+        let bvh = MeshBvh::new(&positions, &triangles);
+        // Hints from another mesh first: positions that name other faces here.
+        let (other_p, other_t) = soup(300, 3.0);
+        let other = MeshBvh::new(&other_p, &other_t);
+        let mut rng = crate::test_rng::Lcg(3);
+        let mut next = || rng.f32() * 2.0 - 1.0;
+        for _ in 0..200 {
+            let o = Vec3A::new(next(), next(), next()) * 10.0;
+            other.misses(Ray::new(o, Vec3A::Z, 0.0, 30.0), |_| false);
+        }
+        let (mut hidden, mut before) = (0, 0);
+        let mut o = Vec3A::ZERO;
+        for r in 0..3000 {
+            // Rays along one of a few directions, from origins that wander in small
+            // steps and jump now and then, as a view's pieces do.
+            let step = if r % 50 == 0 { 10.0 } else { 0.1 };
+            o = (o + step * Vec3A::new(next(), next(), next()))
+                .clamp(Vec3A::splat(-10.0), Vec3A::splat(10.0));
+            let dir = [
+                Vec3A::Z,
+                Vec3A::new(0.6, 0.0, 0.8),
+                Vec3A::new(-0.48, 0.6, 0.64),
+            ][r / 500 % 3];
+            let ray = Ray::new(o, dir, 1e-3, 10.0 + 10.0 * next().abs());
+            let skip = (r * 7 % 4000) as u32;
+            let walk = bvh.first_occluder(ray, |f| f == skip).is_none();
+            // (The hints as they stand before this ray: one of them may answer it.)
+            let warm = RECENT.with(Cell::get);
+            let answered_by_hint = warm.iter().any(|&i| {
+                (i as usize) < bvh.tris.len()
+                    && bvh.faces[i as usize] != skip
+                    && intersect(&bvh.tris[i as usize], &ray) >= BOX_TMIN
+                    && intersect(&bvh.tris[i as usize], &ray).is_finite()
+            });
+            assert_eq!(bvh.misses(ray, |f| f == skip), walk, "ray {r}");
+            hidden += !walk as usize;
+            before += answered_by_hint as usize;
+        }
+        assert!(
+            hidden > 600 && before > hidden / 2,
+            "{hidden} hidden, {before} by a hint"
+        );
+    }
 
     #[test]
     fn morton_interleaves_bits() {

@@ -81,7 +81,8 @@ pub fn find(
     // 0.7 million nodes and 1 million triangles.
     let skip_box = |b: &Aabb| skip.is_some_and(|skip| skip(b.min.into(), b.max.into()));
     let skipped = if skip.is_some() {
-        kids.par_iter_mut().for_each(|k| k.skipped = skip_box(&k.bounds));
+        kids.par_iter_mut()
+            .for_each(|k| k.skipped = skip_box(&k.bounds));
         (0..bvh.faces().len())
             .into_par_iter()
             .map(|i| skip_box(&bvh.bounds(i)))
