@@ -17,7 +17,7 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::{Camera, NEAR_REL};
-use crate::round::{ceil_i32, floor_i32};
+use crate::round::{ceil_i32, floor_i32, index};
 use crate::visibility::RAY_OFFSET_REL;
 
 /// The smallest buffer worth building, in cells along the longer image side.
@@ -196,7 +196,7 @@ impl OcclusionBuffer {
         if !(c.x >= 0.0 && c.y >= 0.0) {
             return false;
         }
-        let (i, j) = (c.x as usize, c.y as usize);
+        let (i, j) = (index(c.x), index(c.y));
         i < self.nx && j < self.ny && self.depth[j * self.nx + i] < depth - self.margin
     }
 
@@ -219,7 +219,7 @@ impl OcclusionBuffer {
         } else {
             0.5 * (da + db)
         };
-        if self.depth[mid.y as usize * self.nx + mid.x as usize] >= dm - margin {
+        if self.depth[index(mid.y) * self.nx + index(mid.x)] >= dm - margin {
             return false;
         }
         // Deeper than every cell of the blocks its box touches: hidden, without the walk.
@@ -246,7 +246,7 @@ impl OcclusionBuffer {
         let (a, b) = (swap(a), swap(b));
         let span = b.x - a.x;
         let (lo, hi) = (a.x.min(b.x), a.x.max(b.x));
-        for c in (lo as usize)..=(hi as usize) {
+        for c in index(lo)..=index(hi) {
             // The part of the segment whose major coordinate lies in [c, c + 1].
             let (s0, s1) = if span.abs() < 1e-9 {
                 (0.0, 1.0)
@@ -257,10 +257,7 @@ impl OcclusionBuffer {
             };
             let (n0, n1) = (a.y + (b.y - a.y) * s0, a.y + (b.y - a.y) * s1);
             let least = depth_at(s0).min(depth_at(s1)) - margin;
-            let (r0, r1) = (
-                (n0.min(n1) - PAD).max(0.0) as usize,
-                (n0.max(n1) + PAD) as usize,
-            );
+            let (r0, r1) = (index(n0.min(n1) - PAD), index(n0.max(n1) + PAD));
             for r in r0..=r1 {
                 let (i, j) = if x_major { (c, r) } else { (r, c) };
                 if i >= self.nx || j >= self.ny || self.depth[j * self.nx + i] >= least {
@@ -309,13 +306,13 @@ impl OcclusionBuffer {
         }
         // Most boxes that are not hidden fail here.
         let mid = (a + b) * 0.5;
-        if self.depth[mid.y as usize * self.nx + mid.x as usize] >= least {
+        if self.depth[index(mid.y) * self.nx + index(mid.x)] >= least {
             return false;
         }
         if self.blocks_nearer(a, b, least, usize::MAX) {
             return true;
         }
-        let (i0, i1, j0, j1) = (a.x as usize, b.x as usize, a.y as usize, b.y as usize);
+        let (i0, i1, j0, j1) = (index(a.x), index(b.x), index(a.y), index(b.y));
         (i1 - i0 + 1) * (j1 - j0 + 1) <= 256
             && (j0..=j1).all(|j| {
                 self.depth[j * self.nx + i0..=j * self.nx + i1]
@@ -328,14 +325,8 @@ impl OcclusionBuffer {
     /// `lo` not negative) touch is nearer than `least`: at most `most` blocks are read,
     /// `false` beyond.
     fn blocks_nearer(&self, lo: Vec2, hi: Vec2, least: f32, most: usize) -> bool {
-        let (i0, i1) = (
-            lo.x as usize / BLOCK,
-            (hi.x as usize / BLOCK).min(self.bx - 1),
-        );
-        let (j0, j1) = (
-            lo.y as usize / BLOCK,
-            (hi.y as usize / BLOCK).min(self.by - 1),
-        );
+        let (i0, i1) = (index(lo.x) / BLOCK, (index(hi.x) / BLOCK).min(self.bx - 1));
+        let (j0, j1) = (index(lo.y) / BLOCK, (index(hi.y) / BLOCK).min(self.by - 1));
         (i1 - i0 + 1) * (j1 - j0 + 1) <= most
             && (j0..=j1).all(|j| {
                 self.block_max[j * self.bx + i0..=j * self.bx + i1]
@@ -398,32 +389,73 @@ impl Raster {
         let (va, vb, vc) = (val(a.1), val(b.1), val(c.1));
         let inv_area = 1.0 / area;
         let ncols = x1 - x0 + 1;
-        // (Rows padded to whole lanes of four corners.)
+        // (Rows padded to whole lanes of four corners. Only the corners of a row's span
+        // are written and read, so what lies beyond is never cleared.)
         for r in &mut self.rows {
-            r.clear();
-            r.resize(ncols.next_multiple_of(4), f32::INFINITY);
+            if r.len() < ncols.next_multiple_of(4) {
+                r.resize(ncols.next_multiple_of(4), f32::INFINITY);
+            }
         }
         // Edge functions change by a constant per corner along a row.
         let step = edges.map(|(p0, q0)| -(q0 - p0).y);
+        let mut spans = [(0, 0); 2];
         for (k, y) in (y0..=y1).enumerate() {
             let cur = k % 2;
             let start = Vec2::new(x0 as f32, y as f32);
             let e0 = edges.map(|(p0, q0)| (q0 - p0).perp_dot(start - p0));
-            let row = &mut self.rows[cur];
-            // (Two calls, so that each is compiled for its projection.)
-            if self.perspective {
-                corner_values(row, e0, step, limits, [va, vb, vc], inv_area, true);
-            } else {
-                corner_values(row, e0, step, limits, [va, vb, vc], inv_area, false);
+            let (first, end) = inside_span(e0, step, limits, ncols);
+            spans[cur] = (first, end);
+            if first < end {
+                // Whole lanes from the one the span starts in.
+                let lanes = first / 4 * 4..end.next_multiple_of(4);
+                let row = &mut self.rows[cur][lanes.clone()];
+                // (Two calls, so that each is compiled for its projection.)
+                if self.perspective {
+                    corner_values(
+                        row,
+                        lanes.start,
+                        e0,
+                        step,
+                        limits,
+                        [va, vb, vc],
+                        inv_area,
+                        true,
+                    );
+                } else {
+                    corner_values(
+                        row,
+                        lanes.start,
+                        e0,
+                        step,
+                        limits,
+                        [va, vb, vc],
+                        inv_area,
+                        false,
+                    );
+                }
             }
             if k == 0 {
                 continue;
             }
+            // The cells with all four corners in both rows' spans (a corner outside
+            // them is outside the triangle: its cell takes no value).
+            let (lo, hi) = (
+                spans[0].0.max(spans[1].0),
+                spans[0].1.min(spans[1].1).saturating_sub(1),
+            );
+            if lo >= hi {
+                continue;
+            }
             let (prev, now) = (&self.rows[1 - cur], &self.rows[cur]);
-            let m = ncols - 1;
-            let cells = &mut depth[(y - 1) * self.nx + x0..][..m];
+            let m = hi - lo;
+            let cells = &mut depth[(y - 1) * self.nx + x0 + lo..][..m];
             // (Four slices of one length, so that the loop compiles to vector code.)
-            let (p0, p1, n0, n1) = (&prev[..m], &prev[1..=m], &now[..m], &now[1..=m]);
+            let (p0, p1, n0, n1) = (
+                &prev[lo..hi],
+                &prev[lo + 1..=hi],
+                &now[lo..hi],
+                &now[lo + 1..=hi],
+            );
             for i in 0..m {
                 let most = p0[i].max(p1[i]).max(n0[i]).max(n1[i]);
                 cells[i] = cells[i].min(most);
@@ -432,16 +464,44 @@ impl Raster {
     }
 }
 
+/// The corners `first..end` of a row of `ncols` whose edge functions start at `e0` and
+/// change by `step` per corner that may be inside the triangle (every edge function at
+/// least its limit); those outside the span certainly are not. Each edge function that
+/// changes by at least 1 per corner bounds the span on one side, two corners beyond
+/// where it reaches its limit: the rounding of the edge functions (a few ulps of values
+/// up to the squared buffer side) moves that by far less than a corner. An edge more
+/// nearly along the row bounds nothing.
+#[inline]
+fn inside_span(e0: [f32; 3], step: [f32; 3], limits: [f32; 3], ncols: usize) -> (usize, usize) {
+    let (mut lo, mut hi) = (0.0f32, ncols as f32);
+    for j in 0..3 {
+        if step[j].abs() >= 1.0 {
+            let at = (limits[j] - e0[j]) / step[j];
+            if step[j] > 0.0 {
+                lo = lo.max(at - 2.0);
+            } else {
+                hi = hi.min(at + 3.0);
+            }
+        }
+    }
+    // (Saturating conversions: a span wholly before the row ends at 0.)
+    let first = index(lo).min(ncols);
+    let end = index(hi).min(ncols);
+    (first, end.max(first))
+}
+
 /// The depths at the corners of a row whose edge functions start at `e0` and change by
 /// `step` per corner, where all three reach their `limits` (inside the triangle), and
 /// infinity where one does not: a cell with a corner outside then takes no value. The
 /// edge functions from the row's start with one rounding, not accumulated: the inside
 /// test must stay within its margin across a thousand corners. `v`: the values at the
 /// triangle's corners (depth, or 1/depth in `perspective`). Four corners at a time:
-/// `row` holds a whole number of fours.
+/// `row` holds a whole number of fours, the row's corners from `first` on.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn corner_values(
     row: &mut [f32],
+    first: usize,
     e0: [f32; 3],
     step: [f32; 3],
     limits: [f32; 3],
@@ -457,7 +517,7 @@ fn corner_values(
         limits.map(Vec4::splat),
     );
     let vv = v.map(Vec4::splat);
-    let mut at = 0usize;
+    let mut at = first;
     // (`row` is whole lanes: the last corners as a lane of four too.)
     debug_assert!(row.len().is_multiple_of(4));
     for out in row.chunks_exact_mut(4) {
@@ -529,7 +589,7 @@ mod tests {
             let perspective = trial % 2 == 0;
             let len = 4 * (trial % 5);
             let mut row = vec![f32::NAN; len];
-            corner_values(&mut row, e0, step, limits, v, inv_area, perspective);
+            corner_values(&mut row, 0, e0, step, limits, v, inv_area, perspective);
             for (i, &got) in row.iter().enumerate() {
                 let i = i as f32;
                 let e = [0, 1, 2].map(|j| e0[j] + step[j] * i);
@@ -544,6 +604,105 @@ mod tests {
                     f32::INFINITY
                 };
                 assert_eq!(got.to_bits(), want.to_bits(), "trial {trial}, corner {i}");
+            }
+        }
+    }
+
+    /// [`Raster::triangle`], one corner and one cell at a time over the whole bounding
+    /// box, each corner's edge functions as [`corner_values`] rounds them.
+    fn raster_reference(
+        nx: usize,
+        ny: usize,
+        perspective: bool,
+        v: [[f32; 3]; 3],
+        depth: &mut [f32],
+    ) {
+        let [a, mut b, mut c] = v.map(|p| (Vec2::new(p[0], p[1]), p[2]));
+        let (lo, hi) = (a.0.min(b.0).min(c.0), a.0.max(b.0).max(c.0));
+        let (x0, y0) = (lo.x.ceil().max(0.0) as usize, lo.y.ceil().max(0.0) as usize);
+        let (x1, y1) = (
+            (hi.x.floor() as i64).min(nx as i64),
+            (hi.y.floor() as i64).min(ny as i64),
+        );
+        if x1 <= x0 as i64 || y1 <= y0 as i64 {
+            return;
+        }
+        let (x1, y1) = (x1 as usize, y1 as usize);
+        if (b.0 - a.0).perp_dot(c.0 - a.0) < 0.0 {
+            std::mem::swap(&mut b, &mut c);
+        }
+        let area = (b.0 - a.0).perp_dot(c.0 - a.0);
+        let edges = [(b.0, c.0), (c.0, a.0), (a.0, b.0)];
+        let limits = edges.map(|(p, q)| INSIDE_MARGIN * (q - p).length());
+        let val = |d: f32| if perspective { 1.0 / d } else { d };
+        let vv = [val(a.1), val(b.1), val(c.1)];
+        let step = edges.map(|(p0, q0)| -(q0 - p0).y);
+        let corner = |i: usize, y: usize| {
+            let start = Vec2::new(x0 as f32, y as f32);
+            let e = edges.map(|(p0, q0)| (q0 - p0).perp_dot(start - p0));
+            let e = [0, 1, 2].map(|j| e[j] + step[j] * (i - x0) as f32);
+            if (0..3).all(|j| e[j] >= limits[j]) {
+                let w = (e[0] * vv[0] + e[1] * vv[1] + e[2] * vv[2]) * (1.0 / area);
+                if perspective {
+                    1.0 / w
+                } else {
+                    w
+                }
+            } else {
+                f32::INFINITY
+            }
+        };
+        for y in y0 + 1..=y1 {
+            for x in x0..x1 {
+                let most = corner(x, y - 1)
+                    .max(corner(x + 1, y - 1))
+                    .max(corner(x, y))
+                    .max(corner(x + 1, y));
+                let d = &mut depth[(y - 1) * nx + x];
+                *d = d.min(most);
+            }
+        }
+    }
+
+    /// The raster writes what rasterising every corner of every triangle's bounding box
+    /// writes, bit for bit: random triangles of every shape (thin ones, ones with an
+    /// edge nearly along the rows, ones reaching past the buffer), in one buffer, with
+    /// depth and with 1/depth.
+    #[test]
+    fn row_spans_raster_what_whole_rows_raster() {
+        let mut lcg = crate::test_rng::Lcg(17);
+        let mut next = |scale: f32| lcg.f32() * scale;
+        let (nx, ny) = (61, 47);
+        for perspective in [false, true] {
+            let mut raster = Raster::new(nx, ny, perspective);
+            let (mut got, mut want) = (vec![f32::INFINITY; nx * ny], vec![f32::INFINITY; nx * ny]);
+            for t in 0..3000 {
+                let centre = [next(80.0) - 10.0, next(66.0) - 10.0];
+                let size = [2.0, 10.0, 60.0][t % 3];
+                let mut v = [0; 3].map(|_| {
+                    [
+                        centre[0] + (next(2.0) - 1.0) * size,
+                        centre[1] + (next(2.0) - 1.0) * size,
+                        next(10.0) + 1.0,
+                    ]
+                });
+                if t % 5 == 0 {
+                    // An edge almost along the rows.
+                    v[1][1] = v[0][1] + (next(2.0) - 1.0) * 0.05;
+                }
+                raster.triangle(v, &mut got);
+                raster_reference(nx, ny, perspective, v, &mut want);
+            }
+            let written = want.iter().filter(|d| d.is_finite()).count();
+            assert!(written > nx * ny / 2, "{written} cells written");
+            for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(
+                    g.to_bits(),
+                    w.to_bits(),
+                    "cell {k} ({}, {})",
+                    k % nx,
+                    k / nx
+                );
             }
         }
     }
