@@ -200,16 +200,27 @@ impl MeshBvh {
     /// The triangles that hid this thread's latest rays are tried first (see
     /// [`RECENT_OCCLUDERS`]): a hidden piece's neighbours are mostly hidden by the same
     /// few faces. They only decide sooner, never differently: one of them answers only
-    /// for a hit the traversal would reach too.
+    /// for a hit the traversal would reach too, one inside the triangle's own box (its
+    /// cluster's box is wider by the margin of [`MeshBvh::new`]) and past the
+    /// traversal's least distance. (The barycentric slack of
+    /// [`intersect`](crate::visibility::intersect) accepts hits just outside a
+    /// triangle, and on a large triangle outside its cluster's box too, where the
+    /// traversal never looks: a hint that answered for those would make a view's
+    /// drawing depend on the views drawn before it.)
     #[inline]
     pub fn misses(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> bool {
         let mut recent = RECENT.with(Cell::get);
         for k in 0..RECENT_OCCLUDERS {
             let i = recent[k] as usize;
             if i < self.tris.len() {
-                let t = intersect(&self.tris[i], &ray);
-                // (Past the traversal's own least distance: it would reach this box.)
-                if t.is_finite() && t >= BOX_TMIN && !ignore(self.faces[i]) {
+                let tri = &self.tris[i];
+                let t = intersect(tri, &ray);
+                if t.is_finite()
+                    && t >= BOX_TMIN
+                    && corner_bounds([tri.v0, tri.v1, tri.v2])
+                        .contains_point(ray.origin + t * ray.direction)
+                    && !ignore(self.faces[i])
+                {
                     if k > 0 {
                         recent[..=k].rotate_right(1);
                         RECENT.with(|r| r.set(recent));

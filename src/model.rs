@@ -418,7 +418,12 @@ impl Model {
         if dist <= offset {
             return true;
         }
-        let ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), offset, dist - offset);
+        let ray = Ray::new(
+            Vec3A::from(p),
+            eye_ray_direction(dir),
+            offset,
+            dist - offset,
+        );
         self.bvh.misses(ray, ignore)
     }
 }
@@ -442,9 +447,19 @@ impl Model {
             return None;
         }
         // From `p` itself: hits nearer than the offset are doubtful, not skipped.
-        let ray = Ray::new(Vec3A::from(p), Vec3A::from(dir), 0.0, dist);
+        let ray = Ray::new(Vec3A::from(p), eye_ray_direction(dir), 0.0, dist);
         self.bvh.blocked(ray, 2.0 * offset, ignore).map(|b| !b)
     }
+}
+
+/// `dir` for obvhs, with every −0 made +0. An orthographic view's rays run along
+/// `−forward`, and an axis view's forward has zero components, which the negation makes
+/// −0: obvhs takes the ray's octant from `< 0` (+ for −0) but inverts −0 to −1/ε, and
+/// the two disagreeing, its slab tests drop boxes the ray passes through — on the back,
+/// left and bottom views, occluders the ray meets.
+#[inline]
+fn eye_ray_direction(dir: Vec3) -> Vec3A {
+    Vec3A::from(dir + Vec3::ZERO)
 }
 
 /// How near an edge's end a triangle must pass (relative to the model's size) to count

@@ -227,6 +227,29 @@ fn visibility_agrees_with_a_brute_force_ray_caster() {
                 ..Default::default()
             },
         ),
+        // The views whose rays to the eye have −0 components (the negated forward of an
+        // axis view), which obvhs' traversal once got wrong.
+        (
+            "rocker-arm.obj",
+            CameraOptions {
+                view: ViewPreset::Bottom,
+                ..Default::default()
+            },
+        ),
+        (
+            "stanford-bunny.obj",
+            CameraOptions {
+                view: ViewPreset::Back,
+                ..Default::default()
+            },
+        ),
+        (
+            "stanford-bunny.obj",
+            CameraOptions {
+                view: ViewPreset::Left,
+                ..Default::default()
+            },
+        ),
     ] {
         let cam = view;
         let (agree, total, ambiguous) = agreement(name, &cam, &with_hidden(), false, 1500);
