@@ -202,11 +202,10 @@ impl MeshBvh {
     /// few faces. They only decide sooner, never differently: one of them answers only
     /// for a hit the traversal would reach too, one inside the triangle's own box (its
     /// cluster's box is wider by the margin of [`MeshBvh::new`]) and past the
-    /// traversal's least distance. (The barycentric slack of
-    /// [`intersect`](crate::visibility::intersect) accepts hits just outside a
-    /// triangle, and on a large triangle outside its cluster's box too, where the
-    /// traversal never looks: a hint that answered for those would make a view's
-    /// drawing depend on the views drawn before it.)
+    /// traversal's least distance. (The barycentric slack of [`intersect`] accepts hits
+    /// just outside a triangle, and on a large triangle outside its cluster's box too,
+    /// where the traversal never looks: a hint that answered for those would make a
+    /// view's drawing depend on the views drawn before it.)
     #[inline]
     pub fn misses(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> bool {
         let mut recent = RECENT.with(Cell::get);
