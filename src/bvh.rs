@@ -209,24 +209,15 @@ impl MeshBvh {
     #[inline]
     pub fn misses(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> bool {
         let mut recent = RECENT.with(Cell::get);
-        for k in 0..RECENT_OCCLUDERS {
-            let i = recent[k] as usize;
-            if i < self.tris.len() {
-                let tri = &self.tris[i];
-                let t = intersect(tri, &ray);
-                if t.is_finite()
-                    && t >= BOX_TMIN
-                    && corner_bounds([tri.v0, tri.v1, tri.v2])
-                        .contains_point(ray.origin + t * ray.direction)
-                    && !ignore(self.faces[i])
-                {
-                    if k > 0 {
-                        recent[..=k].rotate_right(1);
-                        RECENT.with(|r| r.set(recent));
-                    }
-                    return false;
-                }
+        if let Some(k) = recent
+            .iter()
+            .position(|&i| self.hint_hides(i, &ray, &ignore))
+        {
+            if k > 0 {
+                recent[..=k].rotate_right(1);
+                RECENT.with(|r| r.set(recent));
             }
+            return false;
         }
         match self.first_occluder(ray, ignore) {
             Some(i) => {
@@ -237,6 +228,21 @@ impl MeshBvh {
             }
             None => true,
         }
+    }
+
+    /// Whether the triangle at position `i` of the BVH's triangles (any number: a hint)
+    /// blocks `ray` where the traversal would find it too (see [`MeshBvh::misses`]).
+    #[inline]
+    fn hint_hides(&self, i: u32, ray: &Ray, ignore: impl Fn(u32) -> bool) -> bool {
+        let Some(tri) = self.tris.get(i as usize) else {
+            return false;
+        };
+        let t = intersect(tri, ray);
+        t.is_finite()
+            && t >= BOX_TMIN
+            && corner_bounds([tri.v0, tri.v1, tri.v2])
+                .contains_point(ray.origin + t * ray.direction)
+            && !ignore(self.faces[i as usize])
     }
 
     /// The position in the BVH's triangles of the first face (but those `ignore`
@@ -454,12 +460,7 @@ mod tests {
             let walk = bvh.first_occluder(ray, |f| f == skip).is_none();
             // (The hints as they stand before this ray: one of them may answer it.)
             let warm = RECENT.with(Cell::get);
-            let answered_by_hint = warm.iter().any(|&i| {
-                (i as usize) < bvh.tris.len()
-                    && bvh.faces[i as usize] != skip
-                    && intersect(&bvh.tris[i as usize], &ray) >= BOX_TMIN
-                    && intersect(&bvh.tris[i as usize], &ray).is_finite()
-            });
+            let answered_by_hint = warm.iter().any(|&i| bvh.hint_hides(i, &ray, |f| f == skip));
             assert_eq!(bvh.misses(ray, |f| f == skip), walk, "ray {r}");
             hidden += !walk as usize;
             before += answered_by_hint as usize;

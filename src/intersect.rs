@@ -79,16 +79,17 @@ pub fn find(
     // overlap of every pair the walk meets instead (a smaller box, so more often
     // skipped) took more time than it saved, 5 million boxes on the AT-ST against
     // 0.7 million nodes and 1 million triangles.
-    let skip_box = |b: &Aabb| skip.is_some_and(|skip| skip(b.min.into(), b.max.into()));
-    let skipped = if skip.is_some() {
-        kids.par_iter_mut()
-            .for_each(|k| k.skipped = skip_box(&k.bounds));
-        (0..bvh.faces().len())
-            .into_par_iter()
-            .map(|i| skip_box(&bvh.bounds(i)))
-            .collect()
-    } else {
-        Vec::new()
+    let skipped = match skip {
+        Some(skip) => {
+            let skips = |b: &Aabb| skip(b.min.into(), b.max.into());
+            kids.par_iter_mut()
+                .for_each(|k| k.skipped = skips(&k.bounds));
+            (0..bvh.faces().len())
+                .into_par_iter()
+                .map(|i| skips(&bvh.bounds(i)))
+                .collect()
+        }
+        None => Vec::new(),
     };
     // The corners' vertex ids in the BVH's order, beside its triangles: the walk meets
     // the pairs leaf by leaf, and most of them share a vertex (neighbours) or lie

@@ -383,11 +383,11 @@ impl Model {
     /// The first surface point along the ray from `origin` in direction `dir` (centred
     /// frame), if any.
     pub fn first_hit(&self, origin: Vec3, dir: Vec3) -> Option<Vec3> {
-        // + 0 turns −0 into +0: obvhs takes the ray's octant from the sign bits, and a
-        // −0 component sends the traversal the wrong way.
-        let dir = dir.normalize_or_zero() + Vec3::ZERO;
-        let ray = Ray::new(Vec3A::from(origin), Vec3A::from(dir), 0.0, f32::INFINITY);
-        self.bvh.closest(ray).map(|(t, _)| origin + dir * t)
+        let dir = ray_direction(dir.normalize_or_zero());
+        let ray = Ray::new(Vec3A::from(origin), dir, 0.0, f32::INFINITY);
+        self.bvh
+            .closest(ray)
+            .map(|(t, _)| origin + Vec3::from(dir) * t)
     }
 
     /// Face `f`'s corners (centred frame) as a ray-test triangle.
@@ -418,12 +418,7 @@ impl Model {
         if dist <= offset {
             return true;
         }
-        let ray = Ray::new(
-            Vec3A::from(p),
-            eye_ray_direction(dir),
-            offset,
-            dist - offset,
-        );
+        let ray = Ray::new(Vec3A::from(p), ray_direction(dir), offset, dist - offset);
         self.bvh.misses(ray, ignore)
     }
 }
@@ -447,18 +442,18 @@ impl Model {
             return None;
         }
         // From `p` itself: hits nearer than the offset are doubtful, not skipped.
-        let ray = Ray::new(Vec3A::from(p), eye_ray_direction(dir), 0.0, dist);
+        let ray = Ray::new(Vec3A::from(p), ray_direction(dir), 0.0, dist);
         self.bvh.blocked(ray, 2.0 * offset, ignore).map(|b| !b)
     }
 }
 
-/// `dir` for obvhs, with every −0 made +0. An orthographic view's rays run along
+/// `dir` for an obvhs ray, with every −0 made +0. An orthographic view's rays run along
 /// `−forward`, and an axis view's forward has zero components, which the negation makes
 /// −0: obvhs takes the ray's octant from `< 0` (+ for −0) but inverts −0 to −1/ε, and
 /// the two disagreeing, its slab tests drop boxes the ray passes through — on the back,
 /// left and bottom views, occluders the ray meets.
 #[inline]
-fn eye_ray_direction(dir: Vec3) -> Vec3A {
+fn ray_direction(dir: Vec3) -> Vec3A {
     Vec3A::from(dir + Vec3::ZERO)
 }
 

@@ -410,28 +410,14 @@ impl Raster {
                 let lanes = first / 4 * 4..end.next_multiple_of(4);
                 let row = &mut self.rows[cur][lanes.clone()];
                 // (Two calls, so that each is compiled for its projection.)
+                let values = |row: &mut [f32], perspective| {
+                    let v = [va, vb, vc];
+                    corner_values(row, lanes.start, e0, step, limits, v, inv_area, perspective)
+                };
                 if self.perspective {
-                    corner_values(
-                        row,
-                        lanes.start,
-                        e0,
-                        step,
-                        limits,
-                        [va, vb, vc],
-                        inv_area,
-                        true,
-                    );
+                    values(row, true);
                 } else {
-                    corner_values(
-                        row,
-                        lanes.start,
-                        e0,
-                        step,
-                        limits,
-                        [va, vb, vc],
-                        inv_area,
-                        false,
-                    );
+                    values(row, false);
                 }
             }
             if k == 0 {

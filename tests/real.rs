@@ -214,42 +214,22 @@ fn visibility_agrees_with_a_brute_force_ray_caster() {
         target: Some(DVec3::ZERO),
         ..Default::default()
     };
+    let preset = |view| CameraOptions {
+        view,
+        ..Default::default()
+    };
     for (name, view) in [
         ("ldraw-part-3649.obj", CameraOptions::default()),
         ("ldraw-6965-tie-interceptor.obj", CameraOptions::default()),
         ("ldraw-car.obj", generic.clone()),
         ("ldraw-30051-x-wing-mini.obj", generic),
         ("stanford-bunny.obj", CameraOptions::default()),
-        (
-            "rocker-arm.obj",
-            CameraOptions {
-                view: ViewPreset::Top,
-                ..Default::default()
-            },
-        ),
+        ("rocker-arm.obj", preset(ViewPreset::Top)),
         // The views whose rays to the eye have −0 components (the negated forward of an
         // axis view), which obvhs' traversal once got wrong.
-        (
-            "rocker-arm.obj",
-            CameraOptions {
-                view: ViewPreset::Bottom,
-                ..Default::default()
-            },
-        ),
-        (
-            "stanford-bunny.obj",
-            CameraOptions {
-                view: ViewPreset::Back,
-                ..Default::default()
-            },
-        ),
-        (
-            "stanford-bunny.obj",
-            CameraOptions {
-                view: ViewPreset::Left,
-                ..Default::default()
-            },
-        ),
+        ("rocker-arm.obj", preset(ViewPreset::Bottom)),
+        ("stanford-bunny.obj", preset(ViewPreset::Back)),
+        ("stanford-bunny.obj", preset(ViewPreset::Left)),
     ] {
         let cam = view;
         let (agree, total, ambiguous) = agreement(name, &cam, &with_hidden(), false, 1500);
