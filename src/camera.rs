@@ -676,7 +676,7 @@ mod tests {
     /// along random axes about targets inside and outside them.
     #[test]
     fn point_bounds_find_the_extremes_of_every_point() {
-        let mut lcg = crate::test_rng::Lcg(3);
+        let mut lcg = crate::util::test_rng::Lcg(3);
         let mut rng = || lcg.f32();
         let sphere: Vec<Vec3> = (0..20_000)
             .map(|i| {

@@ -3,9 +3,126 @@
 
 use serde::Serialize;
 
+use glam::Vec2;
+
 use crate::camera::{Camera, Projection, Unit};
-use crate::classify::LineKind;
-use crate::weld::WeldedMesh;
+use crate::mesh::weld::WeldedMesh;
+
+/// The kind of a feature line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LineKind {
+    /// Between a front-facing and a back-facing face: the outline.
+    Silhouette,
+    /// Open border of a surface, or a non-manifold edge.
+    Boundary,
+    /// A sharp edge: the dihedral angle is at least the crease angle.
+    Crease,
+    /// Between faces of different objects (or materials): each part's outline in an
+    /// assembly, even where the surface is flat. Off by default.
+    Border,
+    /// Where two triangles of the mesh pass through each other (of two objects, or of one
+    /// object with itself): computed once per model.
+    Intersection,
+}
+
+impl LineKind {
+    /// All kinds, in priority order (an edge that is several is reported as the first).
+    pub const ALL: [LineKind; 5] = [
+        LineKind::Silhouette,
+        LineKind::Boundary,
+        LineKind::Crease,
+        LineKind::Border,
+        LineKind::Intersection,
+    ];
+
+    /// The order layers are drawn in: thin lines first, the outline on top.
+    pub const DRAW_ORDER: [LineKind; 5] = [
+        LineKind::Border,
+        LineKind::Crease,
+        LineKind::Intersection,
+        LineKind::Boundary,
+        LineKind::Silhouette,
+    ];
+
+    /// Lower-case name, as in the SVG ids and the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            LineKind::Silhouette => "silhouette",
+            LineKind::Boundary => "boundary",
+            LineKind::Crease => "crease",
+            LineKind::Border => "border",
+            LineKind::Intersection => "intersection",
+        }
+    }
+
+    /// Parses a lower-case name.
+    pub fn from_name(s: &str) -> Option<LineKind> {
+        LineKind::ALL.into_iter().find(|k| k.name() == s)
+    }
+}
+
+/// A set of line kinds. Default: all but [`LineKind::Border`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KindSet(u8);
+
+impl KindSet {
+    /// Every kind.
+    pub const ALL: KindSet = KindSet(0b11111);
+    /// No kind.
+    pub const NONE: KindSet = KindSet(0);
+
+    /// The kinds named in `names` (`silhouette`, `crease`, …); an error names an unknown
+    /// one, or says none was given.
+    pub fn parse<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<KindSet, String> {
+        let mut set = KindSet::NONE;
+        for name in names.into_iter().map(str::trim).filter(|n| !n.is_empty()) {
+            let k = LineKind::from_name(name).ok_or_else(|| {
+                format!(
+                    "unknown kind `{name}` (silhouette, crease, boundary, intersection, border)"
+                )
+            })?;
+            set = set.with(k);
+        }
+        if set == KindSet::NONE {
+            return Err("no kinds given".into());
+        }
+        Ok(set)
+    }
+
+    /// Whether `k` is in the set.
+    pub fn contains(self, k: LineKind) -> bool {
+        self.0 & (1 << k as u8) != 0
+    }
+
+    /// The set with `k` added.
+    pub fn with(self, k: LineKind) -> KindSet {
+        KindSet(self.0 | (1 << k as u8))
+    }
+
+    /// The set with `k` added if it was not in it, removed if it was.
+    pub fn toggled(self, k: LineKind) -> KindSet {
+        KindSet(self.0 ^ (1 << k as u8))
+    }
+}
+
+impl Default for KindSet {
+    fn default() -> Self {
+        KindSet::ALL.toggled(LineKind::Border)
+    }
+}
+
+/// How hidden lines are handled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum HiddenLines {
+    /// Left out (the default).
+    #[default]
+    Hide,
+    /// Drawn dashed, black.
+    Dashed,
+    /// Drawn solid, grey.
+    Show,
+}
 
 /// A chained feature line.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -165,7 +282,19 @@ impl Drawing {
         self.polylines
             .iter()
             .filter(|p| p.visible == visible && kind.is_none_or(|k| p.kind == k))
-            .map(|p| crate::chain::image_length(&p.points, p.closed))
+            .map(|p| image_length(&p.points, p.closed))
             .sum()
     }
+}
+
+/// Total length of a polyline in the image (including the closing segment).
+pub fn image_length(points: &[[f32; 2]], closed: bool) -> f32 {
+    let mut len: f32 = points
+        .windows(2)
+        .map(|w| Vec2::from(w[0]).distance(Vec2::from(w[1])))
+        .sum();
+    if closed && points.len() > 2 {
+        len += Vec2::from(points[0]).distance(Vec2::from(*points.last().unwrap()));
+    }
+    len
 }

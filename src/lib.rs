@@ -47,44 +47,44 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod adjacency;
-pub mod bvh;
+// The stages in the order the data flows: each module imports only from those above it
+// (`tests/architecture.rs` checks it).
 pub mod camera;
-pub mod chain;
-pub mod classify;
-pub mod contour;
-pub mod csr;
 pub mod drawing;
 pub mod error;
-pub mod inspect;
-pub mod intersect;
-pub mod load;
-pub mod model;
-pub mod occlusion;
-pub mod output;
-pub mod page;
-pub mod pdf;
 #[cfg(feature = "gpu")]
-pub mod render;
-mod round;
-pub mod shapes;
-pub mod sheet;
+pub mod gpu;
+pub mod inspect;
+pub mod lines;
+pub mod mesh;
+pub mod model;
+pub mod output;
+pub mod util;
 #[cfg(feature = "viewer")]
 pub mod view;
-pub mod visibility;
-pub mod weld;
 
-#[cfg(test)]
-mod test_rng;
-
-pub use adjacency::{Topology, NO_FACE};
 pub use camera::{Camera, CameraOptions, Fit, PointBounds, Projection, ViewPreset};
-pub use classify::{BorderBy, KindSet, LineKind};
-pub use contour::Contours;
-pub use drawing::{CameraInfo, Drawing, Polyline, Stats, Timings};
+pub use drawing::{CameraInfo, Drawing, HiddenLines, KindSet, LineKind, Polyline, Stats, Timings};
 pub use error::{Error, Result};
-pub use load::{load_mesh, load_obj, Mesh};
+pub use lines::classify::BorderBy;
+pub use lines::contour::Contours;
+pub use lines::visibility::Occlusion;
+pub use mesh::adjacency::{Topology, NO_FACE};
+pub use mesh::load::{load_mesh, load_obj, Mesh};
+pub use mesh::weld::{WeldOptions, WeldedMesh};
 pub use model::{LineOptions, Model};
-pub use output::{HiddenLines, SvgOptions};
-pub use visibility::Occlusion;
-pub use weld::{WeldOptions, WeldedMesh};
+pub use output::SvgOptions;
+
+// The modules' paths before they moved into the stage folders, for code written against
+// them.
+#[doc(hidden)]
+#[cfg(feature = "gpu")]
+pub use gpu as render;
+#[doc(hidden)]
+pub use lines::{chain, classify, contour, occlusion, visibility};
+#[doc(hidden)]
+pub use mesh::{adjacency, bvh, intersect, load, shapes, weld};
+#[doc(hidden)]
+pub use output::{page, pdf, sheet};
+#[doc(hidden)]
+pub use util::csr;

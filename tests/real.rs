@@ -153,7 +153,7 @@ fn agreement(
 
     let to_eye = (DVec3::from(d.camera.eye) - DVec3::from(d.camera.target)).normalize();
     // The same "on the surface" distance as the library, see RAY_OFFSET_REL.
-    let tmin = linework::visibility::RAY_OFFSET_REL as f64 * model.mesh.diagonal;
+    let tmin = linework::mesh::bvh::RAY_OFFSET_REL as f64 * model.mesh.diagonal;
     let scale = model.mesh.diagonal;
     let mut samples = Vec::new();
     for visible in [true, false] {
@@ -177,7 +177,7 @@ fn agreement(
                 let longest = (0..3)
                     .map(|k| t[k].distance(t[(k + 1) % 3]))
                     .fold(0.0, f64::max);
-                linework::model::SMOOTH_NEAR_EDGES as f64 * longest
+                linework::lines::ids::SMOOTH_NEAR_EDGES as f64 * longest
             });
             let touches_home = |t: &[DVec3; 3]| {
                 home.is_some_and(|h| t.iter().any(|c| h.iter().any(|d| c.distance(*d) < 1e-12)))
@@ -187,7 +187,7 @@ fn agreement(
                     !touches_home(t) && ray_hits(p, to_eye, t[0], t[1], t[2], near.max(tmin), slack)
                 })
             };
-            let slack = linework::visibility::RAY_BARY_EPS as f64;
+            let slack = linework::mesh::bvh::RAY_BARY_EPS as f64;
             let seen = seen_with(-slack);
             if seen != seen_with(slack) {
                 return None;
@@ -362,7 +362,7 @@ fn min_length_drops_only_the_specks() {
             },
         )
         .unwrap();
-    let len = |p: &linework::Polyline| linework::chain::image_length(&p.points, p.closed);
+    let len = |p: &linework::Polyline| linework::drawing::image_length(&p.points, p.closed);
     assert!(clean.polylines.iter().all(|p| len(p) >= 4.0));
     let kept: Vec<_> = all.polylines.iter().filter(|p| len(p) >= 4.0).collect();
     assert_eq!(

@@ -4,6 +4,7 @@
 mod util;
 
 mod analytic;
+mod architecture;
 mod cli;
 mod degenerate;
 mod formats;

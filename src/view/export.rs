@@ -5,11 +5,12 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::camera::{CameraOptions, Fit};
-use crate::classify::LineKind;
+use crate::drawing::HiddenLines;
+use crate::drawing::LineKind;
+use crate::gpu::{Fill, Light, RenderOptions, Shading, ToneOptions};
+use crate::mesh::weld::WeldOptions;
 use crate::model::LineOptions;
-use crate::output::{hex, HiddenLines, SvgOptions};
-use crate::render::{Fill, Light, RenderOptions, Shading, ToneOptions};
-use crate::weld::WeldOptions;
+use crate::output::{hex, SvgOptions};
 
 /// The first `DIR/STEM-N.svg` (N from 1) for which neither it nor its `.png` exists.
 pub fn next_paths(mesh: &Path, dir: Option<&Path>) -> (PathBuf, PathBuf) {

@@ -31,14 +31,14 @@ use winit::keyboard::{Key, ModifiersState, NamedKey};
 use winit::window::{Window, WindowId};
 
 use crate::camera::{Camera, CameraOptions, ViewPreset};
-use crate::classify::LineKind;
-use crate::contour::Contours;
 use crate::drawing::Drawing;
+use crate::drawing::HiddenLines;
+use crate::drawing::LineKind;
 use crate::error::{Error, Result};
+use crate::gpu::{Fill, Gpu, RenderOptions};
+use crate::lines::contour::Contours;
+use crate::mesh::weld::{WeldOptions, WeldedMesh};
 use crate::model::{LineOptions, Model};
-use crate::output::HiddenLines;
-use crate::render::{Fill, Gpu, RenderOptions};
-use crate::weld::{WeldOptions, WeldedMesh};
 pub use orbit::Orbit;
 use script::Command;
 
@@ -288,7 +288,7 @@ impl App {
 
     /// Renders the current frame offscreen: `render`'s own pipeline and options, with the
     /// exact lines when they are there, else the last lines reprojected and grey.
-    fn frame(&self, full_quality: bool) -> Option<Result<crate::render::Frame>> {
+    fn frame(&self, full_quality: bool) -> Option<Result<crate::gpu::Frame>> {
         let screen = self.screen.as_ref()?;
         let Some(model) = self.model.as_ref() else {
             // Only the welded mesh so far: its flat fill, no lines.
@@ -299,7 +299,7 @@ impl App {
                 mesh.center,
                 mesh.diagonal,
             );
-            let fill = crate::render::FillMesh {
+            let fill = crate::gpu::FillMesh {
                 id: *id,
                 positions: &mesh.positions,
                 triangles: &mesh.triangles,
@@ -454,14 +454,14 @@ impl App {
         if again {
             screen.window.request_redraw();
         }
-        let took = crate::model::ms(t.elapsed());
+        let took = crate::util::ms(t.elapsed());
         self.stats.last_frame_ms = took;
         if self.exact() {
             self.stats.resting_ms.push(took);
         } else {
             self.stats.frames_ms.push(took);
         }
-        let since = crate::model::ms(self.started.elapsed());
+        let since = crate::util::ms(self.started.elapsed());
         self.stats.first_fill_ms.get_or_insert(since);
         if self.exact() && self.show_lines {
             self.stats.first_lines_ms.get_or_insert(since);
@@ -862,10 +862,10 @@ impl ApplicationHandler<UserEvent> for App {
             }
             UserEvent::Lines(id, drawing, took) => {
                 if id == self.latest {
-                    self.stats.lines_ms.push(crate::model::ms(took));
+                    self.stats.lines_ms.push(crate::util::ms(took));
                     self.stats
                         .latencies_ms
-                        .push(crate::model::ms(self.changed.elapsed()));
+                        .push(crate::util::ms(self.changed.elapsed()));
                 }
                 if self.lines.as_ref().is_none_or(|(old, _)| id > *old) {
                     self.lines = Some((id, *drawing));

@@ -252,7 +252,7 @@ fn turn(v: DVec3, up: DVec3, dx: f64, dy: f64) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shapes::{cuboid, to_mesh};
+    use crate::mesh::shapes::{cuboid, to_mesh};
 
     fn model() -> Model {
         let p = cuboid(

@@ -3,12 +3,12 @@
 
 use winit::window::Window;
 
-use crate::classify::LineKind;
-use crate::contour::Contours;
+use crate::drawing::HiddenLines;
+use crate::drawing::LineKind;
 use crate::drawing::Stats;
+use crate::gpu::{Fill, Gpu, RenderOptions};
+use crate::lines::contour::Contours;
 use crate::model::LineOptions;
-use crate::output::HiddenLines;
-use crate::render::{Fill, Gpu, RenderOptions};
 
 /// The keys, as the overlay lists them.
 pub const KEYS: &[(&str, &str)] = &[

@@ -1,12 +1,16 @@
 //! The image-space half of the splitting: where two projected segments meet, and a
 //! uniform grid that finds the contours near an edge without trying all pairs.
+//!
+//! In: the view's projected contour segments. Out: [`Contours`], the segments with their
+//! grid and packed boxes.
 
-use glam::Vec2;
+use glam::{Vec2, Vec4};
 use rayon::prelude::*;
 
-use super::Segment;
-use crate::csr::Csr;
-use crate::round::floor_i32;
+use super::pass::Pass;
+use super::segments::{project_contour, Segment};
+use crate::util::csr::Csr;
+use crate::util::round::floor_i32;
 
 /// Where a→b meets segment c→d: a proper crossing, an end of c→d touching a→b
 /// (T-junction), or the ends of an overlap when the two are collinear. Yields the fraction
@@ -136,6 +140,42 @@ impl Grid {
             for cy in clampy(ylo - pad)..=clampy(yhi + pad) {
                 f((cy * self.nx + cx) as usize);
             }
+        }
+    }
+}
+
+/// The view's contour segments, with the grid and the packed boxes that find those
+/// near an edge.
+pub(super) struct Contours {
+    pub segments: Vec<Segment>,
+    pub grid: Grid,
+    /// Each segment's image box, packed for the test that drops most of a cell's
+    /// segments: (max x, max y, −min x, −min y), against an edge's (min x, min y, −max x,
+    /// −max y); any lane less means the boxes are apart.
+    pub boxes: Vec<Vec4>,
+}
+
+impl Contours {
+    /// The projected contours of `pass`, but those its occlusion buffer proves hidden.
+    pub fn new(pass: &Pass) -> Contours {
+        let segments: Vec<Segment> = pass
+            .cls
+            .contours
+            .par_iter()
+            .filter_map(|&e| project_contour(pass, e))
+            .collect();
+        let grid = Grid::new(&segments);
+        let boxes: Vec<Vec4> = segments
+            .par_iter()
+            .map(|s| {
+                let (lo, hi) = (s.a.min(s.b), s.a.max(s.b));
+                Vec4::new(hi.x, hi.y, -lo.x, -lo.y)
+            })
+            .collect();
+        Contours {
+            segments,
+            grid,
+            boxes,
         }
     }
 }

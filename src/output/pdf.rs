@@ -8,10 +8,11 @@ use pdf_writer::types::{LineCapStyle, LineJoinStyle};
 use pdf_writer::{Content, Finish, Name, Pdf, Rect, Ref, Str, TextStr};
 
 use crate::camera::Unit;
-use crate::classify::LineKind;
+use crate::drawing::HiddenLines;
+use crate::drawing::LineKind;
 use crate::drawing::{Drawing, Polyline};
-use crate::output::{HiddenLines, SvgOptions};
-use crate::sheet::{Mark, Sheet};
+use crate::output::sheet::{Mark, Sheet};
+use crate::output::SvgOptions;
 
 /// Points per SVG px.
 pub const PT_PER_PX: f32 = 0.75;

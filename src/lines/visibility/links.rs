@@ -4,7 +4,7 @@
 //! over one of the edges in the image (a cusp of the silhouette). Where none of that can
 //! be, the piece of each edge that ends there joins one group, and one ray (or one
 //! shortcut) decides the whole group: a chain of edges with no split along it costs one
-//! ray instead of one per edge. The split pass ([`super::resolve`]) rules out the ends
+//! ray instead of one per edge. The split pass ([`super::split`]) rules out the ends
 //! with a contour or a split of their own nearby; [`joins`] tests the faces around the
 //! vertex.
 //!
@@ -17,9 +17,16 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::End;
 use crate::camera::Camera;
-use crate::model::Lines;
+use crate::lines::ids::Lines;
+
+/// The end of a candidate edge at a vertex, with the part that ends there.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct End {
+    pub vertex: u32,
+    pub other: u32,
+    pub part: u32,
+}
 
 /// `(part, previous part, change)`: the quantitative invisibility of `part` is that of
 /// `previous part` plus `change` (see [`Groups::resolve_counted`]).
@@ -43,10 +50,10 @@ pub(super) fn joins(
     with_steps: bool,
 ) -> (Vec<(u32, u32)>, Vec<Step>) {
     // (By vertex, then part: `ends` come in order of their parts.)
-    crate::csr::sort_by_u32_key(&mut ends, |e| e.vertex);
-    let model = lines.model;
-    let positions = &model.mesh.positions;
-    let faces = model.vertex_faces();
+    crate::util::csr::sort_by_u32_key(&mut ends, |e| e.vertex);
+    let scene = lines.scene;
+    let positions = &scene.mesh.positions;
+    let faces = scene.vertex_faces();
     ends.par_chunk_by(|a, b| a.vertex == b.vertex)
         .filter(|ends| ends.len() > 1)
         .fold(
@@ -303,7 +310,7 @@ impl Groups {
             .iter()
             .map(|&(a, b, d)| (self.root[a as usize], self.root[b as usize], d))
             .collect();
-        let adjacent = crate::csr::Csr::build(n, |emit| {
+        let adjacent = crate::util::csr::Csr::build(n, |emit| {
             for (i, &(a, b, _)) in links.iter().enumerate() {
                 emit(a as usize, i as u32);
                 emit(b as usize, i as u32);
@@ -448,8 +455,8 @@ enum Decide {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::adjacency::VertexFaces;
     use crate::camera::{CameraOptions, ViewPreset};
+    use crate::mesh::adjacency::VertexFaces;
     use glam::DVec3;
     use std::sync::Mutex;
 

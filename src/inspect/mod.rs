@@ -10,14 +10,15 @@ use std::path::Path;
 use serde::ser::{SerializeMap, Serializer};
 use serde::Serialize;
 
-use crate::adjacency::{count_boundary_edges, EdgeTopology, Topology};
 use crate::camera::Camera;
-use crate::classify::classify_every_edge;
 use crate::error::Result;
-use crate::load::Mesh;
-use crate::model::{Lines, Model};
-use crate::visibility::resolve;
-use crate::weld::WeldOptions;
+use crate::lines::classify::classify_every_edge;
+use crate::lines::ids::Lines;
+use crate::lines::visibility::{resolve, VisibilityOptions};
+use crate::mesh::adjacency::{count_boundary_edges, EdgeTopology, Topology};
+use crate::mesh::load::Mesh;
+use crate::mesh::weld::WeldOptions;
+use crate::model::Model;
 
 /// The fixed thresholds the report always counts creases at, besides the chosen one.
 pub const REPORTED_ANGLES: [f32; 6] = [10.0, 20.0, 30.0, 40.0, 60.0, 90.0];
@@ -628,16 +629,9 @@ pub fn picture_svg(model: &Model, camera: &Camera, report: &Report) -> String {
         report.crease_angle_deg,
         &eye_outside,
     );
-    let vis = resolve(
-        &Lines::new(model, None, None),
-        camera,
-        &cls,
-        false,
-        Default::default(),
-        None,
-        true,
-        false,
-    );
+    let options = VisibilityOptions::default();
+    let lines = Lines::new(model.scene(), None, None);
+    let vis = resolve(&lines, camera, &cls, &eye_outside, &options, None);
 
     // Group pieces by colour and width: one <path> per group.
     let threshold = report.crease_angle_deg;

@@ -4,26 +4,19 @@
 //! plus `hidden`, drawn first so visible lines lie on top; one `<path>` per polyline with
 //! coordinates rounded to 2 decimals; round caps and joins.
 
+pub mod page;
+pub mod pdf;
+pub mod sheet;
+
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
 use crate::camera::Unit;
-use crate::classify::LineKind;
+pub use crate::drawing::HiddenLines;
+use crate::drawing::LineKind;
 use crate::drawing::{Drawing, Polyline};
 use crate::error::{Error, Result};
-
-/// How hidden lines are handled.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum HiddenLines {
-    /// Left out (the default).
-    #[default]
-    Hide,
-    /// Drawn dashed, black.
-    Dashed,
-    /// Drawn solid, grey.
-    Show,
-}
 
 /// SVG styling. Defaults: silhouette 2.0, boundary 1.5, intersection 1.25, crease 1.0,
 /// border 0.75, hidden 0.75 px.
@@ -365,7 +358,7 @@ pub fn to_json(drawing: &Drawing) -> String {
 pub fn to_json_timed(drawing: &mut Drawing) -> String {
     let t = std::time::Instant::now();
     let polylines = json_polylines(drawing);
-    drawing.stats.timings_ms.write = crate::model::ms(t.elapsed());
+    drawing.stats.timings_ms.write = crate::util::ms(t.elapsed());
     json_document(drawing, &polylines)
 }
 
@@ -504,7 +497,7 @@ mod tests {
 
     #[test]
     fn json_document_equals_the_derived_serialisation() {
-        let mesh = crate::shapes::to_mesh(&crate::shapes::unwelded_cuboid(
+        let mesh = crate::mesh::shapes::to_mesh(&crate::mesh::shapes::unwelded_cuboid(
             glam::DVec3::ZERO,
             glam::DVec3::ONE,
         ));

@@ -6,14 +6,18 @@
 //! continues along the smallest turn in the image. What is left afterwards are closed
 //! loops. Pieces of zero length are dropped.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::classify::LineKind;
+use crate::drawing::LineKind;
 use crate::drawing::Polyline;
-use crate::model::Lines;
-use crate::visibility::Piece;
+
+// Where it lived before it moved beside the polylines it measures.
+#[doc(hidden)]
+pub use crate::drawing::image_length;
+use crate::lines::ids::Lines;
+use crate::lines::visibility::Piece;
 
 const NONE: u32 = u32::MAX;
 
@@ -22,7 +26,7 @@ const NONE: u32 = u32::MAX;
 pub fn chain(model: &Lines, camera: &Camera, pieces: &[Piece], by_object: bool) -> Vec<Polyline> {
     // Per piece: its object's name, as the first object index with that name.
     let part: Vec<u32> = if by_object {
-        let mesh = &model.model.mesh;
+        let mesh = &model.scene.mesh;
         let mut first = std::collections::HashMap::new();
         let name_id: Vec<u32> = (0..mesh.objects.len() as u32)
             .map(|o| *first.entry(&mesh.objects[o as usize]).or_insert(o))
@@ -67,7 +71,7 @@ pub fn chain(model: &Lines, camera: &Camera, pieces: &[Piece], by_object: bool) 
                 &mut out,
             );
             if by_object {
-                let name = model.model.mesh.objects.get(part_of(group[0]) as usize);
+                let name = model.scene.mesh.objects.get(part_of(group[0]) as usize);
                 for p in &mut out {
                     p.object = name.cloned();
                 }
@@ -117,7 +121,7 @@ fn chain_group(
         }
     }
     // (By vertex, then piece and end: they come in that order.)
-    crate::csr::sort_by_u32_key(&mut inc, |i| i.0);
+    crate::util::csr::sort_by_u32_key(&mut inc, |i| i.0);
     // Per piece end, the run of `inc` at its vertex (empty at a split point): found once,
     // in one pass over the sorted incidences.
     let mut span = vec![(0u32, 0u32); group.len() * 2];
@@ -209,7 +213,7 @@ fn chain_group(
             .collect();
         let points3d = pts3
             .iter()
-            .map(|&p| model.model.mesh.to_file_coords(p).to_array())
+            .map(|&p| model.scene.mesh.to_file_coords(p).to_array())
             .collect();
         out.push(Polyline {
             kind,
@@ -220,16 +224,4 @@ fn chain_group(
             object: None,
         });
     }
-}
-
-/// Total length of a polyline in the image (including the closing segment).
-pub fn image_length(points: &[[f32; 2]], closed: bool) -> f32 {
-    let mut len: f32 = points
-        .windows(2)
-        .map(|w| Vec2::from(w[0]).distance(Vec2::from(w[1])))
-        .sum();
-    if closed && points.len() > 2 {
-        len += Vec2::from(points[0]).distance(Vec2::from(*points.last().unwrap()));
-    }
-    len
 }

@@ -10,7 +10,7 @@
 //! stacked on bricks) — have no segment: each triangle must have corners strictly on both
 //! sides of the other's plane.
 
-use crate::bvh::MeshBvh;
+use crate::mesh::bvh::MeshBvh;
 use glam::{DVec3, Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::triangle::Triangle;
@@ -479,7 +479,7 @@ mod tests {
     /// those at x > 0 are not.
     #[test]
     fn skipped_boxes_leave_out_only_their_own_segments() {
-        let mut lcg = crate::test_rng::Lcg(5);
+        let mut lcg = crate::util::test_rng::Lcg(5);
         let mut next = || lcg.f32() * 2.0 - 1.0;
         let mut positions = Vec::new();
         let mut triangles = Vec::new();
@@ -559,7 +559,7 @@ mod tests {
     /// pairs of triangles, many of them nearly coplanar or just touching.
     #[test]
     fn plane_filter_rejects_only_pairs_without_a_segment() {
-        let mut lcg = crate::test_rng::Lcg(11);
+        let mut lcg = crate::util::test_rng::Lcg(11);
         let mut next = || lcg.f32() - 0.5;
         let (mut rejected, mut crossing) = (0, 0);
         for k in 0..20000 {
@@ -597,7 +597,7 @@ mod tests {
     /// the keys that first name them. Random keys, many naming a shared position.
     #[test]
     fn points_are_named_as_one_pass_with_a_map_names_them() {
-        let mut lcg = crate::test_rng::Lcg(5);
+        let mut lcg = crate::util::test_rng::Lcg(5);
         for n in [1usize, 2, 7, 300, 5000] {
             // Entry j (0..2n) has a key from a small range (so keys repeat) and a
             // position from a smaller one (so positions repeat across keys).

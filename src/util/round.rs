@@ -33,7 +33,7 @@ mod tests {
 
     #[test]
     fn they_agree_with_the_float_roundings() {
-        let mut rng = crate::test_rng::Lcg(7);
+        let mut rng = crate::util::test_rng::Lcg(7);
         let special = [
             0.0,
             -0.0,
@@ -68,7 +68,7 @@ mod tests {
 
     #[test]
     fn index_is_as_usize_below_u32_max() {
-        let mut rng = crate::test_rng::Lcg(9);
+        let mut rng = crate::util::test_rng::Lcg(9);
         let special = [
             0.0,
             -0.0,

@@ -28,11 +28,13 @@ use lyon::tessellation::{
 use wgpu::util::DeviceExt;
 
 use crate::camera::{Camera, Projection};
-use crate::classify::LineKind;
 use crate::drawing::Drawing;
+use crate::drawing::HiddenLines;
+use crate::drawing::LineKind;
 use crate::error::{Error, Result};
-use crate::model::{ms, Model};
-use crate::output::{HiddenLines, SvgOptions};
+use crate::model::Model;
+use crate::output::SvgOptions;
+use crate::util::ms;
 
 /// What fills the triangles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -412,11 +414,11 @@ impl Gpu {
             .map_err(|e| Error::Gpu(format!("cannot open the GPU device on {}: {e}", info.name)))?;
         let fill_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("fill"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/fill.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/fill.wgsl").into()),
         });
         let line_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("lines"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/lines.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/lines.wgsl").into()),
         });
         let uniform_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("uniforms"),
@@ -462,7 +464,7 @@ impl Gpu {
     /// drivers (lavapipe) finish compiling shaders at the first draw, which this moves
     /// out of the first real render.
     pub(crate) fn warm_up(&self, samples: u32) -> Result<()> {
-        let mesh = crate::load::Mesh::from_triangles(
+        let mesh = crate::mesh::load::Mesh::from_triangles(
             vec![glam::DVec3::ZERO, glam::DVec3::X, glam::DVec3::Y],
             vec![[0, 1, 2]],
         );

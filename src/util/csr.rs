@@ -108,7 +108,7 @@ mod tests {
 
     #[test]
     fn the_radix_sort_is_a_stable_sort() {
-        let mut lcg = crate::test_rng::Lcg(11);
+        let mut lcg = crate::util::test_rng::Lcg(11);
         for (n, bits) in [(10, 32), (300, 4), (5000, 19), (5000, 32), (70_000, 22)] {
             // (key, place in the input): stability shows in the second.
             let items: Vec<(u32, u32)> = (0..n)

@@ -24,7 +24,51 @@ use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
 use rayon::prelude::*;
 
-use crate::visibility::intersect;
+/// Ray origin offset, relative to the bounding-box diagonal.
+pub const RAY_OFFSET_REL: f32 = 1e-5;
+
+/// Barycentric slack of [`intersect`]: a ray through a shared edge or vertex hits at least
+/// one of the triangles there.
+pub const RAY_BARY_EPS: f32 = 1e-5;
+
+/// Ray–triangle distance (Möller–Trumbore), `f32::INFINITY` for a miss. Unlike obvhs'
+/// test it accepts hits within a tiny barycentric slack of the edges, so rays that pass
+/// exactly through a mesh edge — common in axis-aligned CAD and LEGO geometry — cannot
+/// slip between the two triangles there.
+#[inline]
+pub fn intersect(tri: &Triangle, ray: &Ray) -> f32 {
+    let e1 = tri.v1 - tri.v0;
+    let e2 = tri.v2 - tri.v0;
+    let p = ray.direction.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return f32::INFINITY;
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - tri.v0;
+    let u = s.dot(p) * inv;
+    let q = s.cross(e1);
+    let v = ray.direction.dot(q) * inv;
+    if u < -RAY_BARY_EPS || v < -RAY_BARY_EPS || u + v > 1.0 + RAY_BARY_EPS {
+        return f32::INFINITY;
+    }
+    let t = e2.dot(q) * inv;
+    if t >= ray.tmin && t <= ray.tmax {
+        t
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// `dir` for an obvhs ray, with every −0 made +0. An orthographic view's rays run along
+/// `−forward`, and an axis view's forward has zero components, which the negation makes
+/// −0: obvhs takes the ray's octant from `< 0` (+ for −0) but inverts −0 to −1/ε, and
+/// the two disagreeing, its slab tests drop boxes the ray passes through — on the back,
+/// left and bottom views, occluders the ray meets.
+#[inline]
+pub fn ray_direction(dir: Vec3) -> Vec3A {
+    Vec3A::from(dir + Vec3::ZERO)
+}
 
 /// How many of the faces that hid a thread's latest occlusion rays [`MeshBvh::misses`]
 /// tries before it walks the tree. On the AT-ST's view, where 107k of the 126k rays are
@@ -267,7 +311,7 @@ impl MeshBvh {
     /// `[tmin, tmax]`: `Some(true)` for one clearly inside its triangle and clearly
     /// between the ray's ends, `Some(false)` for none and no doubt, `None` for none but
     /// a doubtful one: a hit within `margin` of either end of the ray, within twice
-    /// [`RAY_BARY_EPS`](crate::visibility::RAY_BARY_EPS) of a triangle's sides (where a ray through a shared edge meets
+    /// [`RAY_BARY_EPS`](RAY_BARY_EPS) of a triangle's sides (where a ray through a shared edge meets
     /// both triangles, or slips between them), or a face the ray grazes (seen within
     /// 1e-4 of edge-on) near it. `Some(false)`: the ray of [`MeshBvh::misses`] from
     /// `tmin + margin` misses too; `Some(true)`: it hits.
@@ -338,7 +382,7 @@ enum Crossing {
     Doubt,
 }
 
-/// [`crate::visibility::intersect`] for [`MeshBvh::blocked`]: a hit clearly inside the triangle
+/// [`intersect`] for [`MeshBvh::blocked`]: a hit clearly inside the triangle
 /// and clearly between the ray's ends, a clear miss, or neither.
 #[inline]
 fn crossing(tri: &Triangle, ray: &Ray, margin: f32) -> Crossing {
@@ -366,7 +410,7 @@ fn crossing(tri: &Triangle, ray: &Ray, margin: f32) -> Crossing {
     let v = ray.direction.dot(q) * inv;
     let w = 1.0 - u - v;
     let t = e2.dot(q) * inv;
-    let eps = 2.0 * crate::visibility::RAY_BARY_EPS;
+    let eps = 2.0 * RAY_BARY_EPS;
     let (inside, outside) = (u.min(v).min(w) > eps, u.min(v).min(w) < -eps);
     let (between, beyond) = (
         t > ray.tmin + margin && t < ray.tmax - margin,
@@ -418,7 +462,7 @@ mod tests {
     /// (also from another mesh) and by the traversal alone; and the hints answer many.
     #[test]
     fn recent_occluders_change_no_answer() {
-        let mut lcg = crate::test_rng::Lcg(11);
+        let mut lcg = crate::util::test_rng::Lcg(11);
         let mut soup = |n: u32, size: f32| {
             let mut next = || lcg.f32() * 2.0 - 1.0;
             let mut positions = Vec::new();
@@ -436,7 +480,7 @@ mod tests {
         // Hints from another mesh first: positions that name other faces here.
         let (other_p, other_t) = soup(300, 3.0);
         let other = MeshBvh::new(&other_p, &other_t);
-        let mut rng = crate::test_rng::Lcg(3);
+        let mut rng = crate::util::test_rng::Lcg(3);
         let mut next = || rng.f32() * 2.0 - 1.0;
         for _ in 0..200 {
             let o = Vec3A::new(next(), next(), next()) * 10.0;

@@ -20,8 +20,8 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::adjacency::{EdgeTopology, Topology, NO_FACE};
 use crate::camera::Camera;
+use crate::mesh::adjacency::{EdgeTopology, Topology, NO_FACE};
 
 /// How silhouettes are drawn.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -128,7 +128,7 @@ impl Wedges {
 }
 
 /// The smooth contour of one view: segments across faces, in the same layout as
-/// [`crate::intersect::Intersections`].
+/// [`crate::mesh::intersect::Intersections`].
 #[derive(Clone, Debug, Default)]
 pub struct SmoothContours {
     /// Per segment: its two end points (indices into `points`).
@@ -244,8 +244,8 @@ pub fn smooth_contours(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shapes::{to_mesh, uv_sphere};
-    use crate::weld::{weld, WeldOptions};
+    use crate::mesh::shapes::{to_mesh, uv_sphere};
+    use crate::mesh::weld::{weld, WeldOptions};
     use glam::DVec3;
 
     fn sphere() -> (Topology, Vec<Vec3>) {

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 use glam::{DVec2, DVec3};
 
-use crate::load::{Mesh, NO_MATERIAL};
+use crate::mesh::load::{Mesh, NO_MATERIAL};
 
 /// One object: its own vertices and triangles (indices into `positions`).
 #[derive(Clone, Debug, Default)]

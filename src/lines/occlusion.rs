@@ -8,7 +8,7 @@
 //! front of it over the whole cell, so the ray from the point toward the eye meets that
 //! triangle. The edge's own faces can never prove it hidden — their depth at the point is
 //! the point's own — so the buffer's answer is the answer of the ray test of
-//! [`crate::visibility`], and where it cannot be sure it says so and the ray is cast.
+//! [`crate::lines::visibility`], and where it cannot be sure it says so and the ray is cast.
 //!
 //! Cheap on big occluders (LEGO brick faces, CAD planes), useless on fine triangles
 //! (scans), exact either way. See `design/visibility.md`, "Fewer rays".
@@ -17,8 +17,8 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::{Camera, NEAR_REL};
-use crate::round::{ceil_i32, floor_i32, index};
-use crate::visibility::RAY_OFFSET_REL;
+use crate::mesh::bvh::RAY_OFFSET_REL;
+use crate::util::round::{ceil_i32, floor_i32, index};
 
 /// The smallest buffer worth building, in cells along the longer image side.
 const MIN_SIDE: f32 = 128.0;
@@ -564,7 +564,7 @@ mod tests {
     /// depth and 1/depth.
     #[test]
     fn corners_four_at_a_time_are_corners_one_at_a_time() {
-        let mut lcg = crate::test_rng::Lcg(3);
+        let mut lcg = crate::util::test_rng::Lcg(3);
         let mut next = |scale: f32| (lcg.f32() - 0.5) * scale;
         for trial in 0..400 {
             let e0 = [next(40.0), next(40.0), next(40.0)];
@@ -656,7 +656,7 @@ mod tests {
     /// depth and with 1/depth.
     #[test]
     fn row_spans_raster_what_whole_rows_raster() {
-        let mut lcg = crate::test_rng::Lcg(17);
+        let mut lcg = crate::util::test_rng::Lcg(17);
         let mut next = |scale: f32| lcg.f32() * scale;
         let (nx, ny) = (61, 47);
         for perspective in [false, true] {
@@ -759,7 +759,7 @@ mod tests {
                 Vec3::new(1.2, -0.2, -0.5)
             ));
 
-            let mut lcg = crate::test_rng::Lcg(11);
+            let mut lcg = crate::util::test_rng::Lcg(11);
             let mut next = |lo: f32, hi: f32| lo + (hi - lo) * lcg.f32();
             let mut hidden = 0;
             for trial in 0..2000 {

@@ -7,118 +7,14 @@
 //!
 //! An edge that is several of these is reported once, silhouette > boundary > crease.
 //! Silhouette and boundary edges are also the *contours*: the only places where the
-//! visibility of other lines can change (see [`crate::visibility`]).
+//! visibility of other lines can change (see [`crate::lines::visibility`]).
 
 use rayon::prelude::*;
-use serde::Serialize;
 
-use crate::adjacency::{EdgeTopology, Topology};
 use crate::camera::{Camera, EDGE_ON_COS};
+pub use crate::drawing::{KindSet, LineKind};
+use crate::mesh::adjacency::{EdgeTopology, Topology};
 use glam::{DVec3, Vec3};
-
-/// The kind of a feature line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LineKind {
-    /// Between a front-facing and a back-facing face: the outline.
-    Silhouette,
-    /// Open border of a surface, or a non-manifold edge.
-    Boundary,
-    /// A sharp edge: the dihedral angle is at least the crease angle.
-    Crease,
-    /// Between faces of different objects (or materials): each part's outline in an
-    /// assembly, even where the surface is flat. Off by default.
-    Border,
-    /// Where two triangles of the mesh pass through each other (of two objects, or of one
-    /// object with itself): computed once per model.
-    Intersection,
-}
-
-impl LineKind {
-    /// All kinds, in priority order (an edge that is several is reported as the first).
-    pub const ALL: [LineKind; 5] = [
-        LineKind::Silhouette,
-        LineKind::Boundary,
-        LineKind::Crease,
-        LineKind::Border,
-        LineKind::Intersection,
-    ];
-
-    /// The order layers are drawn in: thin lines first, the outline on top.
-    pub const DRAW_ORDER: [LineKind; 5] = [
-        LineKind::Border,
-        LineKind::Crease,
-        LineKind::Intersection,
-        LineKind::Boundary,
-        LineKind::Silhouette,
-    ];
-
-    /// Lower-case name, as in the SVG ids and the JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            LineKind::Silhouette => "silhouette",
-            LineKind::Boundary => "boundary",
-            LineKind::Crease => "crease",
-            LineKind::Border => "border",
-            LineKind::Intersection => "intersection",
-        }
-    }
-
-    /// Parses a lower-case name.
-    pub fn from_name(s: &str) -> Option<LineKind> {
-        LineKind::ALL.into_iter().find(|k| k.name() == s)
-    }
-}
-
-/// A set of line kinds. Default: all but [`LineKind::Border`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct KindSet(u8);
-
-impl KindSet {
-    /// Every kind.
-    pub const ALL: KindSet = KindSet(0b11111);
-    /// No kind.
-    pub const NONE: KindSet = KindSet(0);
-
-    /// The kinds named in `names` (`silhouette`, `crease`, …); an error names an unknown
-    /// one, or says none was given.
-    pub fn parse<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<KindSet, String> {
-        let mut set = KindSet::NONE;
-        for name in names.into_iter().map(str::trim).filter(|n| !n.is_empty()) {
-            let k = LineKind::from_name(name).ok_or_else(|| {
-                format!(
-                    "unknown kind `{name}` (silhouette, crease, boundary, intersection, border)"
-                )
-            })?;
-            set = set.with(k);
-        }
-        if set == KindSet::NONE {
-            return Err("no kinds given".into());
-        }
-        Ok(set)
-    }
-
-    /// Whether `k` is in the set.
-    pub fn contains(self, k: LineKind) -> bool {
-        self.0 & (1 << k as u8) != 0
-    }
-
-    /// The set with `k` added.
-    pub fn with(self, k: LineKind) -> KindSet {
-        KindSet(self.0 | (1 << k as u8))
-    }
-
-    /// The set with `k` added if it was not in it, removed if it was.
-    pub fn toggled(self, k: LineKind) -> KindSet {
-        KindSet(self.0 ^ (1 << k as u8))
-    }
-}
-
-impl Default for KindSet {
-    fn default() -> Self {
-        KindSet::ALL.toggled(LineKind::Border)
-    }
-}
 
 /// What a [`LineKind::Border`] separates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -375,7 +271,7 @@ impl FacingBlocks {
 /// `parts` gives each face's part (object or material) for [`LineKind::Border`]: an edge
 /// that is no other kind is a border where its two faces' parts differ.
 ///
-/// `smooth`: the silhouette is drawn as a smooth contour ([`crate::contour`]), so mesh
+/// `smooth`: the silhouette is drawn as a smooth contour ([`crate::lines::contour`]), so mesh
 /// silhouette edges flatter than the crease angle are no candidates (they stay contours,
 /// where other lines' visibility changes). Sharp ones — a cylinder's rim seen edge-on —
 /// are still drawn.
@@ -551,7 +447,7 @@ fn classify_impl(
 mod tests {
     use super::*;
     use crate::camera::CameraOptions;
-    use crate::test_rng::Lcg;
+    use crate::util::test_rng::Lcg;
     use glam::DVec3;
 
     fn rng(seed: &mut Lcg) -> f32 {

@@ -15,7 +15,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::load::Mesh;
+use crate::mesh::load::Mesh;
 
 /// How vertices are welded. Default: 1e-5 of the bounding-box diagonal.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,7 +47,7 @@ pub struct WeldedMesh {
     pub triangles: Vec<[u32; 3]>,
     /// Per triangle: the object it came from (index into the source [`Mesh::objects`]).
     pub triangle_objects: Vec<u32>,
-    /// Per triangle: its material, or [`crate::load::NO_MATERIAL`].
+    /// Per triangle: its material, or [`crate::mesh::load::NO_MATERIAL`].
     pub triangle_materials: Vec<u32>,
     /// For every source vertex, its welded vertex (`u32::MAX` when no triangle used it).
     pub remap: Vec<u32>,
@@ -84,7 +84,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         .ok_or_else(|| Error::Option("cannot weld a mesh without triangles".into()))?;
     let center = (lo + hi) * 0.5;
     let diagonal = (hi - lo).length();
-    if let Some(problem) = crate::load::extent_problem(diagonal) {
+    if let Some(problem) = crate::mesh::load::extent_problem(diagonal) {
         return Err(Error::Option(problem));
     }
     let tolerance = match options.relative_tolerance {
@@ -193,7 +193,7 @@ fn morton_order(positions: &mut Vec<Vec3>, remap: &mut [u32]) {
     let mut order: Vec<u64> = positions
         .par_iter()
         .enumerate()
-        .map(|(v, &p)| crate::bvh::morton_of(p, lo, scale) >> 33 << 32 | v as u64)
+        .map(|(v, &p)| crate::mesh::bvh::morton_of(p, lo, scale) >> 33 << 32 | v as u64)
         .collect();
     order.par_sort_unstable();
     let old = |o: u64| (o & 0xffff_ffff) as usize;
@@ -216,7 +216,7 @@ fn morton_order(positions: &mut Vec<Vec3>, remap: &mut [u32]) {
 /// noise, and whether it keeps any area at all would depend on the rounding: it would
 /// survive one weld and vanish in the next, when the model's centre moved by a hair.
 fn is_sliver(a: DVec3, b: DVec3, c: DVec3) -> bool {
-    crate::load::area_below(a, b, c, 1e-6)
+    crate::mesh::load::area_below(a, b, c, 1e-6)
 }
 
 /// Drops the welded vertices that only dropped triangles used, so that every vertex
@@ -259,7 +259,7 @@ fn drop_duplicate_triangles(mesh: &mut WeldedMesh) {
         k.sort_unstable();
         k
     };
-    let by_min = crate::csr::Csr::build(mesh.positions.len(), |emit| {
+    let by_min = crate::util::csr::Csr::build(mesh.positions.len(), |emit| {
         for (t, tri) in mesh.triangles.iter().enumerate() {
             emit(tri[0].min(tri[1]).min(tri[2]) as usize, t as u32);
         }
@@ -522,7 +522,7 @@ mod tests {
     #[test]
     fn close_pairs_are_all_pairs_within_tolerance() {
         let tol = 0.01;
-        let mut lcg = crate::test_rng::Lcg(7);
+        let mut lcg = crate::util::test_rng::Lcg(7);
         let mut next = || lcg.f64();
         let mut points = Vec::new();
         for _ in 0..300 {
@@ -625,7 +625,7 @@ mod tests {
         assert_eq!(w.positions.len(), (n * n) as usize);
         // Morton order, cell by cell: cells of 1/1024 of the extent hold one point each.
         let scale = Vec3::splat((1u32 << 21) as f32 - 1.0) / 20.0;
-        let code = |q: Vec3| crate::bvh::morton_of(q, Vec3::splat(-10.0), scale) >> 33;
+        let code = |q: Vec3| crate::mesh::bvh::morton_of(q, Vec3::splat(-10.0), scale) >> 33;
         assert!(w.positions.windows(2).all(|p| code(p[0]) < code(p[1])));
         let smallest = |t: &[u32; 3]| t[0].min(t[1]).min(t[2]);
         assert!(w

@@ -11,7 +11,7 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::weld::WeldedMesh;
+use crate::mesh::weld::WeldedMesh;
 
 /// Sentinel for "no face" in [`Edge::faces`].
 pub const NO_FACE: u32 = u32::MAX;
@@ -81,7 +81,7 @@ impl Topology {
             let t = tris[(h / 3) as usize];
             (t[(h % 3) as usize], t[((h % 3 + 1) % 3) as usize])
         };
-        let mut by_lo = crate::csr::Csr::build(mesh.positions.len(), |emit| {
+        let mut by_lo = crate::util::csr::Csr::build(mesh.positions.len(), |emit| {
             for h in 0..nt as u32 * 3 {
                 let (a, b) = ends(h);
                 emit(a.min(b) as usize, h << 1 | (a < b) as u32);
@@ -431,8 +431,8 @@ pub fn count_boundary_edges(triangles: &[[u32; 3]]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::load::Mesh;
-    use crate::weld::{weld, WeldOptions};
+    use crate::mesh::load::Mesh;
+    use crate::mesh::weld::{weld, WeldOptions};
     use glam::DVec3;
 
     fn cube(flip: &[usize]) -> (WeldedMesh, Topology) {
@@ -581,12 +581,12 @@ mod tests {
 /// vertices in the face's winding order (`[a, b]` for the face `(v, a, b)`): what a
 /// per-view test of the fan reads, with no load of the face itself.
 #[derive(Clone, Debug, Default)]
-pub struct VertexFaces(crate::csr::Csr<[u32; 2]>);
+pub struct VertexFaces(crate::util::csr::Csr<[u32; 2]>);
 
 impl VertexFaces {
     /// A counting sort of the 3n corners.
     pub fn new(triangles: &[[u32; 3]], vertices: usize) -> VertexFaces {
-        VertexFaces(crate::csr::Csr::build(vertices, |emit| {
+        VertexFaces(crate::util::csr::Csr::build(vertices, |emit| {
             for t in triangles {
                 for i in 0..3 {
                     emit(t[i] as usize, [t[(i + 1) % 3], t[(i + 2) % 3]]);
