@@ -11,7 +11,7 @@ set -euo pipefail
 bin=$(realpath "$1"); out=$2
 cd "$(dirname "$0")/.."
 mkdir -p "$out"
-meshes=(assets/*.obj ../shared/meshes/*.obj ../shared/meshes/ldraw-lines/*.obj)
+meshes=(assets/*.obj ../shared/meshes/*.obj)
 for m in "${meshes[@]}"; do
   n=$(basename "$m" .obj)
   for hidden in hide dashed; do
@@ -33,7 +33,7 @@ for m in assets/bracket.obj ../shared/meshes/ldraw-car.obj ../shared/meshes/fand
   "$bin" draw "$m" --format pdf --paper A4 -o "$out/$n-draw.pdf"
   "$bin" draw "$m" --format json --view front,top --hidden dashed -o "$out/$n-multi-{view}.json"
   "$bin" inspect "$m" --json > "$out/$n-inspect.json"
-  "$bin" inspect "$m" -o "$out/$n-inspect.svg"
+  "$bin" inspect "$m" --svg "$out/$n-inspect.svg" --png "$out/$n-inspect.png"
   if [ -n "${WITH_RENDER:-1}" ]; then
     "$bin" render "$m" --size 512x512 -o "$out/$n-render.png"
     "$bin" draw "$m" --underlay tone --size 512x512 -o "$out/$n-underlay.svg"

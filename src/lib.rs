@@ -6,34 +6,36 @@
 //! the seams, with flipped faces and non-manifold edges.
 //!
 //! Everything is decided analytically in mesh space, per view; nothing is detected in
-//! pixels. The pipeline, one module per stage:
+//! pixels. The folders are the pipeline, in the order the data flows (each module imports
+//! only from those before it):
 //!
-//! 1. [`load`]: the OBJ, STL, PLY or glTF file → a [`Mesh`] triangle soup (`f64`, objects and materials
-//!    kept, zero-area triangles dropped), parsed in parallel chunks of lines.
-//! 2. [`weld`]: vertices within a tolerance (default 1e-5 of the bounding-box diagonal)
-//!    are merged across submeshes with a spatial hash → a centred [`WeldedMesh`].
-//! 3. [`adjacency`]: half-edges sorted by vertex pair → the edge table, winding repaired
-//!    per component, closed components turned outward, dihedral angles → [`Topology`].
-//!    A BVH (obvhs) over all triangles is built alongside; together they form a [`Model`],
-//!    built once and drawn from any number of views.
-//! 4. [`classify`]: per view, front/back faces and the feature edges: silhouette, boundary,
-//!    crease (dihedral angle ≥ 40° by default).
-//! 5. [`visibility`]: each feature edge is split where its image crosses a silhouette or
-//!    boundary edge and where it pierces a triangle (kept per edge in the model, for
-//!    every later view); one BVH ray per piece decides it — unless an [`occlusion`]
-//!    buffer, built per view where there are many candidate edges, proves the piece or
-//!    the whole edge hidden without one (the same answer, sooner). Intersection lines
-//!    ([`intersect`]) are found once per model; a view drawn alone
-//!    ([`Model::draw_single_view`]) finds only those its occlusion buffer does not prove
-//!    hidden.
-//! 6. [`chain`]: pieces of the same kind and visibility join into long polylines → a
-//!    [`Drawing`].
-//! 7. [`output`]: the drawing as layered SVG or JSON; `render` (feature `gpu`) draws it
-//!    over a GPU Gooch tone fill as PNG.
+//! * [`mesh`] — **once per mesh**: [`load`](mesh::load) the OBJ, STL, PLY or glTF file
+//!   into a [`Mesh`] triangle soup; [`weld`](mesh::weld) vertices within a tolerance
+//!   (default 1e-5 of the bounding-box diagonal) across submeshes with a spatial hash into
+//!   a centred [`WeldedMesh`]; build the edge table with repaired winding and dihedral
+//!   angles ([`adjacency`](mesh::adjacency) → [`Topology`]) and, alongside, the BVH with
+//!   the exact ray–triangle test ([`bvh`](mesh::bvh)); find the lines where triangles
+//!   pass through each other ([`intersect`](mesh::intersect), once per model).
+//! * [`model`] — the one place where the stages meet: a [`Model`] holds what `mesh`
+//!   prepared, built once and drawn from any number of views.
+//! * [`camera`] — a view: the eye, the projection and the image, fitted to the mesh.
+//! * [`lines`] — **per view**: [`classify`](lines::classify) front and back faces and
+//!   the feature edges (silhouette, boundary, crease ≥ 40° by default, border); the smooth
+//!   [`contour`](lines::contour) across faces where asked; [`visibility`](lines::visibility):
+//!   every candidate split where its image crosses a contour in front of it and where it
+//!   pierces a triangle, then one BVH ray per piece — or sooner, and with the same answer,
+//!   an [`occlusion`](lines::occlusion) buffer or a shortcut that carries an answer or a
+//!   count from piece to piece; [`chain`](lines::chain) the pieces into long polylines.
+//! * [`drawing`] — the one output-agnostic result: a [`Drawing`] of polylines with its
+//!   kinds, camera and counts.
+//! * [`output`] — the drawing as layered SVG, JSON or PDF at true scale, and sheets of
+//!   standard views; `gpu` (feature `gpu`) draws it over a GPU Gooch tone fill as PNG.
+//! * [`inspect`] reports a mesh's welding, topology and crease angles; `view` (feature
+//!   `viewer`) is the interactive window: `gpu`'s frames with the lines recomputed on a
+//!   worker thread as the camera moves.
 //!
-//! [`inspect`] reports a mesh's welding, topology and crease angles, reusing stages 1–5.
-//! `view` (feature `viewer`) is the interactive window: `render`'s frames with the lines of
-//! stages 4–6 recomputed on a worker thread as the camera moves.
+//! A view drawn alone ([`Model::draw_single_view`]) finds only the intersection lines its
+//! occlusion buffer does not prove hidden.
 //!
 //! ```no_run
 //! use linework::{CameraOptions, LineOptions, Model, WeldOptions, ViewPreset};

@@ -48,7 +48,8 @@ fn library_modules() -> BTreeMap<String, PathBuf> {
     out
 }
 
-/// `text` without comments, string literals and its `#[cfg(test)]` items.
+/// `text` without comments, string literals and its `#[cfg(test)]` items, each line
+/// left out as an empty one (so line numbers stay).
 fn code_of(text: &str) -> String {
     let mut out = String::new();
     let mut skip_depth: Option<i32> = None;
@@ -57,11 +58,13 @@ fn code_of(text: &str) -> String {
     for line in text.lines() {
         let trimmed = line.trim_start();
         if trimmed.starts_with("//") {
+            out.push('\n');
             continue;
         }
         let code = strip_strings(line);
         if trimmed.starts_with("#[cfg(test)]") {
             pending_test = true;
+            out.push('\n');
             continue;
         }
         let opens = code.matches('{').count() as i32;
@@ -72,6 +75,7 @@ fn code_of(text: &str) -> String {
                 skip_depth = Some(depth);
             } else {
                 // A one-line test item (`mod test_rng;`, a `use`).
+                out.push('\n');
                 continue;
             }
         }
@@ -80,6 +84,7 @@ fn code_of(text: &str) -> String {
             if depth <= d {
                 skip_depth = None;
             }
+            out.push('\n');
             continue;
         }
         out.push_str(&code);
@@ -105,6 +110,31 @@ fn strip_strings(line: &str) -> String {
                 }
                 _ => {}
             }
+        } else if c == 'r'
+            && !out.ends_with(|p: char| p.is_alphanumeric() || p == '_')
+            && matches!(chars.peek(), Some('#') | Some('"'))
+        {
+            // A raw string: r"…", r#"…"#, skipped to its closing quote and hashes.
+            let hashes = chars.clone().take_while(|&d| d == '#').count();
+            let mut probe = chars.clone().skip(hashes);
+            if probe.next() != Some('"') {
+                out.push(c);
+                continue;
+            }
+            for _ in 0..=hashes {
+                chars.next();
+            }
+            let close: String = std::iter::once('"')
+                .chain("#".repeat(hashes).chars())
+                .collect();
+            let mut body = String::new();
+            for d in chars.by_ref() {
+                body.push(d);
+                if body.ends_with(&close) {
+                    break;
+                }
+            }
+            out.push_str("\"\"");
         } else if c == '"' {
             in_str = true;
             out.push('"');
@@ -310,45 +340,65 @@ fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
     graph
 }
 
-/// A circle in `graph`, if there is one.
-fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
-    fn visit(
-        node: &str,
-        graph: &BTreeMap<String, BTreeSet<String>>,
-        state: &mut BTreeMap<String, u8>,
-        stack: &mut Vec<String>,
-    ) -> Option<Vec<String>> {
-        state.insert(node.to_string(), 1);
-        stack.push(node.to_string());
-        for dep in graph.get(node).into_iter().flatten() {
-            match state.get(dep.as_str()).copied().unwrap_or(0) {
-                1 => {
-                    let at = stack.iter().position(|s| s == dep).unwrap();
-                    let mut cycle = stack[at..].to_vec();
-                    cycle.push(dep.clone());
-                    return Some(cycle);
+/// The circles of `graph`: its strongly connected components of more than one module
+/// (Tarjan's algorithm), each sorted.
+fn circles(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
+    struct Walk<'g> {
+        graph: &'g BTreeMap<String, BTreeSet<String>>,
+        index: BTreeMap<&'g str, usize>,
+        low: BTreeMap<&'g str, usize>,
+        stack: Vec<&'g str>,
+        on_stack: BTreeSet<&'g str>,
+        out: Vec<Vec<String>>,
+    }
+    impl<'g> Walk<'g> {
+        fn visit(&mut self, node: &'g str) {
+            let i = self.index.len();
+            self.index.insert(node, i);
+            self.low.insert(node, i);
+            self.stack.push(node);
+            self.on_stack.insert(node);
+            for dep in self.graph.get(node).into_iter().flatten() {
+                let dep = dep.as_str();
+                if !self.index.contains_key(dep) {
+                    self.visit(dep);
+                    let l = self.low[node].min(self.low[dep]);
+                    self.low.insert(node, l);
+                } else if self.on_stack.contains(dep) {
+                    let l = self.low[node].min(self.index[dep]);
+                    self.low.insert(node, l);
                 }
-                0 => {
-                    if let Some(c) = visit(dep, graph, state, stack) {
-                        return Some(c);
+            }
+            if self.low[node] == self.index[node] {
+                let mut component = Vec::new();
+                while let Some(top) = self.stack.pop() {
+                    self.on_stack.remove(top);
+                    component.push(top.to_string());
+                    if top == node {
+                        break;
                     }
                 }
-                _ => {}
+                if component.len() > 1 {
+                    component.sort();
+                    self.out.push(component);
+                }
             }
         }
-        stack.pop();
-        state.insert(node.to_string(), 2);
-        None
     }
-    let mut state = BTreeMap::new();
+    let mut walk = Walk {
+        graph,
+        index: BTreeMap::new(),
+        low: BTreeMap::new(),
+        stack: Vec::new(),
+        on_stack: BTreeSet::new(),
+        out: Vec::new(),
+    };
     for node in graph.keys() {
-        if state.get(node.as_str()).copied().unwrap_or(0) == 0 {
-            if let Some(c) = visit(node, graph, &mut state, &mut Vec::new()) {
-                return Some(c);
-            }
+        if !walk.index.contains_key(node.as_str()) {
+            walk.visit(node);
         }
     }
-    None
+    walk.out
 }
 
 #[test]
@@ -357,9 +407,13 @@ fn modules_import_one_another_without_a_circle() {
     // The check sees real imports: the model reaches the stages, the stages the mesh.
     assert!(graph["model"].contains("lines::visibility"));
     assert!(graph["lines::visibility::split"].contains("lines::visibility::pass"));
-    if let Some(cycle) = find_cycle(&graph) {
-        panic!("an import circle: {}", cycle.join(" → "));
-    }
+    let found = circles(&graph);
+    let list: Vec<String> = found.iter().map(|c| c.join(", ")).collect();
+    assert!(
+        found.is_empty(),
+        "modules that import one another in a circle:\n{}",
+        list.join("\n")
+    );
 }
 
 #[test]
@@ -389,20 +443,21 @@ fn the_checker_finds_a_circle_and_resolves_paths() {
         ("a", vec!["b"]),
         ("b", vec!["c"]),
         ("c", vec!["a"]),
-        ("d", vec![]),
+        ("d", vec!["a", "e"]),
+        ("e", vec!["d"]),
+        ("f", vec![]),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v.into_iter().map(String::from).collect()))
     .collect();
-    let cycle = find_cycle(&graph).expect("a → b → c → a");
-    assert_eq!(cycle.first(), cycle.last());
-    assert_eq!(cycle.len(), 4);
+    assert_eq!(circles(&graph), [vec!["a", "b", "c"], vec!["d", "e"]]);
 
     let code = code_of(
         "use crate::{mesh::bvh::{intersect, MeshBvh}, camera::Camera};\n\
          // use crate::view;\n\
          let s = \"crate::gpu::x\";\n\
          let t = super::pass::Pass::new();\n\
+         let r = r#\"crate::view::raw \"{\" \"#;\n\
          #[cfg(test)]\n\
          mod tests {\n    use crate::output;\n}\n",
     );
@@ -421,19 +476,14 @@ fn the_checker_finds_a_circle_and_resolves_paths() {
     );
 }
 
-/// The functions of `text` longer than `max` lines, as (name, first line, lines).
+/// The functions of `text` longer than `max` lines, as (name, first line, lines); not
+/// those of its `#[cfg(test)]` items.
 fn long_functions(text: &str, max: usize) -> Vec<(String, usize, usize)> {
-    let lines: Vec<&str> = text.lines().collect();
+    let code = code_of(text);
+    let lines: Vec<&str> = code.lines().collect();
     let mut out = Vec::new();
-    let mut in_tests = None;
     for (i, line) in lines.iter().enumerate() {
         let trimmed = line.trim_start();
-        if trimmed.starts_with("#[cfg(test)]") {
-            in_tests = Some(line.len() - trimmed.len());
-        }
-        if in_tests.is_some() {
-            continue;
-        }
         let Some(at) = trimmed.find("fn ") else {
             continue;
         };
@@ -442,7 +492,7 @@ fn long_functions(text: &str, max: usize) -> Vec<(String, usize, usize)> {
             || head
                 .split_whitespace()
                 .all(|w| w.starts_with("pub") || ["const", "unsafe", "async"].contains(&w));
-        if !is_fn || trimmed.starts_with("//") {
+        if !is_fn {
             continue;
         }
         let name: String = trimmed[at + 3..]
@@ -500,8 +550,15 @@ fn no_function_in_src_is_longer_than_a_screen() {
 
 #[test]
 fn the_length_check_measures_functions() {
-    let text =
-        "fn short() {\n    x();\n}\n\npub(crate) fn long() {\n    a();\n    b();\n    c();\n}\n";
-    assert_eq!(long_functions(text, 3), [("long".to_string(), 5, 5)]);
+    let text = "fn short() {\n    x();\n}\n\npub(crate) fn long() {\n    a();\n    // b();\n    c();\n}\n\n\
+                #[cfg(test)]\nfn helper() {\n    a();\n    b();\n    c();\n}\n\n\
+                fn after_a_test_helper() {\n    let s = \"}\";\n    b();\n    c();\n}\n";
+    assert_eq!(
+        long_functions(text, 3),
+        [
+            ("long".to_string(), 5, 5),
+            ("after_a_test_helper".to_string(), 18, 5)
+        ]
+    );
     assert!(long_functions(text, 5).is_empty());
 }

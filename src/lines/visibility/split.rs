@@ -277,7 +277,7 @@ fn near_contours(
     });
 }
 
-/// 1. The splits where contour `s` crosses the edge's image in front of it, with the
+/// Step 1: the splits where contour `s` crosses the edge's image in front of it, with the
 /// change of quantitative invisibility each carries; the ends `s` passes right by stop
 /// joining.
 fn crossing_splits(
@@ -368,7 +368,7 @@ fn covering_crossing(
     clean.then(|| turn.signum() == side.signum())
 }
 
-/// 2. The splits where line `id` pierces a triangle (view-independent, kept in the
+/// Step 2: the splits where line `id` pierces a triangle (view-independent, kept in the
 /// scene), within the part of the edge before the near plane. A mesh edge's list also
 /// holds the triangles its ends touch, just beyond them; a triangle that touches an end,
 /// or passes within [`TOUCH_REL`] of it, splits nothing there (the piece it would cut
