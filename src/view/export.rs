@@ -4,13 +4,51 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use super::app::App;
 use crate::camera::{CameraOptions, Fit};
 use crate::drawing::HiddenLines;
 use crate::drawing::LineKind;
+use crate::error::Result;
 use crate::gpu::{Fill, Light, RenderOptions, Shading, ToneOptions};
 use crate::mesh::weld::WeldOptions;
 use crate::model::LineOptions;
 use crate::output::{hex, SvgOptions};
+
+impl App {
+    /// `Ctrl+S`: the view as `STEM-N.svg` and `STEM-N.png` (the exact lines of this
+    /// camera, computed now), and on stdout the `draw` and `render` commands that
+    /// write the same files.
+    pub(super) fn export(&self, dir: Option<&Path>) -> Result<()> {
+        let (Some(screen), Some(model)) = (&self.screen, &self.model) else {
+            return Ok(());
+        };
+        let camera_options = self.orbit.camera_options();
+        let camera = model.camera(&camera_options)?;
+        let drawing = model.draw_with(&camera, &self.options.lines);
+        let mut render = self.options.render.clone();
+        render.lines = self.show_lines;
+        render.svg.hidden = self.options.lines.hidden;
+        let (svg_path, png_path) = next_paths(&self.mesh, dir.or(self.options.out_dir.as_deref()));
+        let svg_options = SvgOptions {
+            title: self.mesh.display().to_string(),
+            ..render.svg.clone()
+        };
+        let svg = crate::output::to_svg(&drawing, &svg_options);
+        let (image, _) = screen.gpu.render(model, &camera, Some(&drawing), &render)?;
+        crate::output::write_output(&svg_path, svg.as_bytes())?;
+        crate::output::write_output(&png_path, &image.to_png())?;
+        let flags = Flags {
+            mesh: &self.mesh,
+            camera: &camera_options,
+            lines: &self.options.lines,
+            weld: &self.options.weld,
+            render: &render,
+        };
+        println!("{}", flags.draw(&svg_path));
+        println!("{}", flags.render(&png_path));
+        Ok(())
+    }
+}
 
 /// The first `DIR/STEM-N.svg` (N from 1) for which neither it nor its `.png` exists.
 pub fn next_paths(mesh: &Path, dir: Option<&Path>) -> (PathBuf, PathBuf) {
