@@ -1,18 +1,45 @@
-//! Flag groups shared by the binary's subcommands (`draw`, and the later `render` and
-//! `inspect`), parsed with clap's derive API and turned into library options.
+//! Flag groups shared by the subcommands (camera, lines, weld, page, tone, raster), parsed
+//! with clap's derive API: in come command-line strings, out go the library's option
+//! structs (`CameraOptions`, `LineOptions`, `WeldOptions`, `SvgOptions`, `ToneOptions`,
+//! `RenderOptions`). The help texts the man page and completions print are these.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use glam::DVec3;
 
 use linework::camera::{CameraOptions, Fit, Unit, ViewPreset};
-use linework::classify::{BorderBy, KindSet, LineKind};
-use linework::contour::Contours;
+use linework::drawing::{HiddenLines, KindSet, LineKind};
+use linework::lines::classify::BorderBy;
+use linework::lines::contour::Contours;
+use linework::mesh::weld::WeldOptions;
 use linework::model::LineOptions;
-use linework::output::{HiddenLines, SvgOptions};
-use linework::page::{Page, Paper};
-use linework::weld::WeldOptions;
+use linework::output::page::{Page, Paper};
+use linework::output::SvgOptions;
+
+/// `--format`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum Format {
+    Svg,
+    Json,
+    Pdf,
+}
+
+impl Format {
+    /// The format an output name says: `.json`, `.pdf` (any case), else SVG.
+    pub fn of(output: &Path) -> Format {
+        match output
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+        {
+            Some(e) if e == "json" => Format::Json,
+            Some(e) if e == "pdf" => Format::Pdf,
+            _ => Format::Svg,
+        }
+    }
+}
 
 /// `--view`. (The binary mirrors the library's enums so that the library needs no clap.)
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -435,8 +462,7 @@ pub fn parse_paper(s: &str) -> Result<Paper, String> {
     Paper::parse(s)
 }
 
-/// The drawing's unit and scale, and paper: flags of the commands that write vector
-/// drawings (`draw`, `sheet`).
+/// The drawing's unit and scale, and paper: `draw`'s page flags (`sheet` has its own).
 #[derive(Clone, Debug, Args)]
 pub struct PageArgs {
     /// Unit of the drawing: its coordinates and size, --size, --margin, --stroke-width

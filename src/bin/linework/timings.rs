@@ -1,0 +1,85 @@
+//! `--timings`: a run's [`Stats`] in, per-stage times out on stderr — the stages that
+//! prepare the model once, then each view's.
+
+use std::time::Instant;
+
+use linework::camera::CameraOptions;
+use linework::drawing::{Stats, Timings};
+
+/// Milliseconds since `t`, to the microsecond.
+pub fn elapsed_ms(t: Instant) -> f64 {
+    (t.elapsed().as_secs_f64() * 1e6).round() / 1e3
+}
+
+/// [`print_timings`] for one view; for several, the shared stages once and a line per view.
+pub fn print_view_timings(
+    views: &[(String, CameraOptions)],
+    results: &[(Stats, usize)],
+    started: Instant,
+) {
+    if let [(stats, polylines)] = results {
+        return print_timings(stats, *polylines, started);
+    }
+    let Some((first, _)) = results.first() else {
+        return;
+    };
+    let t = &first.timings_ms;
+    eprintln!(
+        "linework: {} triangles, {} welded vertices, {} views",
+        first.triangles,
+        first.welded_vertices,
+        results.len()
+    );
+    for (name, ms) in model_stages(t) {
+        eprintln!("  {name:<14}{ms:>8.1} ms");
+    }
+    for ((name, _), (s, polylines)) in views.iter().zip(results) {
+        let t = &s.timings_ms;
+        eprintln!(
+            "  {name:<14}{:>8.1} ms per view (classify → chain), write {:.1} ms: {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden, {} hidden by crossing a contour's face, {polylines} polylines",
+            t.classify + t.visibility + t.chain,
+            t.write,
+            s.candidate_edges,
+            s.rays,
+            s.shared_rays,
+            s.proven_hidden,
+            s.entered_hidden
+        );
+    }
+    eprintln!("  {:<14}{:>8.1} ms", "total", elapsed_ms(started));
+}
+
+/// The stages that prepare a model, done once however many views follow.
+fn model_stages(t: &Timings) -> [(&'static str, f64); 5] {
+    [
+        ("load", t.load),
+        ("weld", t.weld),
+        ("adjacency", t.adjacency),
+        ("bvh", t.bvh),
+        ("intersections", t.intersections),
+    ]
+}
+
+/// One view's counts and every stage's time.
+fn print_timings(s: &Stats, polylines: usize, started: Instant) {
+    let t = &s.timings_ms;
+    eprintln!(
+        "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
+        s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.shared_rays, s.proven_hidden, s.entered_hidden, polylines
+    );
+    let view = [
+        ("classify", t.classify),
+        ("visibility", t.visibility),
+        ("chain", t.chain),
+        ("write", t.write),
+    ];
+    for (name, ms) in model_stages(t).into_iter().chain(view) {
+        eprintln!("  {name:<14}{ms:>8.1} ms");
+    }
+    eprintln!(
+        "  {:<14}{:>8.1} ms   (classify → chain)",
+        "per view",
+        t.classify + t.visibility + t.chain
+    );
+    eprintln!("  {:<14}{:>8.1} ms", "total", elapsed_ms(started));
+}
