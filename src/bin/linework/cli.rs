@@ -5,7 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::{Args, ValueEnum};
+use clap::builder::{StyledStr, Styles};
+use clap::{Arg, Args, ValueEnum};
 use glam::DVec3;
 
 use linework::camera::{CameraOptions, Fit, Unit, ViewPreset};
@@ -16,6 +17,19 @@ use linework::mesh::weld::WeldOptions;
 use linework::model::LineOptions;
 use linework::output::page::{Page, Paper};
 use linework::output::SvgOptions;
+
+/// Help text that shows the output-name placeholders `{view}` and `{n}` as written.
+/// Clap turns `{n}` in help text into a line break and has no escape for it, so each
+/// placeholder is set in the literal style (bold, as flag names are) with a style
+/// boundary after its `{`: printed without styles (into a pipe, the man page, the
+/// completions) it is the plain text.
+pub fn placeholders(text: &str) -> StyledStr {
+    let lit = *Styles::default().get_literal();
+    let mark = |name: &str| format!("{lit}{{{lit:#}{lit}{name}}}{lit:#}");
+    text.replace("{view}", &mark("view"))
+        .replace("{n}", &mark("n"))
+        .into()
+}
 
 /// `--format`.
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -103,22 +117,34 @@ pub enum FitArg {
     Sphere,
 }
 
+/// `--view`'s help.
+const VIEW_HELP: &str = "Viewing direction (orthographic unless --perspective); several, comma \
+    separated, draw several views of one prepared model (then -o needs {view} or {n})";
+
+/// `--turntable`'s help.
+const TURNTABLE_HELP: &str = "N views evenly around the up vector through the target, from the \
+    elevation of --eye or --view, all at one scale and centre (-o needs {view} or {n})";
+
 /// Camera flags.
 #[derive(Clone, Debug, Args)]
 pub struct CameraArgs {
-    /// Viewing direction (orthographic unless --perspective); several, comma separated,
-    /// draw several views of one prepared model (then -o needs {view} or {n}).
+    // The help texts of --view and --turntable name `{n}`: see `placeholders`.
     #[arg(
         long,
         value_enum,
         default_value = "iso",
         value_delimiter = ',',
-        help_heading = "Camera"
+        help_heading = "Camera",
+        help = placeholders(VIEW_HELP)
     )]
     pub view: Vec<ViewArg>,
-    /// N views evenly around the up vector through the target, from the elevation of
-    /// --eye or --view, all at one scale and centre (-o needs {view} or {n}).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100000), help_heading = "Camera")]
+    #[arg(
+        long,
+        value_name = "N",
+        value_parser = clap::value_parser!(u32).range(1..=100000),
+        help_heading = "Camera",
+        help = placeholders(TURNTABLE_HELP)
+    )]
     pub turntable: Option<u32>,
     /// Turn the eye about the up vector through the target by DEG degrees (from the
     /// front view, 90 is the right view).
@@ -159,12 +185,10 @@ pub struct CameraArgs {
         help_heading = "Camera"
     )]
     pub fov: f64,
-    /// Image size WxH in pixels (in --units where a command has them) [default:
-    /// 1024x1024 px].
+    /// Image size WxH in pixels [default: 1024x1024].
     #[arg(long, value_parser = parse_size, help_heading = "Camera")]
     pub size: Option<(f64, f64)>,
-    /// Empty border around fitted views, in pixels (in --units where a command has them)
-    /// [default: 16 px; 5 mm in mm or in; 10 mm with --paper].
+    /// Empty border around fitted views, in pixels [default: 16].
     #[arg(long, allow_hyphen_values = true, help_heading = "Camera")]
     pub margin: Option<f64>,
 }
@@ -304,15 +328,16 @@ pub struct LineArgs {
     /// intersection (where parts pass through each other), border (between parts).
     #[arg(long, default_value = "silhouette,crease,boundary,intersection", value_parser = parse_kinds, help_heading = "Lines")]
     pub kinds: KindSet,
-    /// What border lines separate: objects (OBJ `o`/`g`, LDraw parts) or materials.
+    /// What border lines separate: objects (OBJ `o`/`g`, LDraw parts, glTF primitives) or
+    /// materials.
     #[arg(long, value_enum, default_value = "object", help_heading = "Lines")]
     pub border_by: BorderByArg,
     /// Silhouettes along mesh edges, or the smooth contour of the surface across faces.
     #[arg(long, value_enum, default_value = "mesh", help_heading = "Lines")]
     pub contours: ContoursArg,
     /// Group lines by part: `object` stops chains where objects (OBJ `o`/`g`, LDraw
-    /// parts) meet, puts each object's lines in a group labelled with its name in each
-    /// SVG layer, and names it on each JSON polyline.
+    /// parts, glTF primitives) meet, puts each object's lines in a group labelled with its
+    /// name in each SVG layer, and names it on each JSON polyline.
     #[arg(long, value_enum, default_value = "none", help_heading = "Lines")]
     pub group_by: GroupByArg,
     /// Leave out polylines shorter than PX in the image (specks from scan noise).
@@ -399,7 +424,8 @@ impl LineArgs {
 /// The input mesh argument.
 #[derive(Clone, Debug, Args)]
 pub struct MeshArg {
-    /// Wavefront OBJ file.
+    /// Mesh file: OBJ, STL (binary or ASCII), PLY (ASCII or binary) or glTF 2.0 (.gltf or
+    /// .glb), read as its extension says, else as its content looks.
     pub mesh: PathBuf,
 }
 
@@ -465,8 +491,8 @@ pub fn parse_paper(s: &str) -> Result<Paper, String> {
 /// The drawing's unit and scale, and paper: `draw`'s page flags (`sheet` has its own).
 #[derive(Clone, Debug, Args)]
 pub struct PageArgs {
-    /// Unit of the drawing: its coordinates and size, --size, --margin, --stroke-width
-    /// and --scale [default: px; mm with --paper, in with letter or legal].
+    /// Unit of the drawing: its coordinates and size, --size, --margin, --pan,
+    /// --stroke-width and --scale [default: px; mm with --paper, in with letter or legal].
     #[arg(long, value_enum, help_heading = "Page")]
     pub units: Option<UnitArg>,
     /// Drawing units per model unit (LDraw: --units mm --scale 0.4 is 1:1). The view is
@@ -479,6 +505,27 @@ pub struct PageArgs {
     /// margins.
     #[arg(long, value_name = "NAME[,landscape]", value_parser = parse_paper, help_heading = "Page")]
     pub paper: Option<Paper>,
+}
+
+/// `draw`'s --size, in its --units.
+pub fn size_in_units(arg: Arg) -> Arg {
+    arg.help(
+        "Drawing size WxH in --units [default: 1024x1024 px; with --paper, the paper's; with \
+         --scale alone, the view's]",
+    )
+}
+
+/// `draw`'s --margin, in its --units.
+pub fn margin_in_units(arg: Arg) -> Arg {
+    arg.help(
+        "Empty border around fitted views, in --units [default: 16 px; 5 mm in mm or in; 10 mm \
+         with --paper]",
+    )
+}
+
+/// `draw`'s --pan, in its --units.
+pub fn pan_in_units(arg: Arg) -> Arg {
+    arg.help("Shift the image by X,Y in --units (y down), after --zoom")
 }
 
 fn parse_scale(s: &str) -> Result<f64, String> {

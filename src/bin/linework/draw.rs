@@ -20,17 +20,25 @@ use crate::timings::{elapsed_ms, print_view_timings};
 pub enum Underlay {
     /// Vector lines only.
     None,
-    /// The GPU tone fill as a PNG image beneath the lines (feature `gpu`).
+    /// The GPU tone fill of `render` (the Tone flags) as a PNG image beneath the lines
+    /// (feature `gpu`).
     Tone,
 }
 
-/// `draw`'s flags.
+/// `draw`'s flags. With a page (`--units`), the camera's lengths are in its unit.
 #[derive(clap::Args)]
+#[command(
+    mut_arg("size", cli::size_in_units),
+    mut_arg("margin", cli::margin_in_units),
+    mut_arg("pan", cli::pan_in_units)
+)]
 pub struct DrawArgs {
     #[command(flatten)]
     mesh: MeshArg,
-    /// Output file; `-` or absent: stdout.
-    #[arg(short, long)]
+    // Output file (its help names `{n}`: see `cli::placeholders`).
+    #[arg(short, long, help = cli::placeholders(
+        "Output file; `-` or absent: stdout; for several views, a name with {view} or {n}"
+    ))]
     output: Option<PathBuf>,
     /// Output format [default: from the output's extension, else svg].
     #[arg(long, value_enum)]

@@ -14,6 +14,12 @@ use crate::timings::elapsed_ms;
 
 /// `inspect`'s flags. The camera is the picture's, one view.
 #[derive(clap::Args)]
+#[command(
+    mut_arg("view", |a| a.help(
+        "Viewing direction of the --svg and --png picture (orthographic unless --perspective)"
+    )),
+    mut_arg("turntable", |a| a.hide(true))
+)]
 pub struct InspectArgs {
     #[command(flatten)]
     mesh: MeshArg,

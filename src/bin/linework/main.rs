@@ -8,8 +8,7 @@
 
 use std::process::ExitCode;
 
-use clap::parser::ValueSource;
-use clap::{ArgMatches, CommandFactory, FromArgMatches, Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod cli;
 mod docs;
@@ -39,10 +38,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Draw the visible silhouettes, creases and boundaries of a mesh as SVG or JSON.
+    /// Draw the visible silhouettes, creases, boundaries and intersection lines of a mesh
+    /// as SVG, PDF or JSON.
     Draw(draw::DrawArgs),
-    /// Lay out the standard views (front, top, right, iso) at one scale on a sheet of
-    /// paper, with a title block, as SVG or PDF.
+    /// Lay out the standard views (by default front, top, right, iso) at one scale on a
+    /// sheet of paper, with a title block, as SVG or PDF.
     Sheet(sheet::SheetArgs),
     /// Print a shell completion script (e.g. `linework completions bash >
     /// /etc/bash_completion.d/linework`).
@@ -55,7 +55,7 @@ enum Command {
     Man,
     /// Report a mesh's welding, topology and crease angles, and suggest a crease angle.
     Inspect(inspect::InspectArgs),
-    /// Render the lines of `draw` over a GPU Gooch tone fill, as PNG.
+    /// Render the lines of `draw` over a GPU tone fill (Gooch's by default), as PNG.
     #[cfg(feature = "gpu")]
     Render(render::RenderArgs),
     /// Open a window: orbit the model, its exact lines live over the tone fill.
@@ -65,27 +65,18 @@ enum Command {
 
 fn main() -> ExitCode {
     shared::prepare_process();
-    let matches = Cli::command().get_matches();
-    // `view` opens a window of 1280x800 unless --size says otherwise.
-    #[cfg_attr(not(feature = "viewer"), allow(unused_variables))]
-    let view_size_given = given(&matches, "view", "size");
-    // Sheets dash hidden lines unless --hidden says otherwise.
-    let sheet_hidden_given = given(&matches, "sheet", "hidden");
-    let cli = match Cli::from_arg_matches(&matches) {
-        Ok(cli) => cli,
-        Err(e) => e.exit(),
-    };
+    let cli = Cli::parse();
     shared::use_threads(cli.threads);
     let result = match cli.command {
         Command::Draw(args) => draw::run(args),
-        Command::Sheet(args) => sheet::run(args, sheet_hidden_given),
+        Command::Sheet(args) => sheet::run(args),
         Command::Completions { shell } => docs::completions(shell, Cli::command()),
         Command::Man => docs::man(Cli::command()),
         Command::Inspect(args) => inspect::run(args),
         #[cfg(feature = "gpu")]
         Command::Render(args) => render::run(args),
         #[cfg(feature = "viewer")]
-        Command::View(args) => view::run(args, view_size_given),
+        Command::View(args) => view::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -94,14 +85,6 @@ fn main() -> ExitCode {
             ExitCode::from(if e.is::<shared::Usage>() { 2 } else { 1 })
         }
     }
-}
-
-/// Whether the command line gave `command` the flag `arg` (not its default).
-fn given(matches: &ArgMatches, command: &str, arg: &str) -> bool {
-    matches
-        .subcommand_matches(command)
-        .and_then(|m| m.value_source(arg))
-        .is_some_and(|s| s == ValueSource::CommandLine)
 }
 
 /// The error and its causes on one line (the library's messages already carry the file).

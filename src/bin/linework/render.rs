@@ -18,8 +18,10 @@ use crate::timings::{elapsed_ms, print_view_timings};
 pub struct RenderArgs {
     #[command(flatten)]
     mesh: MeshArg,
-    /// Output PNG file.
-    #[arg(short, long)]
+    // Output PNG file (its help names `{n}`: see `cli::placeholders`).
+    #[arg(short, long, help = cli::placeholders(
+        "Output PNG file; for several views, a name with {view} or {n}"
+    ))]
     output: PathBuf,
     #[command(flatten)]
     camera: CameraArgs,

@@ -23,8 +23,19 @@ pub enum ProjectionArg {
     First,
 }
 
-/// `sheet`'s flags.
+/// `--format` of a sheet: `json` is taken (and refused, with the reason) but not offered.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum SheetFormat {
+    Svg,
+    #[value(hide = true)]
+    Json,
+    Pdf,
+}
+
+/// `sheet`'s flags. Hidden lines are dashed unless --hidden says otherwise.
 #[derive(clap::Args)]
+#[command(mut_arg("hidden", |a| a.default_value("dashed")))]
 pub struct SheetArgs {
     #[command(flatten)]
     mesh: MeshArg,
@@ -33,7 +44,7 @@ pub struct SheetArgs {
     output: PathBuf,
     /// Output format [default: from the output's extension, else svg].
     #[arg(long, value_enum)]
-    format: Option<Format>,
+    format: Option<SheetFormat>,
     /// How the views are arranged around the front view.
     #[arg(long, value_enum, default_value = "third")]
     projection: ProjectionArg,
@@ -67,17 +78,14 @@ pub struct SheetArgs {
     lines: LineArgs,
     #[command(flatten)]
     weld: WeldArgs,
-    /// Print per-stage times on stderr.
+    /// Print the views, the scale and the time taken on stderr.
     #[arg(long)]
     timings: bool,
 }
 
-/// Lays out and writes the sheet; its hidden lines are dashed unless --hidden was given.
-pub fn run(mut args: SheetArgs, hidden_given: bool) -> anyhow::Result<()> {
+/// Lays out and writes the sheet.
+pub fn run(args: SheetArgs) -> anyhow::Result<()> {
     let started = Instant::now();
-    if !hidden_given {
-        args.lines.hidden = cli::HiddenArg::Dashed;
-    }
     let (options, pdf) = plan(&args)?;
     let model = open_model(&args.mesh.mesh, &args.weld.options())?;
     let sheet = linework::output::sheet::layout(&model, &options, &args.lines.options())?;
@@ -123,7 +131,12 @@ fn plan(args: &SheetArgs) -> anyhow::Result<(SheetOptions, bool)> {
         return Err(Usage("--paper none sizes the sheet to the views: give --scale".into()).into());
     }
     let per_mm = Unit::Mm.px() / unit.px();
-    let format = args.format.unwrap_or(Format::of(&args.output));
+    let format = match args.format {
+        Some(SheetFormat::Svg) => Format::Svg,
+        Some(SheetFormat::Json) => Format::Json,
+        Some(SheetFormat::Pdf) => Format::Pdf,
+        None => Format::of(&args.output),
+    };
     if format == Format::Json {
         return Err(Usage("a sheet is SVG or PDF".into()).into());
     }

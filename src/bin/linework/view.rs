@@ -9,8 +9,15 @@ use linework::view::script::{self, Command as Step};
 use crate::cli::{self, CameraArgs, LineArgs, MeshArg, WeldArgs};
 use crate::shared::{check_output_dir, Usage};
 
-/// `view`'s flags. The camera is the one the window opens with.
+/// `view`'s flags. The camera is the one the window opens with, at 1280x800.
 #[derive(clap::Args)]
+#[command(
+    mut_arg("view", |a| a.help(
+        "Viewing direction the window opens with (orthographic unless --perspective)"
+    )),
+    mut_arg("turntable", |a| a.hide(true)),
+    mut_arg("size", |a| a.help("The window's inner size WxH in pixels").default_value("1280x800"))
+)]
 pub struct ViewArgs {
     #[command(flatten)]
     mesh: MeshArg,
@@ -24,8 +31,8 @@ pub struct ViewArgs {
     tone: cli::ToneArgs,
     #[command(flatten)]
     raster: cli::RasterArgs,
-    /// Run the commands of FILE (key, drag, pan, wheel, wait, screenshot, quit) as window
-    /// events.
+    /// Run the commands of FILE (key, drag, pan, wheel, doubleclick, wait, screenshot,
+    /// export, quit) as window events.
     #[arg(long, value_name = "FILE", conflicts_with = "screenshot")]
     script: Option<PathBuf>,
     /// Wait for the exact lines, save the window's picture as PNG, and quit.
@@ -34,18 +41,14 @@ pub struct ViewArgs {
     /// Print frame times and line latencies at exit.
     #[arg(long)]
     timings: bool,
-    /// Folder for Ctrl+S exports [default: the model's].
+    /// Folder for Ctrl+S exports and the script's `export` [default: the model's folder].
     #[arg(long, value_name = "DIR")]
     out_dir: Option<PathBuf>,
 }
 
-/// Opens the window and runs it until it is closed or its script quits; it opens at
-/// 1280x800 unless --size was given.
-pub fn run(args: ViewArgs, size_given: bool) -> anyhow::Result<()> {
-    let mut camera = args.camera.single().map_err(Usage)?;
-    if !size_given {
-        camera.size = (1280, 800);
-    }
+/// Opens the window and runs it until it is closed or its script quits.
+pub fn run(args: ViewArgs) -> anyhow::Result<()> {
+    let camera = args.camera.single().map_err(Usage)?;
     let steps = match (&args.script, &args.screenshot) {
         (Some(file), _) => Some((file.clone(), script::read(file)?)),
         (None, Some(path)) => Some((
