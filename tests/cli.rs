@@ -855,3 +855,256 @@ fn completions_and_man_page_cover_every_command() {
         assert!(String::from_utf8_lossy(&out.stdout).contains("Exact vector line drawings"));
     }
 }
+
+/// `linework ARGS --help` as its entries: each flag (`--view`, `--output` for `-o`, `<MESH>`)
+/// with the lines of its text (the text, then possible values and defaults).
+fn help_entries(args: &[&str]) -> Vec<(String, Vec<String>)> {
+    let o = linework(&[args, &["--help"]].concat());
+    assert!(o.status.success(), "{args:?} --help: {}", stderr(&o));
+    let mut entries: Vec<(String, Vec<String>)> = Vec::new();
+    for line in String::from_utf8(o.stdout).unwrap().lines() {
+        let spec = line.trim_start();
+        let indent = line.len() - spec.len();
+        if (2..10).contains(&indent) && (spec.starts_with('-') || spec.starts_with('<')) {
+            let name = spec
+                .split_whitespace()
+                .find(|w| w.starts_with("--"))
+                .unwrap_or(spec);
+            entries.push((name.to_owned(), Vec::new()));
+        } else if let Some((_, text)) = entries.last_mut().filter(|_| indent >= 10) {
+            text.push(spec.to_owned());
+        }
+    }
+    assert!(
+        entries.len() > 10,
+        "{args:?} --help: too few entries to parse"
+    );
+    entries
+}
+
+/// The text of `flag` in `entries`: its first line.
+fn help_of<'a>(entries: &'a [(String, Vec<String>)], flag: &str) -> &'a str {
+    let (_, text) = entries
+        .iter()
+        .find(|(f, _)| f == flag)
+        .unwrap_or_else(|| panic!("no {flag} in the help"));
+    &text[0]
+}
+
+/// The commands whose help is in the long layout (a line of flags, then its text).
+fn commands() -> Vec<&'static str> {
+    let mut names = vec!["draw", "sheet", "inspect"];
+    if cfg!(feature = "gpu") {
+        names.push("render");
+    }
+    if cfg!(feature = "viewer") {
+        names.push("view");
+    }
+    names
+}
+
+#[test]
+fn help_prints_the_output_placeholders() {
+    let mut commands = vec!["draw"];
+    if cfg!(feature = "gpu") {
+        commands.push("render");
+    }
+    for command in commands {
+        let entries = help_entries(&[command]);
+        // clap reads `{n}` in help as a line break: the text would stop at "{view} or".
+        for flag in ["--output", "--view", "--turntable"] {
+            let text = help_of(&entries, flag);
+            assert!(
+                text.contains("{view} or {n}"),
+                "{command} --help, {flag}: {text}"
+            );
+        }
+        let o = linework(&[command, "-h"]);
+        let short = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            short.lines().all(|l| !l.trim_end().ends_with("{view} or")),
+            "{command} -h breaks at {{n}}"
+        );
+    }
+}
+
+#[test]
+fn mesh_help_names_every_format_the_loader_reads() {
+    use linework::mesh::load::Format;
+    for command in commands() {
+        let entries = help_entries(&[command]);
+        let text = help_of(&entries, "<MESH>");
+        for ext in ["obj", "stl", "ply", "gltf", "glb"] {
+            let format = Format::from_extension(Path::new(&format!("mesh.{ext}")))
+                .unwrap_or_else(|| panic!(".{ext} is no longer read"));
+            // A new format fails to compile here until the help names it.
+            let name = match format {
+                Format::Obj => "OBJ",
+                Format::Stl => "STL",
+                Format::Ply => "PLY",
+                Format::Gltf => "glTF",
+            };
+            assert!(text.contains(name), "{command} <MESH> lacks {name}: {text}");
+        }
+        // Every extension the text names is one the loader knows.
+        for word in text.split(|c: char| c.is_whitespace() || c == ')' || c == '(') {
+            if let Some(ext) = word.strip_prefix('.').filter(|e| !e.is_empty()) {
+                let ext = ext.trim_end_matches([',', ';']);
+                assert!(
+                    Format::from_extension(Path::new(&format!("mesh.{ext}"))).is_some(),
+                    "{command} <MESH> names .{ext}"
+                );
+            }
+        }
+    }
+}
+
+/// The roff section `.SH "LINEWORK NAME"` of the man page, as the plain text of its lines.
+fn man_section(roff: &str, command: &str) -> String {
+    let title = format!(".SH \"LINEWORK {}\"", command.to_uppercase());
+    let start = roff.find(&title).unwrap_or_else(|| panic!("no {title}"));
+    let rest = &roff[start + title.len()..];
+    let end = rest.find("\n.SH ").unwrap_or(rest.len());
+    rest[..end]
+        .replace("\\-", "-")
+        .replace("\\*(Aq", "'")
+        .replace("\\\\", "\\")
+}
+
+#[test]
+fn man_page_and_completions_carry_the_help_texts() {
+    let man = linework(&["man"]);
+    assert!(man.status.success());
+    let roff = String::from_utf8(man.stdout).unwrap();
+    let shell = |name: &str| {
+        let o = linework(&["completions", name]);
+        assert!(o.status.success(), "{name}");
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let (fish, zsh) = (shell("fish"), shell("zsh"));
+    for command in commands() {
+        let entries = help_entries(&[command]);
+        let section = man_section(&roff, command);
+        let using = format!("\"__fish_linework_using_subcommand {command}\"");
+        let fish_lines: Vec<&str> = fish.lines().filter(|l| l.contains(&using)).collect();
+        for (flag, text) in &entries {
+            let text = &text[0];
+            if flag == "--help" {
+                continue; // its short and long texts differ, by clap's design
+            }
+            assert!(
+                section.contains(text.as_str()),
+                "man {command} {flag}: {text}"
+            );
+            let Some(long) = flag.strip_prefix("--") else {
+                continue; // completions offer flags, not the positional MESH
+            };
+            let fish_text = text.replace('\\', "\\\\").replace('\'', "\\'");
+            assert!(
+                fish_lines
+                    .iter()
+                    .any(|l| l.contains(&format!(" -l {long} "))
+                        && l.contains(&format!("-d '{fish_text}'"))),
+                "fish {command} {flag}: {text}"
+            );
+            let zsh_text = text
+                .replace('\\', "\\\\")
+                .replace('\'', "'\\''")
+                .replace('[', "\\[")
+                .replace(']', "\\]")
+                .replace(':', "\\:")
+                .replace('$', "\\$")
+                .replace('`', "\\`");
+            assert!(zsh.contains(&zsh_text), "zsh {command} {flag}: {text}");
+        }
+        // The completions offer every flag the help lists. clap_complete offers hidden
+        // flags too (the one-view commands' --turntable): each must be refused.
+        let offered: Vec<&str> = fish_lines
+            .iter()
+            .filter_map(|l| l.split(" -l ").nth(1)?.split_whitespace().next())
+            .collect();
+        let listed: Vec<&str> = entries
+            .iter()
+            .filter_map(|(f, _)| f.strip_prefix("--"))
+            .collect();
+        for flag in &listed {
+            assert!(offered.contains(flag), "fish {command} lacks --{flag}");
+        }
+        for flag in offered.iter().filter(|f| !listed.contains(f)) {
+            let mesh = asset("cube-unwelded.obj");
+            let o = linework(&[command, s(&mesh), &format!("--{flag}"), "2"]);
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "{command} --{flag} is hidden but taken"
+            );
+        }
+    }
+    let draw = man_section(&roff, "draw");
+    assert!(draw.contains("{view} or {n}"), "man draw");
+    assert!(
+        draw.contains("linework draw"),
+        "man draw's synopsis names the command"
+    );
+}
+
+#[test]
+fn single_view_commands_offer_no_turntable() {
+    let mut commands = vec!["inspect"];
+    if cfg!(feature = "viewer") {
+        commands.push("view");
+    }
+    for command in commands {
+        let entries = help_entries(&[command]);
+        assert!(entries.iter().all(|(f, _)| f != "--turntable"), "{command}");
+        let view = help_of(&entries, "--view");
+        assert!(!view.contains("-o"), "{command} --view: {view}");
+    }
+}
+
+#[test]
+fn sheet_help_states_the_hidden_default_it_uses() {
+    let entries = help_entries(&["sheet"]);
+    let (_, hidden) = entries.iter().find(|(f, _)| f == "--hidden").unwrap();
+    let default = hidden
+        .iter()
+        .find_map(|l| l.strip_prefix("[default: ")?.strip_suffix(']'))
+        .expect("--hidden states its default");
+    let dir = tempfile::tempdir().unwrap();
+    let sheet = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let bracket = asset("bracket.obj");
+        let o = linework(&[&["sheet", s(&bracket), "-o", s(&out)], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(&out).unwrap()
+    };
+    assert_eq!(sheet("a.svg", &[]), sheet("b.svg", &["--hidden", default]));
+    for other in ["hide", "dashed", "show"]
+        .into_iter()
+        .filter(|&h| h != default)
+    {
+        assert_ne!(
+            sheet("a.svg", &[]),
+            sheet("c.svg", &["--hidden", other]),
+            "{other}"
+        );
+    }
+}
+
+#[cfg(feature = "viewer")]
+#[test]
+fn view_script_help_names_only_script_commands() {
+    let entries = help_entries(&["view"]);
+    let text = help_of(&entries, "--script");
+    let list = text
+        .split_once('(')
+        .and_then(|(_, r)| r.split_once(')'))
+        .map(|(l, _)| l)
+        .expect("--script lists its commands in parentheses");
+    for word in list.split(", ") {
+        if let Err(e) = linework::view::script::parse(Path::new("script"), word) {
+            let e = e.to_string();
+            assert!(!e.contains("unknown command"), "{word}: {e}");
+        }
+    }
+}
