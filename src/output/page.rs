@@ -3,7 +3,7 @@
 //! the sheet command and the Python package share it).
 
 use crate::camera::{CameraOptions, Fit, Unit};
-use crate::output::SvgOptions;
+use crate::output::style::SvgOptions;
 
 /// A sheet of paper: its name and size in millimetres, as it is to be laid.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -12,7 +12,7 @@ use crate::drawing::HiddenLines;
 use crate::drawing::LineKind;
 use crate::drawing::{Drawing, Polyline};
 use crate::output::sheet::{Mark, Sheet};
-use crate::output::SvgOptions;
+use crate::output::style::SvgOptions;
 
 /// Points per SVG px.
 pub const PT_PER_PX: f32 = 0.75;

@@ -14,7 +14,9 @@ use crate::camera::{scale_label, standard_scales, CameraOptions, Fit, Unit, View
 use crate::drawing::Drawing;
 use crate::error::{Error, Result};
 use crate::model::{LineOptions, Model};
-use crate::output::{fmt_num, svg_open, write_view, SvgOptions};
+use crate::output::numbers::fmt_num;
+use crate::output::style::SvgOptions;
+use crate::output::svg::{camera_desc, escape, svg_open, write_view};
 
 /// Where the views go around the front view.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -557,7 +559,7 @@ pub fn to_svg(sheet: &Sheet, options: &SvgOptions) -> String {
                 n(at[0]),
                 n(at[1]),
                 n(*size),
-                crate::output::escape(text)
+                escape(text)
             );
         }
     }
@@ -573,7 +575,7 @@ pub fn to_svg(sheet: &Sheet, options: &SvgOptions) -> String {
             fmt_num(v.drawing.size[1], 9),
             fmt_num(sheet.scale, 9),
         );
-        let _ = writeln!(s, "{}", crate::output::camera_desc(&v.drawing));
+        let _ = writeln!(s, "{}", camera_desc(&v.drawing));
         write_view(&mut s, &v.drawing, options, None, &format!("{name}-"));
         let _ = writeln!(s, "</g>");
     }
