@@ -417,93 +417,16 @@ impl Camera {
         center: DVec3,
         diagonal: f64,
     ) -> Result<Camera> {
-        let zoom_ok = options.zoom.is_finite() && options.zoom > 0.0;
-        if !(zoom_ok && options.pan.0.is_finite() && options.pan.1.is_finite()) {
-            return Err(Error::Option(format!(
-                "zoom {} must be positive and pan {:?} finite",
-                options.zoom, options.pan
-            )));
-        }
-        let local = |p: DVec3| (p - center).as_vec3();
-        let target = options.target.map(local).unwrap_or(Vec3::ZERO);
-        let (preset_dir, preset_up) = options.view.direction_and_up();
-        let dir_to_eye = match options.eye {
-            Some(eye) => local(eye) - target,
-            None => preset_dir.as_vec3(),
-        };
-        if dir_to_eye.length() <= 0.0 || !dir_to_eye.is_finite() {
-            return Err(Error::Option("the eye must differ from the target".into()));
-        }
-        let up = options
-            .up
-            .map(|u| u.as_vec3())
-            .unwrap_or(preset_up.as_vec3());
-        if !options.orbit_deg.is_finite() {
-            return Err(Error::Option(format!(
-                "orbit {} is not an angle",
-                options.orbit_deg
-            )));
-        }
-        let dir_to_eye = if options.orbit_deg != 0.0 && up.length() > 0.0 {
-            let turn = glam::DQuat::from_axis_angle(
-                up.as_dvec3().normalize(),
-                options.orbit_deg.to_radians(),
-            );
-            (turn * dir_to_eye.as_dvec3()).as_vec3()
-        } else {
-            dir_to_eye
-        };
-        let forward = (-dir_to_eye).normalize();
-        let mut right = forward.cross(up);
-        if right.length() < 1e-6 * up.length().max(1e-30) {
-            // Up is parallel to the view direction: pick the nearest axis that is not.
-            let alt = if forward.y.abs() < 0.9 {
-                Vec3::Y
-            } else {
-                -Vec3::Z
-            };
-            right = forward.cross(alt);
-        }
-        let right = right.normalize();
-        let true_up = right.cross(forward);
+        check_zoom_and_pan(options)?;
+        let target = options
+            .target
+            .map(|p| (p - center).as_vec3())
+            .unwrap_or(Vec3::ZERO);
+        let (dir_to_eye, up) = eye_direction(options, center, target)?;
+        let (forward, right, true_up) = image_axes(dir_to_eye, up);
         let diag = diagonal.max(1e-30) as f32;
-        // The image size: given, a page, or the view's at a fixed scale.
-        let (page_w, page_h) = match (options.fit, options.page) {
-            (Fit::ScaleToView(s), _) => {
-                if !(s.is_finite() && s > 0.0) {
-                    return Err(Error::Option(format!("scale {s} must be positive")));
-                }
-                let reach = |axis: Vec3| {
-                    bounds
-                        .max_along(positions, target, axis)
-                        .max(bounds.max_along(positions, target, -axis))
-                        .max(0.0) as f64
-                };
-                let m = 2.0 * options.margin.max(0.0);
-                (
-                    (2.0 * reach(right) * s + m).max(1.0),
-                    (2.0 * reach(true_up) * s + m).max(1.0),
-                )
-            }
-            (_, Some(page)) => page,
-            (_, None) => (options.size.0 as f64, options.size.1 as f64),
-        };
-        let in_range = |x: f64| (1.0..=32768.0).contains(&x);
-        if !(in_range(page_w) && in_range(page_h)) {
-            return Err(Error::Option(format!(
-                "image size {page_w}x{page_h} px must be 1..=32768 on each side"
-            )));
-        }
+        let (page_w, page_h) = image_size(options, positions, bounds, target, right, true_up)?;
         let (w, h) = (page_w.ceil() as u32, page_h.ceil() as u32);
-        if options.margin.is_nan()
-            || options.margin < 0.0
-            || 2.0 * options.margin >= page_w.min(page_h)
-        {
-            return Err(Error::Option(format!(
-                "margin {} px leaves no room in a {page_w}x{page_h} px image",
-                options.margin
-            )));
-        }
         let page_centre = Vec2::new(page_w as f32, page_h as f32) * 0.5;
 
         let mut cam = Camera {
@@ -521,84 +444,113 @@ impl Camera {
             scale: 1.0,
             center_px: page_centre,
         };
-        let margin = options.margin as f32;
-        // Bounding sphere about the target.
-        let radius = || {
-            bounds
-                .max_distance(positions, target)
-                .max(0.0)
-                .max(diag * 1e-6)
+        let framing = Framing {
+            options,
+            positions,
+            bounds,
+            diag,
         };
         match options.perspective_fov_deg {
-            None if options.fit == Fit::Sphere => {
+            None => cam.fit_orthographic(&framing)?,
+            Some(fov) => cam.aim_perspective(&framing, fov, dir_to_eye)?,
+        }
+        cam.zoom_and_pan(options);
+        Ok(cam)
+    }
+
+    /// The image position of the page's centre.
+    fn page_centre(&self) -> Vec2 {
+        Vec2::new(self.page.0 as f32, self.page.1 as f32) * 0.5
+    }
+
+    /// Frames an orthographic view as `options.fit` asks: the bounding sphere, a fixed
+    /// scale, or the projected bounds.
+    fn fit_orthographic(&mut self, f: &Framing) -> Result<()> {
+        let margin = f.options.margin as f32;
+        match f.options.fit {
+            Fit::Sphere => {
+                let (page_w, page_h) = self.page;
                 let avail = page_w.min(page_h) as f32 - 2.0 * margin;
-                cam.scale = avail / (2.0 * radius());
+                self.scale = avail / (2.0 * f.radius(self.target));
             }
-            None if matches!(options.fit, Fit::Scale(_) | Fit::ScaleToView(_)) => {
-                let (Fit::Scale(s) | Fit::ScaleToView(s)) = options.fit else {
-                    unreachable!()
-                };
+            Fit::Scale(s) | Fit::ScaleToView(s) => {
                 if !(s.is_finite() && s > 0.0) {
                     return Err(Error::Option(format!("scale {s} must be positive")));
                 }
-                cam.scale = s as f32;
+                self.scale = s as f32;
             }
-            None => {
-                // Fit the projected bounds.
-                let along = |axis: Vec3| bounds.max_along(positions, target, axis);
-                let lo = -Vec2::new(along(-right), along(-true_up));
-                let hi = Vec2::new(along(right), along(true_up));
-                let extent = (hi - lo).max(Vec2::splat(diag * 1e-6));
-                let avail = page_centre * 2.0 - 2.0 * margin;
-                cam.scale = (avail.x / extent.x).min(avail.y / extent.y);
-                if let Fit::Standard(px_per_unit) = options.fit {
-                    // Drawing units per model unit, rounded down to a standard ratio.
-                    let fitted = cam.scale as f64 / px_per_unit;
-                    let standard = standard_scales()
-                        .find(|&r| r <= fitted * (1.0 + 1e-9))
-                        .ok_or_else(|| {
-                            Error::Option(format!(
-                                "the model is too large for any standard scale (1:{:.3e} fits)",
-                                1.0 / fitted
-                            ))
-                        })?;
-                    cam.scale = (standard * px_per_unit) as f32;
-                }
-                let mid = (lo + hi) * 0.5;
-                cam.center_px = Vec2::new(
-                    page_centre.x - mid.x * cam.scale,
-                    page_centre.y + mid.y * cam.scale,
-                );
-            }
-            Some(fov) => {
-                if !(fov > 0.5 && fov < 179.0) {
-                    return Err(Error::Option(format!(
-                        "fov {fov} must be between 0.5 and 179 degrees"
-                    )));
-                }
-                let fov = fov as f32;
-                cam.projection = Projection::Perspective { fov_deg: fov };
-                cam.scale = (page_h as f32 * 0.5) / (fov.to_radians() * 0.5).tan();
-                if options.eye.is_some() {
-                    cam.eye = target + dir_to_eye;
-                } else {
-                    // Bounding sphere (about the target) fits the smaller image half-extent.
-                    let r = radius();
-                    let half_px = page_centre.min_element() - margin;
-                    let alpha = (half_px / cam.scale).atan();
-                    cam.eye = target - forward * (r / alpha.sin());
-                }
-            }
+            Fit::Bounds | Fit::Standard(_) => self.fit_projected_bounds(f)?,
         }
+        Ok(())
+    }
+
+    /// Fits the projected bounds into the image minus the margin, centred; for
+    /// [`Fit::Standard`], at the largest standard scale that fits.
+    fn fit_projected_bounds(&mut self, f: &Framing) -> Result<()> {
+        let margin = f.options.margin as f32;
+        let page_centre = self.page_centre();
+        let along = |axis: Vec3| f.bounds.max_along(f.positions, self.target, axis);
+        let lo = -Vec2::new(along(-self.right), along(-self.true_up));
+        let hi = Vec2::new(along(self.right), along(self.true_up));
+        let extent = (hi - lo).max(Vec2::splat(f.diag * 1e-6));
+        let avail = page_centre * 2.0 - 2.0 * margin;
+        self.scale = (avail.x / extent.x).min(avail.y / extent.y);
+        if let Fit::Standard(px_per_unit) = f.options.fit {
+            // Drawing units per model unit, rounded down to a standard ratio.
+            let fitted = self.scale as f64 / px_per_unit;
+            let standard = standard_scales()
+                .find(|&r| r <= fitted * (1.0 + 1e-9))
+                .ok_or_else(|| {
+                    Error::Option(format!(
+                        "the model is too large for any standard scale (1:{:.3e} fits)",
+                        1.0 / fitted
+                    ))
+                })?;
+            self.scale = (standard * px_per_unit) as f32;
+        }
+        let mid = (lo + hi) * 0.5;
+        self.center_px = Vec2::new(
+            page_centre.x - mid.x * self.scale,
+            page_centre.y + mid.y * self.scale,
+        );
+        Ok(())
+    }
+
+    /// Makes the view a perspective one of `fov` degrees: the eye as given
+    /// (`dir_to_eye` from the target), or where the bounding sphere about the target
+    /// fits the smaller image half-extent.
+    fn aim_perspective(&mut self, f: &Framing, fov: f64, dir_to_eye: Vec3) -> Result<()> {
+        if !(fov > 0.5 && fov < 179.0) {
+            return Err(Error::Option(format!(
+                "fov {fov} must be between 0.5 and 179 degrees"
+            )));
+        }
+        let fov = fov as f32;
+        self.projection = Projection::Perspective { fov_deg: fov };
+        self.scale = (self.page.1 as f32 * 0.5) / (fov.to_radians() * 0.5).tan();
+        if f.options.eye.is_some() {
+            self.eye = self.target + dir_to_eye;
+        } else {
+            // Bounding sphere (about the target) fits the smaller image half-extent.
+            let r = f.radius(self.target);
+            let half_px = self.page_centre().min_element() - f.options.margin as f32;
+            let alpha = (half_px / self.scale).atan();
+            self.eye = self.target - self.forward * (r / alpha.sin());
+        }
+        Ok(())
+    }
+
+    /// Magnifies the framed view `options.zoom` times about the image centre, then
+    /// shifts it by `options.pan`.
+    fn zoom_and_pan(&mut self, options: &CameraOptions) {
         if options.zoom != 1.0 || options.pan != (0.0, 0.0) {
-            let c = page_centre;
+            let c = self.page_centre();
             let zoom = options.zoom as f32;
-            cam.scale *= zoom;
-            cam.center_px = c
-                + (cam.center_px - c) * zoom
+            self.scale *= zoom;
+            self.center_px = c
+                + (self.center_px - c) * zoom
                 + Vec2::new(options.pan.0 as f32, options.pan.1 as f32);
         }
-        Ok(cam)
     }
 
     /// View depth of a point: distance along `forward` from the eye.
@@ -659,6 +611,134 @@ impl Camera {
     pub fn is_perspective(&self) -> bool {
         matches!(self.projection, Projection::Perspective { .. })
     }
+}
+
+/// What framing a view reads besides the camera: the options, the points and their
+/// bounds, and the model's size.
+struct Framing<'a> {
+    options: &'a CameraOptions,
+    positions: &'a [Vec3],
+    bounds: &'a PointBounds,
+    /// The bounding-box diagonal (at least 1e-30).
+    diag: f32,
+}
+
+impl Framing<'_> {
+    /// The radius of the bounding sphere about `target`.
+    fn radius(&self, target: Vec3) -> f32 {
+        self.bounds
+            .max_distance(self.positions, target)
+            .max(0.0)
+            .max(self.diag * 1e-6)
+    }
+}
+
+/// Refuses a zoom that is not positive and a pan that is not finite.
+fn check_zoom_and_pan(options: &CameraOptions) -> Result<()> {
+    let zoom_ok = options.zoom.is_finite() && options.zoom > 0.0;
+    if !(zoom_ok && options.pan.0.is_finite() && options.pan.1.is_finite()) {
+        return Err(Error::Option(format!(
+            "zoom {} must be positive and pan {:?} finite",
+            options.zoom, options.pan
+        )));
+    }
+    Ok(())
+}
+
+/// The direction from `target` to the eye (given, or the preset's, turned by the
+/// orbit) and the up vector, in the frame centred on `center`.
+fn eye_direction(options: &CameraOptions, center: DVec3, target: Vec3) -> Result<(Vec3, Vec3)> {
+    let (preset_dir, preset_up) = options.view.direction_and_up();
+    let dir_to_eye = match options.eye {
+        Some(eye) => (eye - center).as_vec3() - target,
+        None => preset_dir.as_vec3(),
+    };
+    if dir_to_eye.length() <= 0.0 || !dir_to_eye.is_finite() {
+        return Err(Error::Option("the eye must differ from the target".into()));
+    }
+    let up = options
+        .up
+        .map(|u| u.as_vec3())
+        .unwrap_or(preset_up.as_vec3());
+    if !options.orbit_deg.is_finite() {
+        return Err(Error::Option(format!(
+            "orbit {} is not an angle",
+            options.orbit_deg
+        )));
+    }
+    let dir_to_eye = if options.orbit_deg != 0.0 && up.length() > 0.0 {
+        let turn =
+            glam::DQuat::from_axis_angle(up.as_dvec3().normalize(), options.orbit_deg.to_radians());
+        (turn * dir_to_eye.as_dvec3()).as_vec3()
+    } else {
+        dir_to_eye
+    };
+    Ok((dir_to_eye, up))
+}
+
+/// The view direction and the image's right and up axes (unit vectors) for an eye in
+/// `dir_to_eye` from the target and the up vector `up`.
+fn image_axes(dir_to_eye: Vec3, up: Vec3) -> (Vec3, Vec3, Vec3) {
+    let forward = (-dir_to_eye).normalize();
+    let mut right = forward.cross(up);
+    if right.length() < 1e-6 * up.length().max(1e-30) {
+        // Up is parallel to the view direction: pick the nearest axis that is not.
+        let alt = if forward.y.abs() < 0.9 {
+            Vec3::Y
+        } else {
+            -Vec3::Z
+        };
+        right = forward.cross(alt);
+    }
+    let right = right.normalize();
+    let true_up = right.cross(forward);
+    (forward, right, true_up)
+}
+
+/// The image size in pixels — given, a page, or the view's at a fixed scale — checked,
+/// with the margin, to leave room for a drawing.
+fn image_size(
+    options: &CameraOptions,
+    positions: &[Vec3],
+    bounds: &PointBounds,
+    target: Vec3,
+    right: Vec3,
+    true_up: Vec3,
+) -> Result<(f64, f64)> {
+    let (page_w, page_h) = match (options.fit, options.page) {
+        (Fit::ScaleToView(s), _) => {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(Error::Option(format!("scale {s} must be positive")));
+            }
+            let reach = |axis: Vec3| {
+                bounds
+                    .max_along(positions, target, axis)
+                    .max(bounds.max_along(positions, target, -axis))
+                    .max(0.0) as f64
+            };
+            let m = 2.0 * options.margin.max(0.0);
+            (
+                (2.0 * reach(right) * s + m).max(1.0),
+                (2.0 * reach(true_up) * s + m).max(1.0),
+            )
+        }
+        (_, Some(page)) => page,
+        (_, None) => (options.size.0 as f64, options.size.1 as f64),
+    };
+    let in_range = |x: f64| (1.0..=32768.0).contains(&x);
+    if !(in_range(page_w) && in_range(page_h)) {
+        return Err(Error::Option(format!(
+            "image size {page_w}x{page_h} px must be 1..=32768 on each side"
+        )));
+    }
+    if options.margin.is_nan() || options.margin < 0.0 || 2.0 * options.margin >= page_w.min(page_h)
+    {
+        return Err(Error::Option(format!(
+            "margin {} px leaves no room in a {page_w}x{page_h} px image",
+            options.margin
+        )));
+    }
+    Ok((page_w, page_h))
 }
 
 #[cfg(test)]
