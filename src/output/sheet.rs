@@ -159,97 +159,197 @@ fn mm(unit: Unit) -> f64 {
 pub fn layout(model: &Model, options: &SheetOptions, lines: &LineOptions) -> Result<Sheet> {
     let unit = options.unit;
     let k = mm(unit);
-    if options.views.is_empty() {
+    check_views(&options.views)?;
+    let grid = Grid::new(options);
+    let (col_half, row_half) = grid.half_extents(model)?;
+    let model_w: f64 = col_half.iter().map(|h| 2.0 * h).sum();
+    let model_h: f64 = row_half.iter().map(|h| 2.0 * h).sum();
+
+    let sp = Spacing::new(k);
+    let fixed_w = (grid.ncols - 1) as f64 * sp.gap + 2.0 * sp.pad;
+    let fixed_h = (grid.nrows - 1) as f64 * sp.gap + 2.0 * sp.pad + sp.label + sp.tb_h;
+    let (size, scale) = paper_and_scale(options, [model_w, model_h], [fixed_w, fixed_h], k)?;
+    let m = options.margin;
+    let frame = [m, m, size[0] - 2.0 * m, size[1] - 2.0 * m];
+    let tb_w = (180.0 * k).min(frame[2]);
+    let title_block = [
+        frame[0] + frame[2] - tb_w,
+        frame[1] + frame[3] - sp.tb_h,
+        tb_w,
+        sp.tb_h,
+    ];
+
+    let cells = Cells::new(&col_half, &row_half, scale, frame, &sp);
+    let views = draw_views(model, lines, &grid, &cells, unit, scale)?;
+    Ok(Sheet {
+        size,
+        unit,
+        scale,
+        angle: options.angle,
+        views,
+        frame,
+        title_block,
+        title: options.title.clone(),
+        date: options.date.clone(),
+    })
+}
+
+/// Refuses an empty list of views and a view listed twice.
+fn check_views(views: &[ViewPreset]) -> Result<()> {
+    if views.is_empty() {
         return Err(Error::Option("a sheet needs at least one view".into()));
     }
-    for (i, v) in options.views.iter().enumerate() {
-        if options.views[..i].contains(v) {
+    for (i, v) in views.iter().enumerate() {
+        if views[..i].contains(v) {
             return Err(Error::Option(format!(
                 "the view {} is listed twice",
                 v.name()
             )));
         }
     }
-    // Cells: the orthographic views where the projection puts them, the isometric one
-    // in the first free corner (top right, bottom right, top left, bottom left).
-    let mut cells: Vec<(i32, i32)> = Vec::new();
-    for v in &options.views {
-        if let Some(c) = v.cell(options.angle) {
-            cells.push(c);
+    Ok(())
+}
+
+/// The views in their cells (column right, row down, relative to the front view's), and
+/// the grid of columns and rows they span.
+struct Grid {
+    /// Each view and its cell, in the order asked for.
+    placed: Vec<(ViewPreset, (i32, i32))>,
+    /// The leftmost column.
+    c0: i32,
+    /// The top row.
+    r0: i32,
+    /// Columns spanned.
+    ncols: usize,
+    /// Rows spanned.
+    nrows: usize,
+}
+
+impl Grid {
+    /// Cells: the orthographic views where the projection puts them, the isometric one
+    /// in the first free corner (top right, bottom right, top left, bottom left).
+    fn new(options: &SheetOptions) -> Grid {
+        let mut cells: Vec<(i32, i32)> = Vec::new();
+        for v in &options.views {
+            if let Some(c) = v.cell(options.angle) {
+                cells.push(c);
+            }
+        }
+        if cells.is_empty() {
+            cells.push((0, 0));
+        }
+        let (c0, c1) = (
+            cells.iter().map(|c| c.0).min().unwrap(),
+            cells.iter().map(|c| c.0).max().unwrap(),
+        );
+        let (r0, r1) = (
+            cells.iter().map(|c| c.1).min().unwrap(),
+            cells.iter().map(|c| c.1).max().unwrap(),
+        );
+        let has_ortho = options
+            .views
+            .iter()
+            .any(|v| v.cell(options.angle).is_some());
+        let iso_cell = [(c1, r0), (c1, r1), (c0, r0), (c0, r1)]
+            .into_iter()
+            .find(|c| !has_ortho || !cells.contains(c))
+            .unwrap_or((c1 + 1, r0));
+        let placed: Vec<(ViewPreset, (i32, i32))> = options
+            .views
+            .iter()
+            .map(|&v| (v, v.cell(options.angle).unwrap_or(iso_cell)))
+            .collect();
+        let (c0, c1) = (
+            placed.iter().map(|p| p.1 .0).min().unwrap(),
+            placed.iter().map(|p| p.1 .0).max().unwrap(),
+        );
+        let (r0, r1) = (
+            placed.iter().map(|p| p.1 .1).min().unwrap(),
+            placed.iter().map(|p| p.1 .1).max().unwrap(),
+        );
+        let (ncols, nrows) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
+        Grid {
+            placed,
+            c0,
+            r0,
+            ncols,
+            nrows,
         }
     }
-    if cells.is_empty() {
-        cells.push((0, 0));
-    }
-    let (c0, c1) = (
-        cells.iter().map(|c| c.0).min().unwrap(),
-        cells.iter().map(|c| c.0).max().unwrap(),
-    );
-    let (r0, r1) = (
-        cells.iter().map(|c| c.1).min().unwrap(),
-        cells.iter().map(|c| c.1).max().unwrap(),
-    );
-    let has_ortho = options
-        .views
-        .iter()
-        .any(|v| v.cell(options.angle).is_some());
-    let iso_cell = [(c1, r0), (c1, r1), (c0, r0), (c0, r1)]
-        .into_iter()
-        .find(|c| !has_ortho || !cells.contains(c))
-        .unwrap_or((c1 + 1, r0));
-    let placed: Vec<(ViewPreset, (i32, i32))> = options
-        .views
-        .iter()
-        .map(|&v| (v, v.cell(options.angle).unwrap_or(iso_cell)))
-        .collect();
-    let (c0, c1) = (
-        placed.iter().map(|p| p.1 .0).min().unwrap(),
-        placed.iter().map(|p| p.1 .0).max().unwrap(),
-    );
-    let (r0, r1) = (
-        placed.iter().map(|p| p.1 .1).min().unwrap(),
-        placed.iter().map(|p| p.1 .1).max().unwrap(),
-    );
-    let (ncols, nrows) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
 
-    // Half-extents of each view about the target (model units); a column is as wide
-    // and a row as tall as its largest view.
-    let mut col_half = vec![0.0f64; ncols];
-    let mut row_half = vec![0.0f64; nrows];
-    let diag = model.mesh.diagonal.max(1e-30);
-    for &(v, (c, r)) in &placed {
-        let cam = model.camera(&CameraOptions {
-            view: v,
-            ..CameraOptions::default()
-        })?;
-        let reach = |axis: glam::Vec3| {
-            model
-                .mesh
-                .positions
-                .iter()
-                .map(|p| (*p - cam.target).dot(axis).abs() as f64)
-                .fold(diag * 1e-3, f64::max)
-        };
-        let (ci, ri) = ((c - c0) as usize, (r - r0) as usize);
-        col_half[ci] = col_half[ci].max(reach(cam.right));
-        row_half[ri] = row_half[ri].max(reach(cam.true_up));
+    /// The column and row index of cell `(c, r)`.
+    fn index(&self, (c, r): (i32, i32)) -> (usize, usize) {
+        ((c - self.c0) as usize, (r - self.r0) as usize)
     }
-    let model_w: f64 = col_half.iter().map(|h| 2.0 * h).sum();
-    let model_h: f64 = row_half.iter().map(|h| 2.0 * h).sum();
 
-    // Spacing, in the unit.
-    let gap = 15.0 * k; // between cells: room for a label
-    let pad = 8.0 * k; // inside the frame
-    let label = 8.0 * k; // below the lowest row
-    let tb_h = 24.0 * k;
-    let fixed_w = (ncols - 1) as f64 * gap + 2.0 * pad;
-    let fixed_h = (nrows - 1) as f64 * gap + 2.0 * pad + label + tb_h;
+    /// Half-extents of each view about the target (model units); a column is as wide
+    /// and a row as tall as its largest view.
+    fn half_extents(&self, model: &Model) -> Result<(Vec<f64>, Vec<f64>)> {
+        let mut col_half = vec![0.0f64; self.ncols];
+        let mut row_half = vec![0.0f64; self.nrows];
+        let diag = model.mesh.diagonal.max(1e-30);
+        for &(v, cell) in &self.placed {
+            let cam = model.camera(&CameraOptions {
+                view: v,
+                ..CameraOptions::default()
+            })?;
+            let reach = |axis: glam::Vec3| {
+                model
+                    .mesh
+                    .positions
+                    .iter()
+                    .map(|p| (*p - cam.target).dot(axis).abs() as f64)
+                    .fold(diag * 1e-3, f64::max)
+            };
+            let (ci, ri) = self.index(cell);
+            col_half[ci] = col_half[ci].max(reach(cam.right));
+            row_half[ri] = row_half[ri].max(reach(cam.true_up));
+        }
+        Ok((col_half, row_half))
+    }
+}
+
+/// The fixed spacing of a sheet, in its unit.
+struct Spacing {
+    /// Between cells: room for a label.
+    gap: f64,
+    /// Inside the frame.
+    pad: f64,
+    /// Below the lowest row.
+    label: f64,
+    /// The title block's height.
+    tb_h: f64,
+}
+
+impl Spacing {
+    /// The spacing for `k` units per millimetre.
+    fn new(k: f64) -> Spacing {
+        Spacing {
+            gap: 15.0 * k,
+            pad: 8.0 * k,
+            label: 8.0 * k,
+            tb_h: 24.0 * k,
+        }
+    }
+}
+
+/// The paper size and the scale: the paper asked for and the scale given (checked to
+/// fit) or the largest standard one that fits, or without paper, the paper the views
+/// need at the scale given. `model` is the views' extent in model units, `fixed` the
+/// spacing around them in the unit.
+fn paper_and_scale(
+    options: &SheetOptions,
+    model: [f64; 2],
+    fixed: [f64; 2],
+    k: f64,
+) -> Result<([f64; 2], f64)> {
+    let ([model_w, model_h], [fixed_w, fixed_h]) = (model, fixed);
     let m = options.margin;
     if !(m.is_finite() && m >= 0.0) {
         return Err(Error::Option(format!("margin {m} must be 0 or more")));
     }
     let scale_ok = |s: f64| s.is_finite() && s > 0.0;
-    let (size, scale) = match (options.paper, options.scale) {
+    Ok(match (options.paper, options.scale) {
         (Some((w, h)), scale) => {
             if !(w > 2.0 * m && h > 2.0 * m && w.is_finite() && h.is_finite()) {
                 return Err(Error::Option(format!(
@@ -287,61 +387,83 @@ pub fn layout(model: &Model, options: &SheetOptions, lines: &LineOptions) -> Res
                 "a sheet without paper needs a positive scale, not {s:?}"
             )))
         }
-    };
-    let frame = [m, m, size[0] - 2.0 * m, size[1] - 2.0 * m];
-    let tb_w = (180.0 * k).min(frame[2]);
-    let title_block = [
-        frame[0] + frame[2] - tb_w,
-        frame[1] + frame[3] - tb_h,
-        tb_w,
-        tb_h,
-    ];
+    })
+}
 
-    // The grid, centred in the frame above the title block.
-    let col_w: Vec<f64> = col_half.iter().map(|h| 2.0 * h * scale).collect();
-    let row_h: Vec<f64> = row_half.iter().map(|h| 2.0 * h * scale).collect();
-    let grid_w = col_w.iter().sum::<f64>() + (ncols - 1) as f64 * gap;
-    let grid_h = row_h.iter().sum::<f64>() + (nrows - 1) as f64 * gap;
-    let x0 = frame[0] + (frame[2] - grid_w) / 2.0;
-    let y0 = frame[1] + pad + ((frame[3] - tb_h - 2.0 * pad - label) - grid_h).max(0.0) / 2.0;
-    let col_x: Vec<f64> = (0..ncols)
-        .map(|c| x0 + col_w[..c].iter().sum::<f64>() + c as f64 * gap)
-        .collect();
-    let row_y: Vec<f64> = (0..nrows)
-        .map(|r| y0 + row_h[..r].iter().sum::<f64>() + r as f64 * gap)
-        .collect();
+/// The cells' sizes and top-left corners on the sheet, in its unit: the grid centred in
+/// the frame above the title block.
+struct Cells {
+    /// Width of each column.
+    col_w: Vec<f64>,
+    /// Height of each row.
+    row_h: Vec<f64>,
+    /// Left edge of each column.
+    col_x: Vec<f64>,
+    /// Top edge of each row.
+    row_y: Vec<f64>,
+}
 
+impl Cells {
+    /// The cells of columns and rows `col_half` and `row_half` (model units) wide and
+    /// tall at `scale`, in `frame`.
+    fn new(col_half: &[f64], row_half: &[f64], scale: f64, frame: [f64; 4], sp: &Spacing) -> Cells {
+        let (ncols, nrows) = (col_half.len(), row_half.len());
+        let Spacing {
+            gap,
+            pad,
+            label,
+            tb_h,
+        } = *sp;
+        let col_w: Vec<f64> = col_half.iter().map(|h| 2.0 * h * scale).collect();
+        let row_h: Vec<f64> = row_half.iter().map(|h| 2.0 * h * scale).collect();
+        let grid_w = col_w.iter().sum::<f64>() + (ncols - 1) as f64 * gap;
+        let grid_h = row_h.iter().sum::<f64>() + (nrows - 1) as f64 * gap;
+        let x0 = frame[0] + (frame[2] - grid_w) / 2.0;
+        let y0 = frame[1] + pad + ((frame[3] - tb_h - 2.0 * pad - label) - grid_h).max(0.0) / 2.0;
+        let col_x: Vec<f64> = (0..ncols)
+            .map(|c| x0 + col_w[..c].iter().sum::<f64>() + c as f64 * gap)
+            .collect();
+        let row_y: Vec<f64> = (0..nrows)
+            .map(|r| y0 + row_h[..r].iter().sum::<f64>() + r as f64 * gap)
+            .collect();
+        Cells {
+            col_w,
+            row_h,
+            col_x,
+            row_y,
+        }
+    }
+}
+
+/// Each view of `grid` drawn as [`Model::draw`] draws it at `scale`, in its cell.
+fn draw_views(
+    model: &Model,
+    lines: &LineOptions,
+    grid: &Grid,
+    cells: &Cells,
+    unit: Unit,
+    scale: f64,
+) -> Result<Vec<SheetView>> {
     let px = unit.px();
-    let views = placed
+    grid.placed
         .iter()
-        .map(|&(v, (c, r))| {
-            let (ci, ri) = ((c - c0) as usize, (r - r0) as usize);
+        .map(|&(v, cell)| {
+            let (ci, ri) = grid.index(cell);
             let camera = CameraOptions {
                 view: v,
                 unit,
                 fit: Fit::Scale(scale * px),
-                page: Some((col_w[ci] * px, row_h[ri] * px)),
+                page: Some((cells.col_w[ci] * px, cells.row_h[ri] * px)),
                 margin: 0.0,
                 ..CameraOptions::default()
             };
             Ok(SheetView {
                 view: v,
-                origin: [col_x[ci], row_y[ri]],
+                origin: [cells.col_x[ci], cells.row_y[ri]],
                 drawing: model.draw(&camera, lines)?,
             })
         })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Sheet {
-        size,
-        unit,
-        scale,
-        angle: options.angle,
-        views,
-        frame,
-        title_block,
-        title: options.title.clone(),
-        date: options.date.clone(),
-    })
+        .collect::<Result<Vec<_>>>()
 }
 
 /// A drawn item of a sheet other than the views: a stroked line or circle, or text.
