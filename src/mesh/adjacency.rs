@@ -250,32 +250,45 @@ impl Topology {
 
     /// Makes the winding consistent per component (see the module docs).
     fn orient(&mut self, positions: &[Vec3], same_winding: &[bool]) {
-        let nt = self.triangles.len();
-        // Components and relative windings from a union–find over the manifold edges,
-        // in edge order: each face keeps its parent and whether its winding differs
-        // from the parent's (the top bit). The root of a component is its smallest
-        // face, the seed a walk from face 0 up would start it from.
-        const FLIP: u32 = 1 << 31;
-        let mut parent: Vec<u32> = (0..nt as u32).collect();
-        // The root of `f` and whether `f`'s winding differs from the root's.
-        fn find(parent: &mut [u32], f: u32) -> (u32, bool) {
-            let mut x = f;
-            let mut flip = false;
-            while parent[x as usize] & !FLIP != x {
-                flip ^= parent[x as usize] & FLIP != 0;
-                x = parent[x as usize] & !FLIP;
-            }
-            let root = x;
-            // Point the path straight at the root, each with its own parity.
-            let (mut x, mut rest) = (f, flip);
-            while x != root {
-                let p = parent[x as usize];
-                parent[x as usize] = root | if rest { FLIP } else { 0 };
-                rest ^= p & FLIP != 0;
-                x = p & !FLIP;
-            }
-            (root, flip)
+        let (mut parent, conflicting) = self.join_faces(same_winding);
+        let (mut flip, component, mut closed) = self.label_components(&mut parent);
+        drop(parent);
+        // A component with a winding conflict (a Möbius strip, faces glued the wrong
+        // way round) has no consistent winding: the walk from its smallest face
+        // decides it and names the edges where it fails, as it always has.
+        let mut unorientable = vec![false; closed.len()];
+        for f in conflicting {
+            unorientable[component[f as usize] as usize] = true;
         }
+        let conflict_edges = self.walk_unorientable(
+            same_winding,
+            &component,
+            &unorientable,
+            &mut flip,
+            &mut closed,
+        );
+        let turn = self.turns(positions, &component, &closed, &flip);
+        for (f, fl) in flip.iter_mut().enumerate() {
+            *fl ^= turn[component[f] as usize];
+        }
+        self.apply_flips(&flip);
+        for e in conflict_edges {
+            self.edges[e as usize].topology = EdgeTopology::Inconsistent;
+        }
+        self.reoriented_triangles = flip.iter().filter(|&&f| f).count();
+        self.unorientable_components = unorientable.iter().filter(|&&u| u).count();
+        self.component = component;
+        self.component_closed = closed;
+    }
+
+    /// Components and relative windings from a union–find over the manifold edges, in
+    /// edge order: each face keeps its parent and whether its winding differs from the
+    /// parent's (the top bit, [`FLIP`]). The root of a component is its smallest face,
+    /// the seed a walk from face 0 up would start it from. Also a face of each manifold
+    /// edge whose two faces' windings, already related, disagree with it.
+    fn join_faces(&self, same_winding: &[bool]) -> (Vec<u32>, Vec<u32>) {
+        let nt = self.triangles.len();
+        let mut parent: Vec<u32> = (0..nt as u32).collect();
         let mut conflicting = Vec::new();
         for (e, edge) in self.edges.iter().enumerate() {
             if edge.topology != EdgeTopology::Manifold {
@@ -295,11 +308,19 @@ impl Topology {
                 parent[hi as usize] = lo | if pf ^ pg ^ want { FLIP } else { 0 };
             }
         }
+        (parent, conflicting)
+    }
+
+    /// Per face, from the union–find `parent`: whether its winding differs from its
+    /// component's root's, and its component (numbered in the order of their roots);
+    /// per component, whether it is closed (no face has a non-manifold edge).
+    fn label_components(&self, parent: &mut [u32]) -> (Vec<bool>, Vec<u32>, Vec<bool>) {
+        let nt = self.triangles.len();
         let mut flip = vec![false; nt];
         let mut component = vec![u32::MAX; nt];
         let mut closed: Vec<bool> = Vec::new();
         for f in 0..nt as u32 {
-            let (root, p) = find(&mut parent, f);
+            let (root, p) = find(parent, f);
             flip[f as usize] = p;
             if root == f {
                 component[f as usize] = closed.len() as u32;
@@ -315,14 +336,21 @@ impl Topology {
                 closed[c] = false;
             }
         }
-        drop(parent);
-        // A component with a winding conflict (a Möbius strip, faces glued the wrong
-        // way round) has no consistent winding: the walk from its smallest face
-        // decides it and names the edges where it fails, as it always has.
-        let mut unorientable = vec![false; closed.len()];
-        for f in conflicting {
-            unorientable[component[f as usize] as usize] = true;
-        }
+        (flip, component, closed)
+    }
+
+    /// Re-decides the windings of the `unorientable` components by a walk across
+    /// manifold edges from each one's smallest face, marks them open, and returns the
+    /// edges where the walk meets a face wound the other way.
+    fn walk_unorientable(
+        &self,
+        same_winding: &[bool],
+        component: &[u32],
+        unorientable: &[bool],
+        flip: &mut [bool],
+        closed: &mut [bool],
+    ) -> Vec<u32> {
+        let nt = self.triangles.len();
         let mut conflict_edges = Vec::new();
         let mut members: Vec<Vec<u32>> = vec![Vec::new(); closed.len()];
         let mut queue = Vec::new();
@@ -361,11 +389,21 @@ impl Topology {
             }
             closed[c] = false;
         }
-        drop(visited);
-        // Choose each component's overall orientation: outward for a closed one (its
-        // signed volume positive), the majority's winding for an open one. The walk
-        // summed the volume in the order it met the faces; face order differs from it
-        // only in rounding.
+        conflict_edges
+    }
+
+    /// Whether each component must be turned over as a whole: outward for a closed one
+    /// (its signed volume positive), the majority's winding for an open one. The walk
+    /// summed the volume in the order it met the faces; face order differs from it
+    /// only in rounding.
+    fn turns(
+        &self,
+        positions: &[Vec3],
+        component: &[u32],
+        closed: &[bool],
+        flip: &[bool],
+    ) -> Vec<bool> {
+        let nt = self.triangles.len();
         let mut volume = vec![0.0f64; closed.len()];
         let mut flipped = vec![0usize; closed.len()];
         let mut size = vec![0usize; closed.len()];
@@ -379,7 +417,7 @@ impl Topology {
                 volume[c] += if flip[f] { -v } else { v };
             }
         }
-        let turn: Vec<bool> = (0..closed.len())
+        (0..closed.len())
             .map(|c| {
                 if closed[c] {
                     volume[c] < 0.0
@@ -387,10 +425,11 @@ impl Topology {
                     flipped[c] * 2 > size[c]
                 }
             })
-            .collect();
-        for (f, fl) in flip.iter_mut().enumerate() {
-            *fl ^= turn[component[f] as usize];
-        }
+            .collect()
+    }
+
+    /// Reverses the triangles marked in `flip`, and their edge lists with them.
+    fn apply_flips(&mut self, flip: &[bool]) {
         for (t, tri) in self.triangles.iter_mut().enumerate() {
             if flip[t] {
                 tri.swap(1, 2);
@@ -399,14 +438,31 @@ impl Topology {
                 *fe = [fe[2], fe[1], fe[0]];
             }
         }
-        for e in conflict_edges {
-            self.edges[e as usize].topology = EdgeTopology::Inconsistent;
-        }
-        self.reoriented_triangles = flip.iter().filter(|&&f| f).count();
-        self.unorientable_components = unorientable.iter().filter(|&&u| u).count();
-        self.component = component;
-        self.component_closed = closed;
     }
+}
+
+/// The top bit of a face's union–find parent in [`Topology::join_faces`]: its winding
+/// differs from its parent's.
+const FLIP: u32 = 1 << 31;
+
+/// The root of `f` and whether `f`'s winding differs from the root's.
+fn find(parent: &mut [u32], f: u32) -> (u32, bool) {
+    let mut x = f;
+    let mut flip = false;
+    while parent[x as usize] & !FLIP != x {
+        flip ^= parent[x as usize] & FLIP != 0;
+        x = parent[x as usize] & !FLIP;
+    }
+    let root = x;
+    // Point the path straight at the root, each with its own parity.
+    let (mut x, mut rest) = (f, flip);
+    while x != root {
+        let p = parent[x as usize];
+        parent[x as usize] = root | if rest { FLIP } else { 0 };
+        rest ^= p & FLIP != 0;
+        x = p & !FLIP;
+    }
+    (root, flip)
 }
 
 /// Number of edges with exactly one face, counted over `triangles` as given (vertices
