@@ -352,7 +352,6 @@ impl Topology {
     ) -> Vec<u32> {
         let nt = self.triangles.len();
         let mut conflict_edges = Vec::new();
-        let mut members: Vec<Vec<u32>> = vec![Vec::new(); closed.len()];
         let mut queue = Vec::new();
         let mut visited = vec![false; nt];
         for seed in 0..nt {
@@ -365,7 +364,6 @@ impl Topology {
             queue.clear();
             queue.push(seed as u32);
             while let Some(f) = queue.pop() {
-                members[c].push(f);
                 for side in 0..3 {
                     let e = self.face_edges[f as usize][side];
                     let edge = self.edges[e as usize];
