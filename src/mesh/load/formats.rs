@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use glam::DVec3;
+use glam::{DMat4, DVec3};
 
 use super::{Mesh, NO_MATERIAL};
 use crate::error::{Error, Result};
@@ -227,10 +227,25 @@ pub fn parse_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
 /// never happens).
 pub const GLTF_PANIC: &str = "the glTF reader failed on this file (an internal error)";
 
+/// [`parse_gltf`] without the guard: the file checked where the `gltf` crate trusts it,
+/// its buffers read, then its default scene.
 fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
-    use glam::DMat4;
     let invalid = |e: gltf::Error| parse_error(path, format!("not a valid glTF file: {e}"));
-    // The crate subtracts the header's size from the GLB's declared length unchecked.
+    check_glb_header(path, bytes)?;
+    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    let blob = raw.blob;
+    let root = raw.document.into_json();
+    check_position_accessors(path, &root)?;
+    let doc = gltf::Document::from_json(root).map_err(invalid)?;
+    let buffers = read_buffers(path, &doc, blob)?;
+    check_views(path, &doc)?;
+    check_accessors(path, &doc)?;
+    read_scene(path, &doc, &buffers)
+}
+
+/// Refuses a GLB whose header is cut short: the crate subtracts the header's size from
+/// the GLB's declared length unchecked.
+fn check_glb_header(path: &Path, bytes: &[u8]) -> Result<()> {
     if bytes.starts_with(b"glTF")
         && (bytes.len() < 12 || u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) < 12)
     {
@@ -239,11 +254,12 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
             "not a valid glTF file: the GLB header is cut short".into(),
         ));
     }
-    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
-    let blob = raw.blob;
-    let root = raw.document.into_json();
-    // The crate's validation indexes the accessors with each POSITION attribute
-    // unchecked: check those first.
+    Ok(())
+}
+
+/// Refuses a POSITION attribute naming an accessor that does not exist: the crate's
+/// validation indexes the accessors with it unchecked.
+fn check_position_accessors(path: &Path, root: &gltf::json::Root) -> Result<()> {
     use gltf::json::validation::Checked;
     for (m, mesh) in root.meshes.iter().enumerate() {
         for p in &mesh.primitives {
@@ -258,10 +274,17 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
             }
         }
     }
-    let doc = gltf::Document::from_json(root).map_err(invalid)?;
-    let mut blob = blob;
+    Ok(())
+}
+
+/// The buffers: the GLB's own (`blob`), data URIs, or files beside this one; each at
+/// least as long as it declares.
+fn read_buffers(
+    path: &Path,
+    doc: &gltf::Document,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<Vec<u8>>> {
     let dir = path.parent().unwrap_or(Path::new(""));
-    // Buffers: GLB's own, data URIs, or files beside this one.
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in doc.buffers() {
         let data = match b.source() {
@@ -300,6 +323,11 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
         }
         buffers.push(data);
     }
+    Ok(buffers)
+}
+
+/// Refuses a buffer view that runs past its buffer.
+fn check_views(path: &Path, doc: &gltf::Document) -> Result<()> {
     for v in doc.views() {
         let end = v.offset().checked_add(v.length());
         if end.is_none_or(|end| end > v.buffer().length()) {
@@ -309,6 +337,12 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
             ));
         }
     }
+    Ok(())
+}
+
+/// Refuses an accessor the crate's readers would read out of bounds: sparse, without a
+/// buffer view, with overlapping elements, or running past its view.
+fn check_accessors(path: &Path, doc: &gltf::Document) -> Result<()> {
     for a in doc.accessors() {
         // An accessor without a view is zeros, as many as it says: a few bytes could ask
         // for gigabytes. Sparse ones are rare in meshes; both are refused.
@@ -349,7 +383,12 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
             ));
         }
     }
+    Ok(())
+}
 
+/// The materials, then every mesh instance of the scene's node hierarchy, depth first
+/// in document order, each with its node's world transform.
+fn read_scene(path: &Path, doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<Mesh> {
     let mut mesh = Mesh::default();
     for m in doc.materials() {
         let i = m.index().unwrap_or(0);
@@ -360,22 +399,8 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
         let [r, g, b, _] = m.pbr_metallic_roughness().base_color_factor();
         mesh.material_colors.push(Some([r, g, b]));
     }
-    // The nodes to draw: the default scene's, else the first scene's, else every node
-    // that is nobody's child.
-    let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
-        Some(scene) => scene.nodes().collect(),
-        None => {
-            let children: std::collections::HashSet<usize> = doc
-                .nodes()
-                .flat_map(|n| n.children().map(|c| c.index()))
-                .collect();
-            doc.nodes()
-                .filter(|n| !children.contains(&n.index()))
-                .collect()
-        }
-    };
     // Depth first in document order (the stack pops the last pushed).
-    let mut stack: Vec<(gltf::Node, DMat4, usize)> = roots
+    let mut stack: Vec<(gltf::Node, DMat4, usize)> = scene_roots(doc)
         .into_iter()
         .rev()
         .map(|n| (n, DMat4::IDENTITY, 0))
@@ -398,103 +423,164 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
             .name()
             .or(node.name())
             .map_or_else(|| format!("mesh{}", m.index()), str::to_owned);
-        let several = m.primitives().len() > 1;
-        let flip = world.determinant() < 0.0;
+        let instance = Instance {
+            name,
+            several: m.primitives().len() > 1,
+            world,
+            flip: world.determinant() < 0.0,
+        };
         for (k, prim) in m.primitives().enumerate() {
-            use gltf::mesh::Mode;
-            let mode = prim.mode();
-            if !matches!(
-                mode,
-                Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-            ) {
-                continue;
-            }
-            // The types the readers below assume.
-            use gltf::accessor::{DataType, Dimensions};
-            let positions_ok = prim.get(&gltf::Semantic::Positions).is_some_and(|a| {
-                a.data_type() == DataType::F32 && a.dimensions() == Dimensions::Vec3
-            });
-            let indices_ok = prim.indices().is_none_or(|a| {
-                matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
-                    && a.dimensions() == Dimensions::Scalar
-            });
-            // Nothing to draw (and the crate's readers assume at least one element).
-            let empty = |a: Option<gltf::Accessor>| a.is_some_and(|a| a.count() == 0);
-            if empty(prim.get(&gltf::Semantic::Positions)) || empty(prim.indices()) {
-                continue;
-            }
-            if !(positions_ok && indices_ok) {
-                return Err(parse_error(
-                    path,
-                    format!("mesh {name} primitive {k}: positions must be float VEC3 and indices unsigned integers"),
-                ));
-            }
-            let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-            let Some(positions) = reader.read_positions() else {
-                return Err(parse_error(
-                    path,
-                    format!("mesh {name} primitive {k} has no positions"),
-                ));
-            };
-            let base = mesh.positions.len() as u32;
-            let mut count = 0u32;
-            for p in positions {
-                let q = world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
-                if !q.is_finite() {
-                    return Err(parse_error(
-                        path,
-                        format!("mesh {name} has a non-finite vertex"),
-                    ));
-                }
-                mesh.positions.push(q);
-                count += 1;
-            }
-            let indices: Vec<u32> = match reader.read_indices() {
-                Some(ix) => ix.into_u32().collect(),
-                None => (0..count).collect(),
-            };
-            if let Some(bad) = indices.iter().find(|&&i| i >= count) {
-                return Err(parse_error(
-                    path,
-                    format!("mesh {name} refers to vertex {bad}, but has {count}"),
-                ));
-            }
-            let object = mesh.objects.len() as u32;
-            mesh.objects.push(if several {
-                format!("{name}.{k}")
-            } else {
-                name.clone()
-            });
-            let material = prim.material().index().map_or(NO_MATERIAL, |i| i as u32);
-            let n = indices.len();
-            let mut push = |t: [u32; 3]| {
-                let t = if flip { [t[0], t[2], t[1]] } else { t };
-                mesh.push_triangle(t.map(|i| base + i), object, material);
-            };
-            match mode {
-                Mode::Triangles => {
-                    for t in indices.chunks_exact(3) {
-                        push([t[0], t[1], t[2]]);
-                    }
-                }
-                Mode::TriangleStrip => {
-                    for i in 2..n {
-                        if i % 2 == 0 {
-                            push([indices[i - 2], indices[i - 1], indices[i]]);
-                        } else {
-                            push([indices[i - 1], indices[i - 2], indices[i]]);
-                        }
-                    }
-                }
-                _ => {
-                    for i in 2..n {
-                        push([indices[0], indices[i - 1], indices[i]]);
-                    }
-                }
-            }
+            read_primitive(path, &instance, k, prim, buffers, &mut mesh)?;
         }
     }
     Ok(mesh)
+}
+
+/// The nodes to draw: the default scene's, else the first scene's, else every node
+/// that is nobody's child.
+fn scene_roots(doc: &gltf::Document) -> Vec<gltf::Node<'_>> {
+    match doc.default_scene().or_else(|| doc.scenes().next()) {
+        Some(scene) => scene.nodes().collect(),
+        None => {
+            let children: std::collections::HashSet<usize> = doc
+                .nodes()
+                .flat_map(|n| n.children().map(|c| c.index()))
+                .collect();
+            doc.nodes()
+                .filter(|n| !children.contains(&n.index()))
+                .collect()
+        }
+    }
+}
+
+/// A mesh placed by a node.
+struct Instance {
+    /// The mesh's name, else its node's, else `mesh{index}`.
+    name: String,
+    /// Whether the mesh has more than one primitive (each object is then `name.k`).
+    several: bool,
+    /// The node's world transform.
+    world: DMat4,
+    /// Whether the transform mirrors, so that the winding must be reversed to stay
+    /// outward.
+    flip: bool,
+}
+
+/// Appends primitive `k` of `instance` to `mesh` as an object: its vertices
+/// transformed, its triangles (of a list, a strip or a fan) with its material. Points
+/// and lines, and primitives with nothing to draw, are left out.
+fn read_primitive(
+    path: &Path,
+    instance: &Instance,
+    k: usize,
+    prim: gltf::Primitive,
+    buffers: &[Vec<u8>],
+    mesh: &mut Mesh,
+) -> Result<()> {
+    use gltf::mesh::Mode;
+    let Instance {
+        name,
+        several,
+        world,
+        flip,
+    } = instance;
+    let mode = prim.mode();
+    if !matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    ) {
+        return Ok(());
+    }
+    // The types the readers below assume.
+    use gltf::accessor::{DataType, Dimensions};
+    let positions_ok = prim
+        .get(&gltf::Semantic::Positions)
+        .is_some_and(|a| a.data_type() == DataType::F32 && a.dimensions() == Dimensions::Vec3);
+    let indices_ok = prim.indices().is_none_or(|a| {
+        matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+            && a.dimensions() == Dimensions::Scalar
+    });
+    // Nothing to draw (and the crate's readers assume at least one element).
+    let empty = |a: Option<gltf::Accessor>| a.is_some_and(|a| a.count() == 0);
+    if empty(prim.get(&gltf::Semantic::Positions)) || empty(prim.indices()) {
+        return Ok(());
+    }
+    if !(positions_ok && indices_ok) {
+        return Err(parse_error(
+            path,
+            format!("mesh {name} primitive {k}: positions must be float VEC3 and indices unsigned integers"),
+        ));
+    }
+    let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let Some(positions) = reader.read_positions() else {
+        return Err(parse_error(
+            path,
+            format!("mesh {name} primitive {k} has no positions"),
+        ));
+    };
+    let base = mesh.positions.len() as u32;
+    let mut count = 0u32;
+    for p in positions {
+        let q = world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+        if !q.is_finite() {
+            return Err(parse_error(
+                path,
+                format!("mesh {name} has a non-finite vertex"),
+            ));
+        }
+        mesh.positions.push(q);
+        count += 1;
+    }
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(ix) => ix.into_u32().collect(),
+        None => (0..count).collect(),
+    };
+    if let Some(bad) = indices.iter().find(|&&i| i >= count) {
+        return Err(parse_error(
+            path,
+            format!("mesh {name} refers to vertex {bad}, but has {count}"),
+        ));
+    }
+    let object = mesh.objects.len() as u32;
+    mesh.objects.push(if *several {
+        format!("{name}.{k}")
+    } else {
+        name.clone()
+    });
+    let material = prim.material().index().map_or(NO_MATERIAL, |i| i as u32);
+    for_each_triangle(mode, &indices, |t| {
+        let t = if *flip { [t[0], t[2], t[1]] } else { t };
+        mesh.push_triangle(t.map(|i| base + i), object, material);
+    });
+    Ok(())
+}
+
+/// Each triangle of `indices` read as `mode` (a list, a strip or a fan), in order, to
+/// `push`.
+fn for_each_triangle(mode: gltf::mesh::Mode, indices: &[u32], mut push: impl FnMut([u32; 3])) {
+    use gltf::mesh::Mode;
+    let n = indices.len();
+    match mode {
+        Mode::Triangles => {
+            for t in indices.chunks_exact(3) {
+                push([t[0], t[1], t[2]]);
+            }
+        }
+        Mode::TriangleStrip => {
+            for i in 2..n {
+                if i % 2 == 0 {
+                    push([indices[i - 2], indices[i - 1], indices[i]]);
+                } else {
+                    push([indices[i - 1], indices[i - 2], indices[i]]);
+                }
+            }
+        }
+        _ => {
+            for i in 2..n {
+                push([indices[0], indices[i - 1], indices[i]]);
+            }
+        }
+    }
 }
 
 /// `%20` and friends in a relative URI.
