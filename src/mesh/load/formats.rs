@@ -6,7 +6,7 @@ use std::path::Path;
 
 use glam::{DMat4, DVec3};
 
-use super::{Mesh, NO_MATERIAL};
+use super::soup::{Mesh, NO_MATERIAL};
 use crate::error::{Error, Result};
 
 /// A mesh file format.
