@@ -312,8 +312,9 @@ fn resolve(
     }
 }
 
-/// Module → the modules it imports from (itself, its ancestors' facades and the crate
-/// root left out).
+/// Module → the modules it imports from (itself left out, and the crate root: `lib.rs`
+/// re-exports every stage, nothing imports through it). A child's import from its
+/// parent's `mod.rs` counts like any other.
 fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
     let modules = library_modules();
     let mut graph = BTreeMap::new();
