@@ -48,6 +48,9 @@
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// The crate docs link to each stage by its folder path (`mesh::load`) on purpose: the
+// root's hidden re-exports of the old flat paths also resolve, and they are to go.
+#![allow(rustdoc::redundant_explicit_links)]
 
 // The stages in the order the data flows: each module imports only from those above it
 // (`tests/architecture.rs` checks it).

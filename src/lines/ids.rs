@@ -40,7 +40,7 @@ pub const SMOOTH_NEAR_EDGES: f32 = 4.0;
 /// Where a line of a view comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LineSource {
-    /// A mesh edge (its id in the [`Topology`]).
+    /// A mesh edge (its id in the [`Topology`](crate::mesh::adjacency::Topology)).
     Edge(u32),
     /// An intersection segment (its index in [`IntersectionLines::lines`]).
     Intersection(u32),

@@ -311,7 +311,7 @@ impl MeshBvh {
     /// `[tmin, tmax]`: `Some(true)` for one clearly inside its triangle and clearly
     /// between the ray's ends, `Some(false)` for none and no doubt, `None` for none but
     /// a doubtful one: a hit within `margin` of either end of the ray, within twice
-    /// [`RAY_BARY_EPS`](RAY_BARY_EPS) of a triangle's sides (where a ray through a shared edge meets
+    /// [`RAY_BARY_EPS`] of a triangle's sides (where a ray through a shared edge meets
     /// both triangles, or slips between them), or a face the ray grazes (seen within
     /// 1e-4 of edge-on) near it. `Some(false)`: the ray of [`MeshBvh::misses`] from
     /// `tmin + margin` misses too; `Some(true)`: it hits.

@@ -94,9 +94,9 @@ pub struct Visibility {
 /// built it (with [`occlusion_buffer`]); otherwise it is built here as
 /// `options.occlusion` says.
 ///
-/// The steps, in order: the contours projected ([`segments`]), every candidate split
-/// where its visibility can change ([`split`]), the parts that meet where nothing changes
-/// joined ([`links`]), one ray per group or per web of counted groups, and the pieces.
+/// The steps, in order: the contours projected (`segments`), every candidate split
+/// where its visibility can change (`split`), the parts that meet where nothing changes
+/// joined (`links`), one ray per group or per web of counted groups, and the pieces.
 pub fn resolve(
     lines: &Lines,
     camera: &Camera,
