@@ -36,6 +36,19 @@ pub enum Error {
         /// Why: no faces at all, or only degenerate ones.
         message: String,
     },
+    /// The file holds more triangles than the caller's budget
+    /// ([`LoadOptions::max_triangles`](crate::mesh::load::LoadOptions)).
+    #[error("{}: {}{triangles} triangles, over the budget of {max} (--max-triangles)", path.display(), if *at_least { "at least " } else { "" })]
+    TooManyTriangles {
+        /// The file.
+        path: PathBuf,
+        /// Its triangles, as far as they were counted.
+        triangles: u64,
+        /// Whether it may hold more (the count came from a header or a partial pass).
+        at_least: bool,
+        /// The budget.
+        max: u64,
+    },
     /// An option value is out of range (for example a negative weld tolerance).
     #[error("invalid option: {0}")]
     Option(String),

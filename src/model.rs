@@ -19,7 +19,7 @@ use crate::lines::scene::{MeshCaches, Scene};
 use crate::lines::visibility::{occlusion_buffer, resolve, Occlusion, VisibilityOptions};
 use crate::mesh::adjacency::{Topology, VertexFaces};
 use crate::mesh::bvh::MeshBvh;
-use crate::mesh::load::{load_mesh_with_progress, Mesh};
+use crate::mesh::load::{load_mesh_with, LoadOptions, Mesh};
 use crate::mesh::weld::{weld, WeldOptions, WeldedMesh};
 use crate::util::ms;
 
@@ -136,8 +136,38 @@ impl Model {
         progress: &std::sync::atomic::AtomicU64,
         on_welded: impl FnOnce(&WeldedMesh),
     ) -> Result<Model> {
+        let load = LoadOptions::default();
+        Model::load_with_progress(path, &load, weld_options, progress, on_welded)
+    }
+
+    /// Loads and preprocesses a mesh file under the rules of `load_options` (what files it
+    /// may refer to, how many triangles it may hold: see [`LoadOptions`]).
+    pub fn load(
+        path: &Path,
+        load_options: &LoadOptions,
+        weld_options: &WeldOptions,
+    ) -> Result<Model> {
+        Model::load_with_progress(
+            path,
+            load_options,
+            weld_options,
+            &Default::default(),
+            |_| {},
+        )
+    }
+
+    /// [`Model::load`], adding to `progress` the bytes of the file parsed so far and
+    /// calling `on_welded` with the welded mesh before the edge table and the BVH are
+    /// built.
+    pub fn load_with_progress(
+        path: &Path,
+        load_options: &LoadOptions,
+        weld_options: &WeldOptions,
+        progress: &std::sync::atomic::AtomicU64,
+        on_welded: impl FnOnce(&WeldedMesh),
+    ) -> Result<Model> {
         let t = Instant::now();
-        let mesh = load_mesh_with_progress(path, progress)?;
+        let mesh = load_mesh_with(path, load_options, progress)?;
         let load = ms(t.elapsed());
         let t = Instant::now();
         let welded = weld(&mesh, weld_options)?;

@@ -6,6 +6,8 @@ use std::path::Path;
 
 use glam::{DMat4, DVec3};
 
+use super::options::LoadOptions;
+use super::refs::resolve_reference;
 use super::soup::{Mesh, NO_MATERIAL};
 use crate::error::{Error, Result};
 
@@ -88,6 +90,16 @@ fn parse_error(path: &Path, message: String) -> Error {
 /// Reads an STL file (binary or ASCII). Every facet is a triangle of one object named
 /// after the file; the vertices `stl_io` shares exactly are shared, welding does the rest.
 pub fn parse_stl(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+    parse_stl_with(path, bytes, &LoadOptions::default())
+}
+
+/// [`parse_stl`] under the budget of `options`: a binary STL's header gives its count
+/// before its facets are read.
+pub fn parse_stl_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Mesh> {
+    if !bytes.starts_with(b"solid") && bytes.len() >= 84 {
+        let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]);
+        options.check_triangles(path, count as u64, false)?;
+    }
     let mut cursor = std::io::Cursor::new(bytes);
     let stl = stl_io::read_stl(&mut cursor)
         .map_err(|e| parse_error(path, format!("not a valid STL file: {e}")))?;
@@ -124,12 +136,24 @@ fn object_name(path: &Path) -> String {
 /// `face` element's `vertex_indices` (or `vertex_index`) lists, polygons of any size
 /// fanned into triangles.
 pub fn parse_ply(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+    parse_ply_with(path, bytes, &LoadOptions::default())
+}
+
+/// [`parse_ply`] under the budget of `options`: the header's face count (each face is at
+/// least one triangle) is checked before the faces are read.
+pub fn parse_ply_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Mesh> {
     use ply_rs_bw::ply::Property;
+    let invalid =
+        |e: ply_rs_bw::parser::ParseError| parse_error(path, format!("not a valid PLY file: {e}"));
     let parser = ply_rs_bw::parser::Parser::<ply_rs_bw::ply::DefaultElement>::new();
-    let mut cursor = std::io::Cursor::new(bytes);
-    let ply = parser
-        .read_ply(&mut cursor)
-        .map_err(|e| parse_error(path, format!("not a valid PLY file: {e}")))?;
+    let mut reader = ply_rs_bw::parser::Reader::new(std::io::BufReader::new(bytes));
+    let header = parser.read_header(&mut reader).map_err(invalid)?;
+    if let Some(faces) = header.elements.get("face") {
+        options.check_triangles(path, faces.count as u64, true)?;
+    }
+    let mut ply = ply_rs_bw::ply::Ply::new();
+    ply.payload = parser.read_payload(&mut reader, &header).map_err(invalid)?;
+    ply.header = header;
     let number = |p: Option<&Property>| -> Option<f64> {
         Some(match p? {
             Property::Char(v) => *v as f64,
@@ -212,9 +236,18 @@ pub fn parse_ply(path: &Path, bytes: &[u8]) -> Result<Mesh> {
 /// outward); every primitive of every mesh instance is an object, its material kept with
 /// the base colour factor as its colour. Points and lines are left out.
 pub fn parse_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+    parse_gltf_with(path, bytes, &LoadOptions::default())
+}
+
+/// [`parse_gltf`] under the rules of `options`: buffer files only beside the model (see
+/// [`refs`](super::refs)), and the budget checked primitive by primitive, before each is
+/// read.
+pub fn parse_gltf_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Mesh> {
     // The crate's accessor iterators assume data they have not checked in a few places
     // (index types, strides): a malformed file must be an error, not a crash.
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_gltf(path, bytes))) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        read_gltf(path, bytes, options)
+    })) {
         Ok(result) => result,
         Err(_) => Err(parse_error(
             path,
@@ -229,7 +262,7 @@ pub const GLTF_PANIC: &str = "the glTF reader failed on this file (an internal e
 
 /// [`parse_gltf`] without the guard: the file checked where the `gltf` crate trusts it,
 /// its buffers read, then its default scene.
-fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+fn read_gltf(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Mesh> {
     let invalid = |e: gltf::Error| parse_error(path, format!("not a valid glTF file: {e}"));
     check_glb_header(path, bytes)?;
     let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
@@ -237,10 +270,10 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Mesh> {
     let root = raw.document.into_json();
     check_position_accessors(path, &root)?;
     let doc = gltf::Document::from_json(root).map_err(invalid)?;
-    let buffers = read_buffers(path, &doc, blob)?;
+    let buffers = read_buffers(path, &doc, blob, options)?;
     check_views(path, &doc)?;
     check_accessors(path, &doc)?;
-    read_scene(path, &doc, &buffers)
+    read_scene(path, &doc, &buffers, options)
 }
 
 /// Refuses a GLB whose header is cut short: the crate subtracts the header's size from
@@ -283,8 +316,8 @@ fn read_buffers(
     path: &Path,
     doc: &gltf::Document,
     mut blob: Option<Vec<u8>>,
+    options: &LoadOptions,
 ) -> Result<Vec<Vec<u8>>> {
-    let dir = path.parent().unwrap_or(Path::new(""));
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in doc.buffers() {
         let data = match b.source() {
@@ -301,7 +334,20 @@ fn read_buffers(
                 })?
             }
             gltf::buffer::Source::Uri(uri) => {
-                let file = dir.join(percent_decode(uri));
+                let decoded = percent_decode(uri);
+                let file = resolve_reference(path, &decoded, options.allow_outside_refs).map_err(
+                    |refused| {
+                        parse_error(
+                            path,
+                            format!(
+                                "its buffer {} refers to {uri:?}, which {}: refused ({})",
+                                b.index(),
+                                refused.reason(),
+                                refused.remedy()
+                            ),
+                        )
+                    },
+                )?;
                 std::fs::read(&file).map_err(|e| {
                     parse_error(
                         path,
@@ -388,7 +434,12 @@ fn check_accessors(path: &Path, doc: &gltf::Document) -> Result<()> {
 
 /// The materials, then every mesh instance of the scene's node hierarchy, depth first
 /// in document order, each with its node's world transform.
-fn read_scene(path: &Path, doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<Mesh> {
+fn read_scene(
+    path: &Path,
+    doc: &gltf::Document,
+    buffers: &[Vec<u8>],
+    options: &LoadOptions,
+) -> Result<Mesh> {
     let mut mesh = Mesh::default();
     for m in doc.materials() {
         let i = m.index().unwrap_or(0);
@@ -430,10 +481,29 @@ fn read_scene(path: &Path, doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<
             flip: world.determinant() < 0.0,
         };
         for (k, prim) in m.primitives().enumerate() {
+            let so_far = (mesh.triangles.len() + mesh.degenerate_triangles) as u64;
+            options.check_triangles(path, so_far + primitive_triangles(&prim), true)?;
             read_primitive(path, &instance, k, prim, buffers, &mut mesh)?;
         }
     }
     Ok(mesh)
+}
+
+/// The triangles primitive `prim` describes, from its accessors' counts (none for points
+/// and lines).
+fn primitive_triangles(prim: &gltf::Primitive) -> u64 {
+    use gltf::mesh::Mode;
+    let corners = match prim.indices() {
+        Some(ix) => ix.count(),
+        None => prim
+            .get(&gltf::Semantic::Positions)
+            .map_or(0, |a| a.count()),
+    } as u64;
+    match prim.mode() {
+        Mode::Triangles => corners / 3,
+        Mode::TriangleStrip | Mode::TriangleFan => corners.saturating_sub(2),
+        _ => 0,
+    }
 }
 
 /// The nodes to draw: the default scene's, else the first scene's, else every node

@@ -14,8 +14,11 @@ use glam::DVec3;
 use crate::error::{Error, Result};
 
 pub mod formats;
+mod options;
+pub mod refs;
 mod soup;
 pub use formats::Format;
+pub use options::LoadOptions;
 pub(crate) use soup::area_below;
 pub use soup::{Mesh, NO_MATERIAL};
 
@@ -52,21 +55,33 @@ pub fn load_mesh_with_progress(
     path: &Path,
     progress: &std::sync::atomic::AtomicU64,
 ) -> Result<Mesh> {
+    load_mesh_with(path, &LoadOptions::default(), progress)
+}
+
+/// [`load_mesh_with_progress`] under the rules of `options`.
+pub fn load_mesh_with(
+    path: &Path,
+    options: &LoadOptions,
+    progress: &std::sync::atomic::AtomicU64,
+) -> Result<Mesh> {
     let bytes = std::fs::read(path).map_err(|source| Error::Read {
         path: path.to_owned(),
         source,
     })?;
-    parse_mesh_with_progress(path, &bytes, progress)
+    parse_mesh_with(path, &bytes, options, progress)
 }
 
-/// Parses the bytes of a mesh file named `path` (see [`load_mesh`]).
+/// Parses the bytes of a mesh file named `path` (see [`load_mesh`]); the files it refers
+/// to are looked for beside `path`.
 pub fn parse_mesh(path: &Path, bytes: &[u8]) -> Result<Mesh> {
-    parse_mesh_with_progress(path, bytes, &Default::default())
+    parse_mesh_with(path, bytes, &LoadOptions::default(), &Default::default())
 }
 
-fn parse_mesh_with_progress(
+/// [`parse_mesh`] under the rules of `options`, adding to `progress` the bytes parsed.
+pub fn parse_mesh_with(
     path: &Path,
     bytes: &[u8],
+    options: &LoadOptions,
     progress: &std::sync::atomic::AtomicU64,
 ) -> Result<Mesh> {
     use formats::Format;
@@ -89,12 +104,14 @@ fn parse_mesh_with_progress(
         (None, None) => Format::Obj,
     };
     let mesh = match format {
-        Format::Obj => return parse_obj_with_progress(path, bytes, progress),
-        Format::Stl => formats::parse_stl(path, bytes)?,
-        Format::Ply => formats::parse_ply(path, bytes)?,
-        Format::Gltf => formats::parse_gltf(path, bytes)?,
+        Format::Obj => return parse_obj_with(path, bytes, options, progress),
+        Format::Stl => formats::parse_stl_with(path, bytes, options)?,
+        Format::Ply => formats::parse_ply_with(path, bytes, options)?,
+        Format::Gltf => formats::parse_gltf_with(path, bytes, options)?,
     };
     progress.fetch_add(bytes.len() as u64, std::sync::atomic::Ordering::Relaxed);
+    let triangles = (mesh.triangles.len() + mesh.degenerate_triangles) as u64;
+    options.check_triangles(path, triangles, false)?;
     non_empty(path, mesh)
 }
 
@@ -107,6 +124,18 @@ pub fn parse_obj(path: &Path, text: &[u8]) -> Result<Mesh> {
 pub fn parse_obj_with_progress(
     path: &Path,
     text: &[u8],
+    progress: &std::sync::atomic::AtomicU64,
+) -> Result<Mesh> {
+    parse_obj_with(path, text, &LoadOptions::default(), progress)
+}
+
+/// [`parse_obj_with_progress`] under the rules of `options`: its `mtllib` files only
+/// beside it (a refused one is a warning, as a missing one is), its triangles counted
+/// after the first pass over its lines, before its objects are assembled.
+pub fn parse_obj_with(
+    path: &Path,
+    text: &[u8],
+    options: &LoadOptions,
     progress: &std::sync::atomic::AtomicU64,
 ) -> Result<Mesh> {
     use rayon::prelude::*;
@@ -147,12 +176,19 @@ pub fn parse_obj_with_progress(
     if let Some(e) = parsed.iter().find_map(|c| c.bad) {
         return Err(bad(e));
     }
+    let triangles: u64 = parsed
+        .iter()
+        .flat_map(|c| &c.faces)
+        .map(|&n| (n as u64).saturating_sub(2))
+        .sum();
+    options.check_triangles(path, triangles, false)?;
     let positions: Vec<DVec3> = parsed.iter().flat_map(|c| &c.positions).copied().collect();
 
     // Objects, materials and each object's own vertices, in file order.
     let mut objects = Objects {
         mesh: Mesh::default(),
-        dir: path.parent().map(Path::to_owned).unwrap_or_default(),
+        model: path.to_owned(),
+        allow_outside_refs: options.allow_outside_refs,
         name: "unnamed_object".to_owned(),
         material: None,
         faces: 0,
@@ -262,7 +298,9 @@ fn non_empty(path: &Path, mesh: Mesh) -> Result<Mesh> {
 /// file order. `mesh.objects` holds the objects closed so far.
 struct Objects {
     mesh: Mesh,
-    dir: std::path::PathBuf,
+    /// The OBJ file (its `mtllib` files are resolved beside it).
+    model: std::path::PathBuf,
+    allow_outside_refs: bool,
     name: String,
     material: Option<usize>,
     /// Faces of the current object so far.
@@ -286,29 +324,43 @@ impl Objects {
                 }
                 self.material = new;
             }
-            Event::MtlLib(lib) => {
-                // A missing or unreadable library means no materials, not an error.
-                let file = self.dir.join(lib);
-                match tobj::load_mtl(&file) {
-                    Ok((mats, _)) => {
-                        for m in mats {
-                            self.material_ids
-                                .insert(m.name.clone(), self.materials.len());
-                            self.materials.push(m.name);
-                            self.material_colors
-                                .push(m.diffuse.map(|c| c.map(|x| x as f32)));
-                        }
-                    }
-                    Err(e) => self.mesh.warnings.push(format!(
-                        "{}: cannot read the material library ({}); its materials are left out",
-                        file.display(),
-                        match e {
-                            tobj::LoadError::OpenFileFailed => "no such file".to_owned(),
-                            e => e.to_string(),
-                        }
-                    )),
+            Event::MtlLib(lib) => self.material_library(lib),
+        }
+    }
+
+    /// Reads the materials of `mtllib lib`. A library that is missing, unreadable or
+    /// refused (see [`refs`]) means no materials, not an error: a warning says so.
+    fn material_library(&mut self, lib: &str) {
+        let file = match refs::resolve_reference(&self.model, lib, self.allow_outside_refs) {
+            Ok(file) => file,
+            Err(refused) => {
+                self.mesh.warnings.push(format!(
+                    "{}: its material library {lib:?} {}; its materials are left out ({})",
+                    self.model.display(),
+                    refused.reason(),
+                    refused.remedy()
+                ));
+                return;
+            }
+        };
+        match tobj::load_mtl(&file) {
+            Ok((mats, _)) => {
+                for m in mats {
+                    self.material_ids
+                        .insert(m.name.clone(), self.materials.len());
+                    self.materials.push(m.name);
+                    self.material_colors
+                        .push(m.diffuse.map(|c| c.map(|x| x as f32)));
                 }
             }
+            Err(e) => self.mesh.warnings.push(format!(
+                "{}: cannot read the material library ({}); its materials are left out",
+                file.display(),
+                match e {
+                    tobj::LoadError::OpenFileFailed => "no such file".to_owned(),
+                    e => e.to_string(),
+                }
+            )),
         }
     }
 

@@ -1,0 +1,37 @@
+//! What a model file may make linework read and cost, for files from strangers: the
+//! [`LoadOptions`] every reader takes, and the triangle budget's check.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// What a model file may make linework read, and what it may cost: the rules for files
+/// from strangers. Default: references only to files beside the model, no triangle
+/// budget.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Follow references (glTF buffers, OBJ `mtllib`) that are absolute, `file:` URLs, or
+    /// lead out of the model's folder (see [`refs`]). Default: false.
+    pub allow_outside_refs: bool,
+    /// Refuse a model of more triangles than this (polygons counted as their fans'
+    /// triangles, zero-area ones too), as soon as its header or first pass shows the
+    /// count: before welding, the edge table and the BVH take their memory. Default:
+    /// none.
+    pub max_triangles: Option<u64>,
+}
+
+impl LoadOptions {
+    /// Refuses `count` triangles of the file `path` (`at_least`: a count from a header
+    /// or a partial pass, which the file may exceed) if they are over the budget.
+    pub(crate) fn check_triangles(&self, path: &Path, count: u64, at_least: bool) -> Result<()> {
+        match self.max_triangles {
+            Some(max) if count > max => Err(Error::TooManyTriangles {
+                path: path.to_owned(),
+                triangles: count,
+                at_least,
+                max,
+            }),
+            _ => Ok(()),
+        }
+    }
+}
