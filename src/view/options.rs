@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use super::script::Command;
 use crate::camera::CameraOptions;
 use crate::gpu::RenderOptions;
+use crate::mesh::load::LoadOptions;
 use crate::mesh::weld::WeldOptions;
 use crate::model::LineOptions;
 
@@ -16,6 +17,8 @@ pub struct ViewOptions {
     pub camera: CameraOptions,
     /// Lines.
     pub lines: LineOptions,
+    /// What the model file may make linework read and cost.
+    pub load: LoadOptions,
     /// Welding.
     pub weld: WeldOptions,
     /// Tone fill and raster options.

@@ -13,6 +13,7 @@ use winit::event_loop::EventLoopProxy;
 use crate::camera::Camera;
 use crate::drawing::Drawing;
 use crate::error::Result;
+use crate::mesh::load::LoadOptions;
 use crate::mesh::weld::{WeldOptions, WeldedMesh};
 use crate::model::{LineOptions, Model};
 
@@ -35,10 +36,16 @@ pub(super) struct Request {
 
 /// Loads and prepares the model at `path` on a thread: the welded mesh first, then the
 /// model (or the error).
-pub(super) fn spawn_loader(path: PathBuf, weld: WeldOptions, proxy: EventLoopProxy<UserEvent>) {
+pub(super) fn spawn_loader(
+    path: PathBuf,
+    load: LoadOptions,
+    weld: WeldOptions,
+    proxy: EventLoopProxy<UserEvent>,
+) {
     std::thread::spawn(move || {
         let preview = proxy.clone();
-        let model = Model::open_with(&path, &weld, |welded| {
+        let progress = Default::default();
+        let model = Model::load_with_progress(&path, &load, &weld, &progress, |welded| {
             let _ = preview.send_event(UserEvent::Welded(Arc::new(welded.clone())));
         })
         .map(Arc::new);

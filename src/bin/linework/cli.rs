@@ -13,6 +13,7 @@ use linework::camera::{CameraOptions, Fit, Unit, ViewPreset};
 use linework::drawing::{HiddenLines, KindSet, LineKind};
 use linework::lines::classify::BorderBy;
 use linework::lines::contour::Contours;
+use linework::mesh::load::LoadOptions;
 use linework::mesh::weld::WeldOptions;
 use linework::model::LineOptions;
 use linework::output::page::{Page, Paper};
@@ -304,6 +305,30 @@ impl WeldArgs {
     pub fn options(&self) -> WeldOptions {
         WeldOptions {
             relative_tolerance: (!self.no_weld).then_some(self.weld_tolerance),
+        }
+    }
+}
+
+/// What a model file may make linework read and cost (see the README, Untrusted files).
+#[derive(Clone, Debug, Args)]
+pub struct LoadArgs {
+    /// Follow references (glTF buffers, OBJ mtllib) that are absolute paths, file: URLs or
+    /// lead out of the model's folder; by default they are refused, as files from
+    /// strangers may point anywhere.
+    #[arg(long, help_heading = "Mesh")]
+    pub allow_outside_refs: bool,
+    /// Refuse a model of more than N triangles, as soon as its header or first pass
+    /// shows the count (before the memory of the later stages is taken).
+    #[arg(long, value_name = "N", help_heading = "Mesh")]
+    pub max_triangles: Option<u64>,
+}
+
+impl LoadArgs {
+    /// The library's load options.
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
+            allow_outside_refs: self.allow_outside_refs,
+            max_triangles: self.max_triangles,
         }
     }
 }

@@ -11,7 +11,7 @@ use linework::drawing::Stats;
 use linework::model::{LineOptions, Model};
 use linework::output::{to_json_timed, to_svg_with_underlay, write_output, SvgOptions};
 
-use crate::cli::{self, CameraArgs, Format, LineArgs, MeshArg, WeldArgs};
+use crate::cli::{self, CameraArgs, Format, LineArgs, LoadArgs, MeshArg, WeldArgs};
 use crate::shared::{check_output_dir, draw_view, open_model, output_paths, Progress, Usage};
 use crate::timings::{elapsed_ms, print_view_timings};
 
@@ -50,6 +50,8 @@ pub struct DrawArgs {
     #[command(flatten)]
     lines: LineArgs,
     #[command(flatten)]
+    load: LoadArgs,
+    #[command(flatten)]
     weld: WeldArgs,
     /// Put a raster tone fill beneath the vector lines, for one-file illustrations.
     #[arg(long, value_enum, default_value = "none")]
@@ -75,7 +77,7 @@ pub fn run(args: DrawArgs) -> anyhow::Result<()> {
     for out in &outputs {
         check_output_dir(out)?;
     }
-    let model = open_model(&args.mesh.mesh, &args.weld.options())?;
+    let model = open_model(&args.mesh.mesh, &args.load.options(), &args.weld.options())?;
     let job = Job {
         model: &model,
         lines: args.lines.options(),

@@ -8,7 +8,7 @@ use std::time::Instant;
 use linework::inspect::Report;
 use linework::output::write_output;
 
-use crate::cli::{CameraArgs, CreaseArg, MeshArg, WeldArgs};
+use crate::cli::{CameraArgs, CreaseArg, LoadArgs, MeshArg, WeldArgs};
 use crate::shared::{check_output_dir, Usage};
 use crate::timings::elapsed_ms;
 
@@ -25,6 +25,8 @@ pub struct InspectArgs {
     mesh: MeshArg,
     #[command(flatten)]
     crease: CreaseArg,
+    #[command(flatten)]
+    load: LoadArgs,
     #[command(flatten)]
     weld: WeldArgs,
     /// Print the report as JSON instead of text.
@@ -55,7 +57,8 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     let weld = args.weld.options();
     let crease = args.crease.crease_angle;
     let t = Instant::now();
-    let mesh = linework::mesh::load::load_mesh(path)?;
+    let parsed = Default::default();
+    let mesh = linework::mesh::load::load_mesh_with(path, &args.load.options(), &parsed)?;
     let load_ms = elapsed_ms(t);
     let t = Instant::now();
     let pictures = args.svg.is_some() || args.png.is_some();

@@ -9,7 +9,7 @@ use linework::camera::CameraOptions;
 use linework::gpu::{Gpu, RenderTimings};
 use linework::output::write_output;
 
-use crate::cli::{self, CameraArgs, LineArgs, MeshArg, WeldArgs};
+use crate::cli::{self, CameraArgs, LineArgs, LoadArgs, MeshArg, WeldArgs};
 use crate::shared::{check_output_dir, draw_view, open_model, output_paths, Progress, Usage};
 use crate::timings::{elapsed_ms, print_view_timings};
 
@@ -27,6 +27,8 @@ pub struct RenderArgs {
     camera: CameraArgs,
     #[command(flatten)]
     lines: LineArgs,
+    #[command(flatten)]
+    load: LoadArgs,
     #[command(flatten)]
     weld: WeldArgs,
     #[command(flatten)]
@@ -52,7 +54,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         let t = Instant::now();
         Gpu::with_pipelines(msaa).map(|g| (g, elapsed_ms(t)))
     });
-    let model = open_model(&args.mesh.mesh, &args.weld.options())?;
+    let model = open_model(&args.mesh.mesh, &args.load.options(), &args.weld.options())?;
     let draw_lines = args.raster.lines_on();
     let lines = args.lines.options();
     let draw = |camera: &CameraOptions| -> anyhow::Result<_> {

@@ -10,6 +10,7 @@ use std::time::Instant;
 use anyhow::Context;
 use linework::camera::{Camera, CameraOptions};
 use linework::drawing::Drawing;
+use linework::mesh::load::LoadOptions;
 use linework::mesh::weld::WeldOptions;
 use linework::model::{LineOptions, Model};
 
@@ -136,7 +137,11 @@ pub fn draw_view(model: &Model, camera: &Camera, lines: &LineOptions, views: usi
 /// Opens a model, with a bar of the bytes parsed (then a note of the preparing stages)
 /// on stderr when it is a terminal and opening takes more than a second. The mesh's
 /// warnings go to stderr, one line each.
-pub fn open_model(path: &Path, weld: &WeldOptions) -> linework::error::Result<Model> {
+pub fn open_model(
+    path: &Path,
+    load: &LoadOptions,
+    weld: &WeldOptions,
+) -> linework::error::Result<Model> {
     use std::io::IsTerminal;
     let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
     let (parsed, done) = (AtomicU64::new(0), AtomicBool::new(false));
@@ -144,7 +149,7 @@ pub fn open_model(path: &Path, weld: &WeldOptions) -> linework::error::Result<Mo
         if std::io::stderr().is_terminal() && size > 0 {
             scope.spawn(|| load_bar(size, &parsed, &done));
         }
-        let model = Model::open_with_progress(path, weld, &parsed, |_| {});
+        let model = Model::load_with_progress(path, load, weld, &parsed, |_| {});
         done.store(true, Relaxed);
         if let Ok(m) = &model {
             for w in &m.mesh.warnings {

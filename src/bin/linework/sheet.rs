@@ -10,7 +10,7 @@ use linework::camera::Unit;
 use linework::output::sheet::{Angle, SheetOptions};
 use linework::output::{write_output, SvgOptions};
 
-use crate::cli::{self, Format, LineArgs, MeshArg, WeldArgs};
+use crate::cli::{self, Format, LineArgs, LoadArgs, MeshArg, WeldArgs};
 use crate::shared::{check_output_dir, open_model, Usage};
 use crate::timings::elapsed_ms;
 
@@ -77,6 +77,8 @@ pub struct SheetArgs {
     #[command(flatten)]
     lines: LineArgs,
     #[command(flatten)]
+    load: LoadArgs,
+    #[command(flatten)]
     weld: WeldArgs,
     /// Print the views, the scale and the time taken on stderr.
     #[arg(long)]
@@ -87,7 +89,7 @@ pub struct SheetArgs {
 pub fn run(args: SheetArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let (options, pdf) = plan(&args)?;
-    let model = open_model(&args.mesh.mesh, &args.weld.options())?;
+    let model = open_model(&args.mesh.mesh, &args.load.options(), &args.weld.options())?;
     let sheet = linework::output::sheet::layout(&model, &options, &args.lines.options())?;
     let svg_options = args
         .lines

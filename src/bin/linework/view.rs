@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use linework::view::script::{self, Command as Step};
 
-use crate::cli::{self, CameraArgs, LineArgs, MeshArg, WeldArgs};
+use crate::cli::{self, CameraArgs, LineArgs, LoadArgs, MeshArg, WeldArgs};
 use crate::shared::{check_output_dir, Usage};
 
 /// `view`'s flags. The camera is the one the window opens with, at 1280x800.
@@ -25,6 +25,8 @@ pub struct ViewArgs {
     camera: CameraArgs,
     #[command(flatten)]
     lines: LineArgs,
+    #[command(flatten)]
+    load: LoadArgs,
     #[command(flatten)]
     weld: WeldArgs,
     #[command(flatten)]
@@ -69,6 +71,7 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
     let options = linework::view::ViewOptions {
         camera,
         lines: args.lines.options(),
+        load: args.load.options(),
         weld: args.weld.options(),
         render: args.raster.options(&args.tone, &args.lines),
         script: steps,
