@@ -11,7 +11,7 @@ import os
 import pathlib
 import sys
 import time
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Optional
 
 EXTENSIONS = {".obj", ".stl", ".ply", ".gltf", ".glb"}
 
@@ -27,6 +27,10 @@ def arguments(engine: str) -> argparse.Namespace:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="workers of the local cluster (default: one per core)")
     p.add_argument("--hidden", default="hide", choices=["hide", "dashed", "show"])
+    p.add_argument("--max-triangles", type=int, metavar="N",
+                   help="refuse a model of more than N triangles (recorded as its error in index.json)")
+    p.add_argument("--allow-outside-refs", action="store_true",
+                   help="let models refer to files outside MODELS_DIR's folders (trusted models only)")
     args = p.parse_args()
     args.views = [v.strip() for v in args.views.split(",") if v.strip()]
     return args
@@ -40,15 +44,25 @@ def models(models_dir: str) -> List[str]:
     return [os.path.join(models_dir, n) for n in names]
 
 
-def draw_model(path: str, views: List[str], hidden: str = "hide") -> Dict[str, Any]:
+def draw_model(
+    path: str,
+    views: List[str],
+    hidden: str = "hide",
+    max_triangles: Optional[int] = None,
+    allow_outside_refs: bool = False,
+) -> Dict[str, Any]:
     """Opens `path` once and draws it from every view: the index entry, with the SVGs
-    under "svg" (the client writes them), or the error of a model that failed."""
+    under "svg" (the client writes them), or the error of a model that failed (one over
+    `max_triangles`, one whose references leave its folder, a broken file). The models
+    are untrusted: each reads only the files beside it unless `allow_outside_refs`."""
     import linework
 
     started = time.perf_counter()
     entry: Dict[str, Any] = {"model": os.path.basename(path), "stem": pathlib.Path(path).stem}
     try:
-        model = linework.Model.open(path)
+        model = linework.Model.open(
+            path, max_triangles=max_triangles, allow_outside_refs=allow_outside_refs
+        )
         opened = time.perf_counter()
         entry["stats"] = model.stats
         entry["views"] = {}

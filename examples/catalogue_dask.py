@@ -31,7 +31,11 @@ def main() -> None:
         client, workers = Client(cluster), args.workers
     catalogue = common.Catalogue(args.out_dir, paths, args.views, "dask", workers)
     futures = {
-        client.submit(common.draw_model, p, args.views, args.hidden, pure=False): p for p in paths
+        client.submit(
+            common.draw_model, p, args.views, args.hidden, args.max_triangles,
+            args.allow_outside_refs, pure=False,
+        ): p
+        for p in paths
     }
     for future in as_completed(futures):
         try:

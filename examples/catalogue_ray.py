@@ -30,7 +30,10 @@ def main() -> None:
         workers = args.workers
     task = ray.remote(num_cpus=1, max_retries=1)(common.draw_model)
     catalogue = common.Catalogue(args.out_dir, paths, args.views, "ray", workers)
-    pending = {task.remote(p, args.views, args.hidden): p for p in paths}
+    pending = {
+        task.remote(p, args.views, args.hidden, args.max_triangles, args.allow_outside_refs): p
+        for p in paths
+    }
     while pending:
         done, _ = ray.wait(list(pending), num_returns=1)
         for ref in done:

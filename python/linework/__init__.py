@@ -129,14 +129,26 @@ class Model:
         path: Union[str, "os.PathLike[str]"],
         weld_tolerance: Optional[float] = None,
         weld: bool = True,
+        allow_outside_refs: bool = False,
+        max_triangles: Optional[int] = None,
     ) -> "Model":
         """Loads and prepares an OBJ, STL, PLY or glTF file.
 
         ``weld_tolerance``: vertices closer than this fraction of the bounding-box
         diagonal are merged (default 1e-5); ``weld=False`` shares only the vertices the
         file shares.
+
+        The file is untrusted: the files it refers to (glTF buffers, OBJ ``mtllib``) are
+        read only from its own folder, never through an absolute path, a ``file:`` URL,
+        ``..`` or a symbolic link out of it; ``allow_outside_refs=True`` lifts that for
+        files you trust. ``max_triangles``: a model of more triangles is refused (a
+        :class:`LineworkError`) as soon as its header or first pass shows the count.
         """
-        return Model(_linework.Model.open(str(path), weld_tolerance, weld))
+        return Model(
+            _linework.Model.open(
+                str(path), weld_tolerance, weld, allow_outside_refs, max_triangles
+            )
+        )
 
     @property
     def path(self) -> str:
@@ -245,10 +257,17 @@ def inspect(
     crease_angle: float = 40.0,
     weld_tolerance: Optional[float] = None,
     weld: bool = True,
+    allow_outside_refs: bool = False,
+    max_triangles: Optional[int] = None,
 ) -> Dict[str, Any]:
     """The inspect report (welding, topology, crease angles) as a dict, as
-    ``linework inspect --json`` prints it."""
-    return _json.loads(_linework.inspect_json(str(path), crease_angle, weld_tolerance, weld))
+    ``linework inspect --json`` prints it (``allow_outside_refs`` and
+    ``max_triangles`` as for :meth:`Model.open`)."""
+    return _json.loads(
+        _linework.inspect_json(
+            str(path), crease_angle, weld_tolerance, weld, allow_outside_refs, max_triangles
+        )
+    )
 
 
 def _vec(v: Optional[Sequence[float]]) -> Optional[Tuple[float, float, float]]:

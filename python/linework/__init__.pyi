@@ -41,7 +41,13 @@ class Drawing:
 
 class Model:
     @staticmethod
-    def open(path: PathLike, weld_tolerance: Optional[float] = None, weld: bool = True) -> Model: ...
+    def open(
+        path: PathLike,
+        weld_tolerance: Optional[float] = None,
+        weld: bool = True,
+        allow_outside_refs: bool = False,
+        max_triangles: Optional[int] = None,
+    ) -> Model: ...
     @property
     def path(self) -> str: ...
     @property
@@ -117,4 +123,6 @@ def inspect(
     crease_angle: float = 40.0,
     weld_tolerance: Optional[float] = None,
     weld: bool = True,
+    allow_outside_refs: bool = False,
+    max_triangles: Optional[int] = None,
 ) -> Dict[str, Any]: ...

@@ -222,19 +222,26 @@ struct Model {
 
 #[pymethods]
 impl Model {
-    /// Loads and prepares `path` (OBJ, STL, PLY, glTF).
+    /// Loads and prepares `path` (OBJ, STL, PLY, glTF), its references only beside it
+    /// unless `allow_outside_refs`, refused over `max_triangles`.
     #[staticmethod]
-    #[pyo3(signature = (path, weld_tolerance=None, weld=true))]
+    #[pyo3(signature = (path, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None))]
     fn open(
         py: Python<'_>,
         path: PathBuf,
         weld_tolerance: Option<f64>,
         weld: bool,
+        allow_outside_refs: bool,
+        max_triangles: Option<u64>,
     ) -> PyResult<Model> {
         let options = weld_options(weld_tolerance, weld)?;
+        let load = linework::LoadOptions {
+            allow_outside_refs,
+            max_triangles,
+        };
         let p = path.clone();
         let model = py
-            .detach(move || linework::Model::open(&p, &options))
+            .detach(move || linework::Model::load(&p, &load, &options))
             .map_err(error)?;
         Ok(Model {
             model: Arc::new(model),
@@ -554,14 +561,20 @@ impl Drawing {
 
 /// The inspect report of `path` as JSON (the CLI's `inspect --json`).
 #[pyfunction]
-#[pyo3(signature = (path, crease_angle=40.0, weld_tolerance=None, weld=true))]
+#[pyo3(signature = (path, crease_angle=40.0, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None))]
 fn inspect_json(
     py: Python<'_>,
     path: PathBuf,
     crease_angle: f32,
     weld_tolerance: Option<f64>,
     weld: bool,
+    allow_outside_refs: bool,
+    max_triangles: Option<u64>,
 ) -> PyResult<String> {
+    let load = linework::LoadOptions {
+        allow_outside_refs,
+        max_triangles,
+    };
     let weld = weld_options(weld_tolerance, weld)?;
     if !(0.0..=180.0).contains(&crease_angle) {
         return Err(error(format!(
@@ -569,7 +582,7 @@ fn inspect_json(
         )));
     }
     py.detach(move || -> linework::Result<String> {
-        let mesh = linework::load_mesh(&path)?;
+        let mesh = linework::mesh::load::load_mesh_with(&path, &load, &Default::default())?;
         let (_, report) = linework::inspect::Report::analyze(&path, &mesh, &weld, crease_angle)?;
         Ok(report.to_json())
     })
