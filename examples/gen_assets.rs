@@ -165,8 +165,20 @@ fn main() -> std::io::Result<()> {
         std::fs::write(seeds.join(name), text)?;
     }
     let (gltf, glb) = tetrahedron_gltf();
-    std::fs::write(seeds.join("tetrahedron.gltf"), gltf)?;
+    std::fs::write(seeds.join("tetrahedron.gltf"), &gltf)?;
     std::fs::write(seeds.join("tetrahedron.glb"), glb)?;
+    // Buffers that point out of the model's folder: the reader must refuse them all.
+    let data_uri = &gltf[gltf.find("data:").unwrap()..];
+    let data_uri = &data_uri[..data_uri.find('"').unwrap()];
+    for (name, uri) in [
+        ("ref-absolute.gltf", "/etc/passwd"),
+        ("ref-parent.gltf", "../../../../../../etc/passwd"),
+        ("ref-encoded.gltf", "%2e%2e/%2e%2e/%2e%2e/etc/passwd"),
+        ("ref-file-url.gltf", "file:///etc/passwd"),
+        ("ref-http.gltf", "http://example.com/buffer.bin"),
+    ] {
+        std::fs::write(seeds.join(name), gltf.replace(data_uri, uri))?;
+    }
     for (name, text) in written {
         std::fs::write(seeds.join(name), text)?;
     }

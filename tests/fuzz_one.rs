@@ -1,8 +1,6 @@
 //! One fuzz input through the whole pipeline: shared by the AFL++ target in `fuzz/` and
 //! the regression test that replays its seeds and every crash it found.
 
-use std::path::Path;
-
 use linework::{CameraOptions, Contours, HiddenLines, KindSet, LineOptions, Model, WeldOptions};
 
 /// Parses `bytes` as a mesh file (OBJ, STL, PLY or glTF) and, when that succeeds, draws it from two views with
@@ -11,12 +9,18 @@ use linework::{CameraOptions, Contours, HiddenLines, KindSet, LineOptions, Model
 pub fn run(bytes: &[u8]) {
     // A name without an extension: the content's signature picks the reader (STL, PLY,
     // glTF, else OBJ). One input in seven is named .obj, for the mismatch checks.
-    let path = Path::new(if bytes.len() % 7 == 3 {
+    let name = if bytes.len() % 7 == 3 {
         "fuzz.obj"
     } else {
         "fuzz"
-    });
-    let mesh = match linework::load::parse_mesh(path, bytes) {
+    };
+    // In a folder of its own, empty: the files the input refers to (glTF buffers, OBJ
+    // `mtllib`) resolve there, and the rule for untrusted files keeps every reference
+    // inside it.
+    let folder = std::env::temp_dir().join("linework-fuzz");
+    let _ = std::fs::create_dir_all(&folder);
+    let path = &folder.join(name);
+    let mesh = match linework::mesh::load::parse_mesh(path, bytes) {
         Ok(mesh) => mesh,
         Err(e) => {
             // The glTF reader's last line of defence is not a way out.

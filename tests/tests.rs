@@ -17,5 +17,6 @@ mod real;
 #[cfg(feature = "gpu")]
 mod render;
 mod smooth;
+mod untrusted;
 #[cfg(feature = "viewer")]
 mod view;
