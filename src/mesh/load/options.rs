@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {
     /// Follow references (glTF buffers, OBJ `mtllib`) that are absolute, `file:` URLs, or
-    /// lead out of the model's folder (see [`refs`]). Default: false.
+    /// lead out of the model's folder (see [`refs`](crate::mesh::load::refs)). Default: false.
     pub allow_outside_refs: bool,
     /// Refuse a model of more triangles than this (polygons counted as their fans'
     /// triangles, zero-area ones too), as soon as its header or first pass shows the
