@@ -217,6 +217,27 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
+/// What building a view's occlusion buffer cost
+/// ([`OcclusionBuffer`](crate::lines::occlusion::OcclusionBuffer)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct BufferWork {
+    /// Occluder faces rasterised.
+    pub faces_rasterised: u64,
+    /// Cells written: per face, the cells of the spans its raster walks, which hold
+    /// every cell it covers whole and a few at their ends.
+    pub cells_written: u64,
+}
+
+impl BufferWork {
+    /// The sum of two counts.
+    pub fn plus(&self, o: &BufferWork) -> BufferWork {
+        BufferWork {
+            faces_rasterised: self.faces_rasterised + o.faces_rasterised,
+            cells_written: self.cells_written + o.cells_written,
+        }
+    }
+}
+
 /// Counts describing the mesh and the work done for a drawing.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct Stats {
@@ -253,6 +274,9 @@ pub struct Stats {
     /// all is well, and always 0 without checking; not written to JSON then).
     #[serde(skip_serializing_if = "is_zero")]
     pub shortcut_disagreements: usize,
+    /// What the view's occlusion buffer cost: faces rasterised, cells written (zeros
+    /// without a buffer).
+    pub occlusion_buffer: BufferWork,
     /// Per-stage times.
     pub timings_ms: Timings,
 }

@@ -384,6 +384,7 @@ impl Model {
         stats.entered_hidden = vis.entered_hidden;
         stats.shared_rays = vis.shared_rays;
         stats.shortcut_disagreements = vis.disagreements;
+        stats.occlusion_buffer = vis.buffer;
 
         let t = Instant::now();
         let mut polylines =

@@ -45,8 +45,22 @@ pub fn print_view_timings(
             s.proven_hidden,
             s.entered_hidden
         );
+        if let Some(line) = buffer_work(s) {
+            eprintln!("  {:<14}{line}", "");
+        }
     }
     eprintln!("  {:<14}{:>8.1} ms", "total", elapsed_ms(started));
+}
+
+/// What the view's occlusion buffer cost, in words; `None` without a buffer.
+fn buffer_work(s: &Stats) -> Option<String> {
+    let w = &s.occlusion_buffer;
+    (w.faces_rasterised > 0).then(|| {
+        format!(
+            "occlusion buffer: {} faces rasterised, {} cells written",
+            w.faces_rasterised, w.cells_written
+        )
+    })
 }
 
 /// The stages that prepare a model, done once however many views follow.
@@ -67,6 +81,9 @@ fn print_timings(s: &Stats, polylines: usize, started: Instant) {
         "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
         s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.shared_rays, s.proven_hidden, s.entered_hidden, polylines
     );
+    if let Some(line) = buffer_work(s) {
+        eprintln!("  {line}");
+    }
     let view = [
         ("classify", t.classify),
         ("visibility", t.visibility),

@@ -35,7 +35,7 @@ use crate::camera::Camera;
 use crate::drawing::LineKind;
 use crate::lines::classify::Classification;
 use crate::lines::ids::{Lines, Own};
-use crate::lines::occlusion::OcclusionBuffer;
+use crate::lines::occlusion::{BufferWork, OcclusionBuffer};
 use grid::Contours;
 use links::End;
 use pass::Pass;
@@ -87,6 +87,8 @@ pub struct Visibility {
     /// When checking: parts whose answer differs from their own ray where their own
     /// count is clear-cut.
     pub disagreements: usize,
+    /// What the view's occlusion buffer cost to build (zeros without one).
+    pub buffer: BufferWork,
 }
 
 /// Splits and ray-tests every candidate of `cls`, seen through `camera`; `eye_outside`
@@ -122,6 +124,11 @@ pub fn resolve(
         proven_hidden,
         entered_hidden,
         disagreements,
+        buffer: pass
+            .occlusion
+            .as_ref()
+            .map(|b| b.work())
+            .unwrap_or_default(),
     }
 }
 

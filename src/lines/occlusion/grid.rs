@@ -1,0 +1,166 @@
+//! The grid of a view's occlusion buffer, and the raster of every occluder on it: in,
+//! the mesh's vertices and which faces occlude, the camera and a budget of raster work;
+//! out, the cells' size, every vertex in cell coordinates with its view depth, and the
+//! buffer's cells with what writing them cost.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::raster::Raster;
+use crate::camera::{Camera, NEAR_REL};
+use crate::drawing::BufferWork;
+use crate::mesh::bvh::RAY_OFFSET_REL;
+
+/// The smallest buffer worth building, in cells along the longer image side.
+const MIN_SIDE: f32 = 128.0;
+
+/// Triangles sampled, at most, to estimate the occluders' projected area.
+const AREA_SAMPLE: usize = 1 << 16;
+
+/// How far (in cells) the image of what is tested is padded, past the rounding of its
+/// projection.
+pub(super) const PAD: f32 = 1e-3;
+
+/// A buffer's cells and tolerances: what its raster and its tests read.
+pub(super) struct Grid {
+    pub nx: usize,
+    pub ny: usize,
+    /// Buffer cells per image pixel.
+    pub cells_per_px: f32,
+    /// See [`OcclusionBuffer`]'s `margin`.
+    pub margin: f32,
+    pub perspective: bool,
+    /// The near plane's view depth.
+    pub near: f32,
+}
+
+impl Grid {
+    /// The grid of a buffer for `camera` (see [`OcclusionBuffer::new`] for `max_side`
+    /// and `budget`), and every vertex in its cells with its view depth (NaN: before the
+    /// near plane). `None`: no buffer is worth building.
+    pub(super) fn fit(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        occluder: &(impl Fn(usize) -> bool + Sync),
+        camera: &Camera,
+        diagonal: f32,
+        max_side: u32,
+        budget: f64,
+    ) -> Option<(Grid, Vec<[f32; 3]>)> {
+        let (w, h) = (camera.width as f32, camera.height as f32);
+        let near = NEAR_REL * diagonal;
+        let perspective = camera.is_perspective();
+        // Vertices in pixels, with their depth (NaN: before the near plane).
+        let mut projected: Vec<[f32; 3]> = positions
+            .par_iter()
+            .map(|&p| {
+                let d = camera.depth(p);
+                if perspective && d < near {
+                    return [f32::NAN; 3];
+                }
+                let q = camera.project(p).0;
+                [q.x, q.y, d]
+            })
+            .collect();
+        let area = occluder_area(triangles, &projected, occluder, (w, h));
+        let cells_per_px = (max_side as f32 / w.max(h))
+            .min((budget / area.max(1.0)).sqrt() as f32)
+            .min(1.0);
+        if cells_per_px < 1.0 && w.max(h) * cells_per_px < MIN_SIDE {
+            return None;
+        }
+        if cells_per_px < 1.0 {
+            projected.par_iter_mut().for_each(|p| {
+                p[0] *= cells_per_px;
+                p[1] *= cells_per_px;
+            });
+        }
+        let grid = Grid {
+            nx: (w * cells_per_px).ceil() as usize,
+            ny: (h * cells_per_px).ceil() as usize,
+            cells_per_px,
+            margin: 2.0 * RAY_OFFSET_REL * diagonal,
+            perspective,
+            near,
+        };
+        Some((grid, projected))
+    }
+}
+
+/// The occluders' projected bounding-box area (pixels), each clipped to the `image`:
+/// on a large mesh estimated from an even sample of the triangles (it only sizes the
+/// cells; the buffer's answers are exact at any size).
+fn occluder_area(
+    triangles: &[[u32; 3]],
+    projected: &[[f32; 3]],
+    occluder: &(impl Fn(usize) -> bool + Sync),
+    (w, h): (f32, f32),
+) -> f64 {
+    let stride = (triangles.len() / AREA_SAMPLE).max(1);
+    triangles
+        .par_iter()
+        .enumerate()
+        .step_by(stride)
+        .filter(|&(f, _)| occluder(f))
+        .map(|(_, t)| {
+            let [a, b, c] = t.map(|v| projected[v as usize]);
+            let lo = (
+                a[0].min(b[0]).min(c[0]).max(0.0),
+                a[1].min(b[1]).min(c[1]).max(0.0),
+            );
+            let hi = (
+                a[0].max(b[0]).max(c[0]).min(w),
+                a[1].max(b[1]).max(c[1]).min(h),
+            );
+            let r = (hi.0 - lo.0).max(0.0) as f64 * (hi.1 - lo.1).max(0.0) as f64;
+            if r.is_finite() {
+                r
+            } else {
+                0.0
+            }
+        })
+        .sum::<f64>()
+        * stride as f64
+}
+
+/// Every occluder rasterised: one buffer per thread over its share of the triangles,
+/// then the least of them.
+pub(super) fn raster_all(
+    triangles: &[[u32; 3]],
+    projected: &[[f32; 3]],
+    occluder: &(impl Fn(usize) -> bool + Sync),
+    grid: &Grid,
+) -> (Vec<f32>, BufferWork) {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let threads = rayon::current_num_threads().max(1);
+    let chunk = triangles.len().div_ceil(threads).max(1);
+    let buffers: Vec<(Vec<f32>, BufferWork)> = triangles
+        .par_chunks(chunk)
+        .enumerate()
+        .map(|(k, tris)| {
+            let mut depth = vec![f32::INFINITY; nx * ny];
+            let mut raster = Raster::new(nx, ny, grid.perspective);
+            let mut work = BufferWork::default();
+            for (i, t) in tris.iter().enumerate() {
+                if occluder(k * chunk + i) {
+                    work.faces_rasterised += 1;
+                    raster.triangle(t.map(|v| projected[v as usize]), &mut depth);
+                }
+            }
+            work.cells_written = raster.cells_written;
+            (depth, work)
+        })
+        .collect();
+    let mut iter = buffers.into_iter();
+    let (mut depth, mut work) = iter
+        .next()
+        .unwrap_or_else(|| (vec![f32::INFINITY; nx * ny], BufferWork::default()));
+    for (other, w) in iter {
+        work = work.plus(&w);
+        depth
+            .par_iter_mut()
+            .zip(other.par_iter())
+            .for_each(|(a, &b)| *a = a.min(b));
+    }
+    (depth, work)
+}

@@ -1,0 +1,402 @@
+//! A conservative occlusion buffer, per view: proves points and whole edges hidden
+//! without casting a ray.
+//!
+//! Per cell of a grid over the image, the buffer keeps the smallest, over the triangles
+//! that cover the *whole* cell, of that triangle's *largest* view depth within the cell
+//! (a triangle that covers only part of a cell writes nothing). A point deeper than that
+//! value (by more than a margin) at its cell is certainly hidden: one triangle lies in
+//! front of it over the whole cell, so the ray from the point toward the eye meets that
+//! triangle. The edge's own faces can never prove it hidden — their depth at the point is
+//! the point's own — so the buffer's answer is the answer of the ray test of
+//! [`crate::lines::visibility`], and where it cannot be sure it says so and the ray is cast.
+//!
+//! Cheap on big occluders (LEGO brick faces, CAD planes), useless on fine triangles
+//! (scans), exact either way. See `design/visibility.md`, "Fewer rays".
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+use crate::camera::Camera;
+pub use crate::drawing::BufferWork;
+use crate::util::round::index;
+use grid::{raster_all, Grid, PAD};
+
+mod grid;
+mod raster;
+
+/// Cells a side of the blocks of [`OcclusionBuffer::block_max`].
+const BLOCK: usize = 4;
+
+/// The buffer of one view.
+pub struct OcclusionBuffer {
+    nx: usize,
+    ny: usize,
+    /// Buffer cells per image pixel.
+    cells_per_px: f32,
+    /// Per cell (row-major): the least over triangles covering the whole cell of their
+    /// largest depth in it; `f32::INFINITY` where no triangle covers it.
+    depth: Vec<f32>,
+    /// Per block of [`BLOCK`] × [`BLOCK`] cells (row-major, `bx` × `by` blocks): the
+    /// largest of its cells' depths, so that a segment deep behind everything around it
+    /// is proven hidden without walking its cells.
+    block_max: Vec<f32>,
+    bx: usize,
+    by: usize,
+    /// How much deeper than the buffer a point must be to count as hidden: twice the
+    /// ray offset, so that the ray test would meet the occluder past its starting offset.
+    margin: f32,
+    perspective: bool,
+    /// The near plane's view depth.
+    near: f32,
+    work: BufferWork,
+}
+
+impl OcclusionBuffer {
+    /// Rasterises the `triangles` (vertex ids into `positions`, centred frame) for which
+    /// `occluder(index)` holds, as seen by `camera`, every one of them. Leaving
+    /// triangles out only makes the buffer prove less.
+    ///
+    /// The raster costs about the triangles' projected area in cells, so the cells are
+    /// made as large as needed to keep that area within `budget` (and at least one pixel,
+    /// at most `max_side` along the longer image side): coarser cells prove less, but
+    /// large occluders still cover them. `None` when the budget allows no buffer of
+    /// 128 cells along the longer side: the rays are cheaper then.
+    pub fn new(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        occluder: impl Fn(usize) -> bool + Sync,
+        camera: &Camera,
+        diagonal: f32,
+        max_side: u32,
+        budget: f64,
+    ) -> Option<OcclusionBuffer> {
+        let (grid, projected) = Grid::fit(
+            positions, triangles, &occluder, camera, diagonal, max_side, budget,
+        )?;
+        let (depth, work) = raster_all(triangles, &projected, &occluder, &grid);
+        Some(OcclusionBuffer::from_cells(grid, depth, work))
+    }
+
+    /// The buffer of `depth`, its cells on `grid`, with its blocks' largest depths.
+    fn from_cells(grid: Grid, depth: Vec<f32>, work: BufferWork) -> OcclusionBuffer {
+        let (nx, ny) = (grid.nx, grid.ny);
+        let (bx, by) = (nx.div_ceil(BLOCK), ny.div_ceil(BLOCK));
+        let block_max = (0..bx * by)
+            .into_par_iter()
+            .map(|k| {
+                let (i, j) = (k % bx * BLOCK, k / bx * BLOCK);
+                let mut most = f32::NEG_INFINITY;
+                for row in j..(j + BLOCK).min(ny) {
+                    for &d in &depth[row * nx + i..row * nx + (i + BLOCK).min(nx)] {
+                        most = most.max(d);
+                    }
+                }
+                most
+            })
+            .collect();
+        OcclusionBuffer {
+            nx,
+            ny,
+            cells_per_px: grid.cells_per_px,
+            depth,
+            block_max,
+            bx,
+            by,
+            margin: grid.margin,
+            perspective: grid.perspective,
+            near: grid.near,
+            work,
+        }
+    }
+
+    /// What building the buffer cost.
+    pub fn work(&self) -> BufferWork {
+        self.work
+    }
+
+    /// The cells, row-major (for comparing buffers).
+    pub fn cells(&self) -> &[f32] {
+        &self.depth
+    }
+
+    /// Whether a point at image position `px` with view depth `depth` is certainly
+    /// hidden. `false` means "not proven", not "visible".
+    #[inline]
+    pub fn hides_point(&self, px: Vec2, depth: f32) -> bool {
+        let c = px * self.cells_per_px;
+        if !(c.x >= 0.0 && c.y >= 0.0) {
+            return false;
+        }
+        let (i, j) = (index(c.x), index(c.y));
+        i < self.nx && j < self.ny && self.depth[j * self.nx + i] < depth - self.margin
+    }
+
+    /// Whether every point of the image segment a→b is certainly hidden, by more than
+    /// `slack` in depth, where the 3D segment behind it has view depths `da` at a and `db`
+    /// at b. Walks the cells the segment passes through along its major axis, comparing
+    /// each with the least depth of the segment's part in that column (or row).
+    pub fn hides_segment(&self, a: Vec2, b: Vec2, da: f32, db: f32, slack: f32) -> bool {
+        let margin = self.margin + slack;
+        let (a, b) = (a * self.cells_per_px, b * self.cells_per_px);
+        let (nx, ny) = (self.nx as f32, self.ny as f32);
+        let inside = |p: Vec2| p.x >= 0.0 && p.y >= 0.0 && p.x < nx && p.y < ny;
+        if !(inside(a) && inside(b)) {
+            return false;
+        }
+        // Most edges that are not hidden fail here, before the walk.
+        let mid = (a + b) * 0.5;
+        let dm = if self.perspective {
+            2.0 / (1.0 / da + 1.0 / db)
+        } else {
+            0.5 * (da + db)
+        };
+        if self.depth[index(mid.y) * self.nx + index(mid.x)] >= dm - margin {
+            return false;
+        }
+        // Deeper than every cell of the blocks its box touches: hidden, without the walk.
+        // (The segment is least deep at one of its ends, in either projection.)
+        let least = da.min(db) - margin;
+        // (The box padded as the walk below pads its cells.)
+        let (lo, hi) = ((a.min(b) - PAD).max(Vec2::ZERO), a.max(b) + PAD);
+        if self.blocks_nearer(lo, hi, least, 9) {
+            return true;
+        }
+        // Depth at image fraction s: linear in orthographic views; in perspective 1/depth
+        // is the linear one.
+        let depth_at = |s: f32| {
+            if self.perspective {
+                1.0 / ((1.0 - s) / da + s / db)
+            } else {
+                da + (db - da) * s
+            }
+        };
+        let d = b - a;
+        let x_major = d.x.abs() >= d.y.abs();
+        // Coordinates as (major, minor).
+        let swap = |p: Vec2| if x_major { p } else { Vec2::new(p.y, p.x) };
+        let (a, b) = (swap(a), swap(b));
+        let span = b.x - a.x;
+        let (lo, hi) = (a.x.min(b.x), a.x.max(b.x));
+        for c in index(lo)..=index(hi) {
+            // The part of the segment whose major coordinate lies in [c, c + 1].
+            let (s0, s1) = if span.abs() < 1e-9 {
+                (0.0, 1.0)
+            } else {
+                let sa = ((c as f32 - a.x) / span).clamp(0.0, 1.0);
+                let sb = ((c as f32 + 1.0 - a.x) / span).clamp(0.0, 1.0);
+                (sa.min(sb), sa.max(sb))
+            };
+            let (n0, n1) = (a.y + (b.y - a.y) * s0, a.y + (b.y - a.y) * s1);
+            let least = depth_at(s0).min(depth_at(s1)) - margin;
+            let (r0, r1) = (index(n0.min(n1) - PAD), index(n0.max(n1) + PAD));
+            for r in r0..=r1 {
+                let (i, j) = if x_major { (c, r) } else { (r, c) };
+                if i >= self.nx || j >= self.ny || self.depth[j * self.nx + i] >= least {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Whether every point of the box `lo`..`hi` (centred frame) is certainly hidden
+    /// from `camera`, the view the buffer was built for: the box's image (its corners'
+    /// bounds, padded) lies within the buffer, and every cell it touches is nearer than
+    /// the box's nearest corner by the margin. The box's image must be small (a few
+    /// hundred cells) to be walked; a larger one is proven only by the blocks.
+    pub fn hides_box(&self, camera: &Camera, lo: Vec3, hi: Vec3) -> bool {
+        let (a, b, least) = if self.perspective {
+            let mut least = f32::INFINITY;
+            let (mut a, mut b) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
+            for k in 0..8 {
+                let c = Vec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo);
+                let d = camera.depth(c);
+                // (NaN fails here too.)
+                if d.is_nan() || d < self.near {
+                    return false;
+                }
+                least = least.min(d);
+                let q = camera.project(c).0;
+                a = a.min(q);
+                b = b.max(q);
+            }
+            (a, b, least)
+        } else {
+            // An orthographic image of the box: its centre's, give or take the half
+            // extent along each image axis.
+            let (c, h) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+            let q = camera.project(c).0;
+            let r =
+                camera.scale * Vec2::new(camera.right.abs().dot(h), camera.true_up.abs().dot(h));
+            (q - r, q + r, camera.depth(c) - camera.forward.abs().dot(h))
+        };
+        let least = least - self.margin;
+        let (a, b) = (a * self.cells_per_px - PAD, b * self.cells_per_px + PAD);
+        if !(a.x >= 0.0 && a.y >= 0.0 && b.x < self.nx as f32 && b.y < self.ny as f32) {
+            return false;
+        }
+        // Most boxes that are not hidden fail here.
+        let mid = (a + b) * 0.5;
+        if self.depth[index(mid.y) * self.nx + index(mid.x)] >= least {
+            return false;
+        }
+        if self.blocks_nearer(a, b, least, usize::MAX) {
+            return true;
+        }
+        let (i0, i1, j0, j1) = (index(a.x), index(b.x), index(a.y), index(b.y));
+        (i1 - i0 + 1) * (j1 - j0 + 1) <= 256
+            && (j0..=j1).all(|j| {
+                self.depth[j * self.nx + i0..=j * self.nx + i1]
+                    .iter()
+                    .all(|&d| d < least)
+            })
+    }
+
+    /// Whether every cell of the blocks that the cells `lo..=hi` (cell coordinates,
+    /// `lo` not negative) touch is nearer than `least`: at most `most` blocks are read,
+    /// `false` beyond.
+    fn blocks_nearer(&self, lo: Vec2, hi: Vec2, least: f32, most: usize) -> bool {
+        let (i0, i1) = (index(lo.x) / BLOCK, (index(hi.x) / BLOCK).min(self.bx - 1));
+        let (j0, j1) = (index(lo.y) / BLOCK, (index(hi.y) / BLOCK).min(self.by - 1));
+        (i1 - i0 + 1) * (j1 - j0 + 1) <= most
+            && (j0..=j1).all(|j| {
+                self.block_max[j * self.bx + i0..=j * self.bx + i1]
+                    .iter()
+                    .all(|&d| d < least)
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::{CameraOptions, ViewPreset};
+    use glam::DVec3;
+
+    /// A unit square at z = `z` (facing +Z), as two triangles.
+    fn square(z: f32, base: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let p = vec![
+            Vec3::new(-1.0, -1.0, z),
+            Vec3::new(1.0, -1.0, z),
+            Vec3::new(1.0, 1.0, z),
+            Vec3::new(-1.0, 1.0, z),
+        ];
+        (
+            p,
+            vec![[base, base + 1, base + 2], [base, base + 2, base + 3]],
+        )
+    }
+
+    /// The unit square at z = 0 with a point behind it (so that the view fits both), the
+    /// camera seeing them from the front, and the buffer of the square alone.
+    fn square_seen(perspective: bool) -> (Camera, OcclusionBuffer) {
+        let (mut pos, tris) = square(0.0, 0);
+        pos.push(Vec3::new(0.0, 0.0, -1.0));
+        let cam = camera(&pos, perspective);
+        let buf =
+            OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096, f64::INFINITY).unwrap();
+        (cam, buf)
+    }
+
+    fn camera(positions: &[Vec3], perspective: bool) -> Camera {
+        let options = CameraOptions {
+            view: ViewPreset::Front,
+            size: (100, 100),
+            margin: 10.0,
+            perspective_fov_deg: perspective.then_some(40.0),
+            ..Default::default()
+        };
+        Camera::new(&options, positions, DVec3::ZERO, 4.0).unwrap()
+    }
+
+    #[test]
+    fn a_square_hides_what_is_behind_it_and_nothing_else() {
+        for perspective in [false, true] {
+            let (cam, buf) = square_seen(perspective);
+            let behind = Vec3::new(0.3, -0.2, -1.0);
+            let front = Vec3::new(0.3, -0.2, 1.0);
+            let on = Vec3::new(0.3, -0.2, 0.0);
+            let px = |p: Vec3| cam.project(p).0;
+            assert!(
+                buf.hides_point(px(behind), cam.depth(behind)),
+                "{perspective}"
+            );
+            assert!(!buf.hides_point(px(front), cam.depth(front)));
+            // The square's own points are not hidden by the square.
+            assert!(!buf.hides_point(px(on), cam.depth(on)));
+            // Behind, but outside the square's image.
+            let beside = Vec3::new(3.0, 0.0, -1.0);
+            assert!(!buf.hides_point(px(beside), cam.depth(beside)));
+            // A segment behind the square's middle is hidden; one that leaves its image
+            // or lies on it is not.
+            let seg =
+                |p: Vec3, q: Vec3| buf.hides_segment(px(p), px(q), cam.depth(p), cam.depth(q), 0.0);
+            assert!(seg(Vec3::new(-0.7, -0.5, -0.5), Vec3::new(0.6, 0.7, -0.8)));
+            assert!(seg(Vec3::new(-0.7, 0.0, -0.5), Vec3::new(-0.7, 0.5, -0.8)));
+            assert!(!seg(Vec3::new(-0.7, -0.5, -0.5), Vec3::new(1.6, 0.7, -0.8)));
+            assert!(!seg(Vec3::new(-0.7, -0.5, 0.0), Vec3::new(0.6, 0.7, 0.0)));
+            // An edge of the square itself.
+            assert!(!seg(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)));
+        }
+    }
+
+    /// A box is proven hidden only where every point of it is (its corners and points
+    /// inside it, one at a time), and is proven behind the square's middle: small boxes
+    /// (walked cell by cell) and large ones (by blocks), in both projections.
+    #[test]
+    fn a_box_is_hidden_only_where_all_its_points_are() {
+        for perspective in [false, true] {
+            let (cam, buf) = square_seen(perspective);
+            let hides = |lo: Vec3, hi: Vec3| buf.hides_box(&cam, lo, hi);
+            let point = |p: Vec3| buf.hides_point(cam.project(p).0, cam.depth(p));
+            // Small and large, behind one of the square's triangles (the cells along
+            // the diagonal between them are covered by neither as a whole).
+            assert!(hides(
+                Vec3::new(0.3, -0.4, -0.9),
+                Vec3::new(0.5, -0.2, -0.5)
+            ));
+            assert!(hides(
+                Vec3::new(0.2, -0.9, -1.0),
+                Vec3::new(0.9, -0.2, -0.5)
+            ));
+            // Across the diagonal, reaching the square's plane, in front of it, or out
+            // of its image.
+            assert!(!hides(
+                Vec3::new(0.2, -0.5, -0.9),
+                Vec3::new(0.9, 0.8, -0.5)
+            ));
+            assert!(!hides(
+                Vec3::new(0.3, -0.4, -0.9),
+                Vec3::new(0.5, -0.2, 0.0)
+            ));
+            assert!(!hides(Vec3::new(0.3, -0.4, 0.5), Vec3::new(0.5, -0.2, 0.9)));
+            assert!(!hides(
+                Vec3::new(0.3, -0.4, -0.9),
+                Vec3::new(1.2, -0.2, -0.5)
+            ));
+
+            let mut lcg = crate::util::test_rng::Lcg(11);
+            let mut next = |lo: f32, hi: f32| lo + (hi - lo) * lcg.f32();
+            let mut hidden = 0;
+            for trial in 0..2000 {
+                let c = Vec3::new(next(-1.3, 1.3), next(-1.3, 1.3), next(-1.2, 0.3));
+                let h = Vec3::new(next(0.0, 0.6), next(0.0, 0.6), next(0.0, 0.4));
+                let (lo, hi) = (c - h, c + h);
+                if !hides(lo, hi) {
+                    continue;
+                }
+                hidden += 1;
+                for k in 0..40 {
+                    let f = if k < 8 {
+                        Vec3::new((k & 1) as f32, (k >> 1 & 1) as f32, (k >> 2 & 1) as f32)
+                    } else {
+                        Vec3::new(next(0.0, 1.0), next(0.0, 1.0), next(0.0, 1.0))
+                    };
+                    let p = lo + (hi - lo) * f;
+                    assert!(point(p), "{perspective}, trial {trial}: {lo} {hi}, {p}");
+                }
+            }
+            assert!(hidden > 100, "{perspective}: {hidden} boxes proven hidden");
+        }
+    }
+}
