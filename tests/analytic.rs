@@ -602,3 +602,49 @@ fn borders_separate_objects_only() {
     let d = model(&[one]).draw(&view, &only(LineKind::Border)).unwrap();
     assert!(d.polylines.is_empty(), "{:?}", d.polylines);
 }
+
+/// The occlusion buffer's work counters: a cube seen face on has one front face of two
+/// triangles, and they write the cells of its square image: about all of them, give or
+/// take a few per row (the cells along the diagonal that neither covers whole, and those
+/// at the ends of each row's span).
+#[test]
+fn the_buffer_counts_the_faces_and_cells_it_rasterises() {
+    let m = model(&[cuboid("a", DVec3::ZERO, DVec3::splat(2.0))]);
+    let view = CameraOptions {
+        view: ViewPreset::Front,
+        ..Default::default()
+    };
+    let lines = LineOptions {
+        occlusion: linework::Occlusion::On,
+        ..Default::default()
+    };
+    let d = m.draw(&view, &lines).unwrap();
+    let work = d.stats.occlusion_buffer;
+    assert_eq!(work.faces_rasterised, 2, "{work:?}");
+    // The square's image, in pixels (one cell each).
+    let cam = m.camera(&view).unwrap();
+    let corner = |p: DVec3| cam.project((p - m.mesh.center).as_vec3()).0;
+    let (a, b) = (
+        corner(DVec3::new(0.0, 0.0, 2.0)),
+        corner(DVec3::new(2.0, 2.0, 2.0)),
+    );
+    let side = (b - a).abs();
+    let whole = (side.x.floor() - 1.0).max(0.0) * (side.y.floor() - 1.0).max(0.0);
+    let cells = work.cells_written as f32;
+    assert!(side.x > 500.0, "{side}");
+    assert!(
+        cells <= (side.x + 8.0) * (side.y + 8.0),
+        "{cells} cells written, {side} px"
+    );
+    assert!(
+        cells >= whole - 8.0 * side.x,
+        "{cells} cells written, {side} px"
+    );
+    // Without a buffer, nothing.
+    let off = LineOptions {
+        occlusion: linework::Occlusion::Off,
+        ..Default::default()
+    };
+    let d = m.draw(&view, &off).unwrap();
+    assert_eq!(d.stats.occlusion_buffer, Default::default());
+}
