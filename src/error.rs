@@ -52,6 +52,11 @@ pub enum Error {
     /// An option value is out of range (for example a negative weld tolerance).
     #[error("invalid option: {0}")]
     Option(String),
+    /// Arrays handed to [`Model::from_arrays`](crate::Model::from_arrays) are malformed
+    /// (a shape, an index out of range, a coordinate that is not finite): which array,
+    /// which row, what is wrong.
+    #[error("{0}")]
+    Arrays(String),
     /// No GPU adapter could be opened, or the GPU failed (feature `gpu`).
     #[error("{0}")]
     Gpu(String),

@@ -75,7 +75,7 @@ pub use lines::classify::BorderBy;
 pub use lines::contour::Contours;
 pub use lines::visibility::Occlusion;
 pub use mesh::adjacency::{Topology, NO_FACE};
-pub use mesh::load::{load_mesh, load_obj, LoadOptions, Mesh};
+pub use mesh::load::{load_mesh, load_obj, LoadOptions, Mesh, MeshArrays};
 pub use mesh::weld::{WeldOptions, WeldedMesh};
 pub use model::{LineOptions, Model};
 pub use output::SvgOptions;

@@ -19,7 +19,7 @@ use crate::lines::scene::{MeshCaches, Scene};
 use crate::lines::visibility::{occlusion_buffer, resolve, Occlusion, VisibilityOptions};
 use crate::mesh::adjacency::{Topology, VertexFaces};
 use crate::mesh::bvh::MeshBvh;
-use crate::mesh::load::{load_mesh_with, LoadOptions, Mesh};
+use crate::mesh::load::{load_mesh_with, LoadOptions, Mesh, MeshArrays};
 use crate::mesh::weld::{weld, WeldOptions, WeldedMesh};
 use crate::util::ms;
 
@@ -181,6 +181,13 @@ impl Model {
         model.stats.timings_ms.load = load;
         model.stats.timings_ms.weld = weld_ms;
         Ok(model)
+    }
+
+    /// Prepares a model from arrays a caller holds (positions, triangles, and optional
+    /// object and material ids): the model that a file of the same triangles loads as,
+    /// welded as `weld_options` says. Malformed arrays are an [`Error::Arrays`](crate::Error::Arrays).
+    pub fn from_arrays(arrays: &MeshArrays, weld_options: &WeldOptions) -> Result<Model> {
+        Model::new(&arrays.to_mesh()?, weld_options)
     }
 
     /// Preprocesses a loaded mesh: weld, adjacency, BVH.

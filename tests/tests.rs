@@ -5,6 +5,7 @@ mod util;
 
 mod analytic;
 mod architecture;
+mod arrays;
 mod cli;
 mod degenerate;
 mod formats;

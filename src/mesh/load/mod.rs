@@ -5,7 +5,8 @@
 //! triangle remembers its object and material. Coordinates are read in `f64` so that CAD
 //! exports far from the origin keep their precision until the weld stage centres them.
 //! Zero-area triangles are dropped here and counted. The OBJ reader is here; the other
-//! formats are in `formats`, and the [`Mesh`] they all fill in `soup`.
+//! formats are in `formats`, arrays a caller already holds ([`MeshArrays`]) in `arrays`,
+//! and the [`Mesh`] they all fill in `soup`.
 
 use std::path::Path;
 
@@ -13,10 +14,12 @@ use glam::DVec3;
 
 use crate::error::{Error, Result};
 
+mod arrays;
 pub mod formats;
 mod options;
 pub mod refs;
 mod soup;
+pub use arrays::MeshArrays;
 pub use formats::Format;
 pub use options::LoadOptions;
 pub(crate) use soup::area_below;
