@@ -150,9 +150,49 @@ class Model:
             )
         )
 
+    @staticmethod
+    def from_arrays(
+        positions: Any,
+        triangles: Any,
+        object_ids: Any = None,
+        object_names: Optional[Sequence[str]] = None,
+        material_ids: Any = None,
+        material_names: Optional[Sequence[str]] = None,
+        material_colors: Optional[Sequence[Optional[Sequence[float]]]] = None,
+        weld_tolerance: Optional[float] = None,
+        weld: bool = True,
+    ) -> "Model":
+        """Prepares a model from arrays, with no file: the model ``Model.open`` gives for
+        a file of the same triangles (welded alike, drawn byte for byte alike).
+
+        ``positions``: n×3 numbers (float32 or float64); ``triangles``: m×3 integer
+        vertex indices. Optional, one per triangle: ``object_ids`` (into
+        ``object_names``) and ``material_ids`` (into ``material_names`` and
+        ``material_colors``, linear RGB in 0..1; −1 for none). A wrong shape or dtype, an
+        index out of range or a coordinate that is not finite raises
+        :class:`LineworkError` naming the array.
+        """
+        p = _rows(positions, "positions", "fiu")
+        t = _rows(triangles, "triangles", "iu")
+        objects = None if object_ids is None else _ids(object_ids, "object_ids", len(t))
+        materials = None if material_ids is None else _ids(material_ids, "material_ids", len(t))
+        colors = [None if c is None else _color(c, k) for k, c in enumerate(material_colors or [])]
+        native = _linework.Model.from_arrays(
+            np.ascontiguousarray(p, dtype="<f8").tobytes(),
+            np.ascontiguousarray(t, dtype="<i8").tobytes(),
+            None if objects is None else objects.tobytes(),
+            [str(n) for n in (object_names or [])],
+            None if materials is None else materials.tobytes(),
+            [str(n) for n in (material_names or [])],
+            colors,
+            weld_tolerance,
+            weld,
+        )
+        return Model(native)
+
     @property
     def path(self) -> str:
-        """The file it was opened from."""
+        """The file it was opened from (empty for :meth:`from_arrays`)."""
         return self._native.path
 
     @property
@@ -268,6 +308,36 @@ def inspect(
             str(path), crease_angle, weld_tolerance, weld, allow_outside_refs, max_triangles
         )
     )
+
+
+def _rows(a: Any, name: str, kinds: str) -> "np.ndarray":
+    """``a`` as an n×3 array whose dtype is of one of the numpy ``kinds``."""
+    arr = np.asarray(a)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise LineworkError(f"{name}: shape {arr.shape}, not (n, 3)")
+    if arr.dtype.kind not in kinds:
+        wanted = "numbers" if "f" in kinds else "integers"
+        raise LineworkError(f"{name}: dtype {arr.dtype}, not {wanted}")
+    if arr.dtype.kind == "u" and arr.size and arr.max() > np.iinfo(np.int64).max:
+        raise LineworkError(f"{name}: an index of {arr.max()} is out of range")
+    return arr
+
+
+def _ids(a: Any, name: str, triangles: int) -> "np.ndarray":
+    """``a`` as one integer id per triangle, little-endian int64."""
+    arr = np.asarray(a)
+    if arr.ndim != 1 or len(arr) != triangles:
+        raise LineworkError(f"{name}: shape {arr.shape}, not ({triangles},): one per triangle")
+    if arr.dtype.kind not in "iu":
+        raise LineworkError(f"{name}: dtype {arr.dtype}, not integers")
+    return np.ascontiguousarray(arr, dtype="<i8")
+
+
+def _color(c: Sequence[float], k: int) -> Tuple[float, float, float]:
+    rgb = tuple(float(x) for x in c)
+    if len(rgb) != 3:
+        raise LineworkError(f"material_colors: row {k} has {len(rgb)} values, not 3")
+    return rgb  # type: ignore[return-value]
 
 
 def _vec(v: Optional[Sequence[float]]) -> Optional[Tuple[float, float, float]]:

@@ -48,6 +48,18 @@ class Model:
         allow_outside_refs: bool = False,
         max_triangles: Optional[int] = None,
     ) -> Model: ...
+    @staticmethod
+    def from_arrays(
+        positions: Any,
+        triangles: Any,
+        object_ids: Any = None,
+        object_names: Optional[Sequence[str]] = None,
+        material_ids: Any = None,
+        material_names: Optional[Sequence[str]] = None,
+        material_colors: Optional[Sequence[Optional[Sequence[float]]]] = None,
+        weld_tolerance: Optional[float] = None,
+        weld: bool = True,
+    ) -> Model: ...
     @property
     def path(self) -> str: ...
     @property

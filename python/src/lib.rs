@@ -41,6 +41,23 @@ fn weld_options(weld_tolerance: Option<f64>, weld: bool) -> PyResult<WeldOptions
     })
 }
 
+/// Rows of three 8-byte little-endian numbers (a trailing partial row is dropped: the
+/// wrapper hands whole rows).
+fn triples<T: Copy + Default>(bytes: &[u8], read: fn([u8; 8]) -> T) -> Vec<[T; 3]> {
+    bytes
+        .chunks_exact(24)
+        .map(|row| std::array::from_fn(|k| read(row[8 * k..8 * k + 8].try_into().unwrap())))
+        .collect()
+}
+
+/// 8-byte little-endian numbers.
+fn singles<T>(bytes: &[u8], read: fn([u8; 8]) -> T) -> Vec<T> {
+    bytes
+        .chunks_exact(8)
+        .map(|b| read(b.try_into().unwrap()))
+        .collect()
+}
+
 fn preset(name: &str) -> PyResult<ViewPreset> {
     ViewPreset::ALL
         .into_iter()
@@ -246,6 +263,51 @@ impl Model {
         Ok(Model {
             model: Arc::new(model),
             path: path.display().to_string(),
+        })
+    }
+
+    /// Prepares a model from arrays (the Python wrapper checks their shapes and hands
+    /// them over as little-endian bytes: positions `f64` × 3, triangles and ids `i64`).
+    #[staticmethod]
+    #[pyo3(signature = (positions, triangles, objects=None, object_names=vec![], materials=None,
+        material_names=vec![], material_colors=vec![], weld_tolerance=None, weld=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays(
+        py: Python<'_>,
+        positions: &[u8],
+        triangles: &[u8],
+        objects: Option<&[u8]>,
+        object_names: Vec<String>,
+        materials: Option<&[u8]>,
+        material_names: Vec<String>,
+        material_colors: Vec<Option<(f32, f32, f32)>>,
+        weld_tolerance: Option<f64>,
+        weld: bool,
+    ) -> PyResult<Model> {
+        let options = weld_options(weld_tolerance, weld)?;
+        let positions: Vec<[f64; 3]> = triples(positions, f64::from_le_bytes);
+        let triangles: Vec<[i64; 3]> = triples(triangles, i64::from_le_bytes);
+        let objects = objects.map(|b| singles(b, i64::from_le_bytes));
+        let materials = materials.map(|b| singles(b, i64::from_le_bytes));
+        let colors: Vec<Option<[f32; 3]>> = material_colors
+            .into_iter()
+            .map(|c| c.map(|(r, g, b)| [r, g, b]))
+            .collect();
+        let arrays = linework::MeshArrays {
+            positions: &positions,
+            triangles: &triangles,
+            object_ids: objects.as_deref(),
+            object_names: &object_names,
+            material_ids: materials.as_deref(),
+            material_names: &material_names,
+            material_colors: &colors,
+        };
+        let model = py
+            .detach(|| linework::Model::from_arrays(&arrays, &options))
+            .map_err(error)?;
+        Ok(Model {
+            model: Arc::new(model),
+            path: String::new(),
         })
     }
 
