@@ -27,10 +27,6 @@ from . import LineworkError, Model
 KINDS = ("silhouette", "crease", "boundary", "intersection", "border")
 
 
-def _vec(value: Optional[Tuple[float, float, float]]) -> Optional[Tuple[float, float, float]]:
-    return None if value is None else tuple(float(c) for c in value)  # type: ignore[return-value]
-
-
 def layers_of(drawing: Any, factor: float) -> Dict[str, List[np.ndarray]]:
     """The drawing's polylines as complex points per layer name, scaled by ``factor``:
     visible lines under their kind, hidden ones under ``hidden``."""
@@ -49,8 +45,7 @@ def scale_factor(
 ) -> float:
     """CSS pixels per image pixel for the drawing of ``size`` image pixels: to fit
     ``width`` and/or ``height`` (CSS pixels), or ``scale`` itself."""
-    given = [w for w in (width, height, scale) if w is not None]
-    if len(given) > 1 and scale is not None:
+    if scale is not None and (width is not None or height is not None):
         raise click.BadParameter("give --scale or --width/--height, not both")
     if scale is not None:
         if not scale > 0:
@@ -90,7 +85,7 @@ def linework(document: vp.Document, mesh: str, view: str, eye, target, up, persp
     try:
         model = Model.open(mesh)
         drawing = model.draw(
-            view=view, eye=_vec(eye), target=_vec(target), up=_vec(up), perspective=perspective,
+            view=view, eye=eye, target=target, up=up, perspective=perspective,
             fov=fov, crease_angle=crease_angle, hidden=hidden, contours=contours,
             kinds=None if kinds is None else [k.strip() for k in kinds.split(",") if k.strip()],
         )

@@ -59,18 +59,12 @@ impl MeshArrays<'_> {
             .max(self.material_colors.len());
         let mut mesh = Mesh {
             positions: self.positions.iter().map(|&p| DVec3::from(p)).collect(),
-            objects: names(
-                self.object_names,
-                object_count.max(self.object_names.len()),
-                "object",
-                "mesh",
-            ),
-            materials: names(
-                self.material_names,
-                material_count,
-                "material",
-                "material 0",
-            ),
+            // (One object and no names: the name `Mesh::from_triangles` gives.)
+            objects: match (self.object_names, object_count) {
+                ([], 1) => vec!["mesh".to_owned()],
+                (given, count) => names(given, count.max(given.len()), "object"),
+            },
+            materials: names(self.material_names, material_count, "material"),
             material_colors: (0..material_count)
                 .map(|m| self.material_colors.get(m).copied().flatten())
                 .collect(),
@@ -109,9 +103,9 @@ fn bad(message: String) -> Error {
 
 /// Per-triangle ids named `what`, checked: one per triangle, none below `least`, none
 /// above `u32::MAX − 1`; empty where there are none.
-fn ids(what: &str, ids: Option<&[i64]>, triangles: usize, least: i64) -> Result<Vec<i64>> {
+fn ids<'a>(what: &str, ids: Option<&'a [i64]>, triangles: usize, least: i64) -> Result<&'a [i64]> {
     let Some(ids) = ids else {
-        return Ok(Vec::new());
+        return Ok(&[]);
     };
     if ids.len() != triangles {
         return Err(bad(format!(
@@ -126,14 +120,11 @@ fn ids(what: &str, ids: Option<&[i64]>, triangles: usize, least: i64) -> Result<
             ids[row]
         )));
     }
-    Ok(ids.to_vec())
+    Ok(ids)
 }
 
-/// `count` names: those given, then `{stem} k`; with none given and one wanted, `only`.
-fn names(given: &[String], count: usize, stem: &str, only: &str) -> Vec<String> {
-    if given.is_empty() && count == 1 {
-        return vec![only.to_owned()];
-    }
+/// `count` names: those given, then `{stem} k`.
+fn names(given: &[String], count: usize, stem: &str) -> Vec<String> {
     (0..count)
         .map(|k| {
             given
