@@ -266,7 +266,9 @@ class Model:
         ``fill`` (gooch, diffuse, normals, depth, none), ``cool``, ``warm``, ``alpha``,
         ``beta``, ``base``, ``light`` (a direction, default the camera's right axis),
         ``shading`` (flat, smooth), ``colors`` (material, base), ``lines``, ``msaa`` (1
-        or 4) and ``background`` (``#RRGGBB`` or None for transparent).
+        or 4) and ``background`` (``#RRGGBB`` or None for transparent). ``scale`` (pixels
+        per model unit) draws an orthographic view unfitted, the target at the centre, as
+        ``draw``'s does.
         """
         if not _linework.has_gpu_feature():
             raise LineworkError("this linework was built without the gpu feature")

@@ -108,6 +108,7 @@ class Model:
         fit: Literal["bounds", "sphere"] = "bounds",
         zoom: float = 1.0,
         pan: Tuple[float, float] = (0.0, 0.0),
+        scale: Optional[float] = None,
         crease_angle: float = 40.0,
         hidden: Literal["hide", "dashed", "show"] = "hide",
         kinds: Optional[Sequence[Kind]] = None,

@@ -402,8 +402,8 @@ impl Model {
     #[cfg(feature = "gpu")]
     #[pyo3(signature = (view="iso", eye=None, target=None, up=None, perspective=false, fov=35.0,
         size=None, margin=None, orbit=0.0, fit="bounds", zoom=1.0, pan=(0.0, 0.0),
-        crease_angle=40.0, hidden="hide", kinds=None, border_by="object", contours="mesh",
-        min_length=0.0, stroke_width=None, line_color=None, fill="gooch", cool="#000066",
+        scale=None, crease_angle=40.0, hidden="hide", kinds=None, border_by="object",
+        contours="mesh", min_length=0.0, stroke_width=None, line_color=None, fill="gooch", cool="#000066",
         warm="#666600", alpha=0.2, beta=0.6, base="#ffffff", light=None, shading="flat",
         colors="material", lines=true, msaa=4, background=Some("#ffffff")))]
     #[allow(clippy::too_many_arguments)]
@@ -422,6 +422,7 @@ impl Model {
         fit: &str,
         zoom: f64,
         pan: (f64, f64),
+        scale: Option<f64>,
         crease_angle: f32,
         hidden: &str,
         kinds: Option<Vec<String>>,
@@ -458,7 +459,7 @@ impl Model {
             zoom,
             pan,
             None,
-            None,
+            scale,
             None,
             crease_angle,
             hidden,

@@ -1,0 +1,208 @@
+"""linework for Blender: exact vector line drawings of the scene as its active camera sees
+it. In, the evaluated scene (modifiers applied, instances expanded) and the export
+options; out, an SVG or PDF of the lines, or a PNG of the lines over Gooch tone, at the
+render resolution.
+
+This module is the user interface: the options as properties (on the scene for the
+panel, on the operator for scripts and File > Export), the operator
+``export_scene.linework`` and the panel in Properties > Output. ``scene`` reads the
+geometry, ``camera`` the view, ``export`` draws and writes.
+"""
+
+bl_info = {
+    "name": "linework: exact line drawings",
+    "author": "the linework authors",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "File > Export > Line drawing (linework); Properties > Output",
+    "description": "Exact vector line drawings (SVG, PDF) of the scene through its camera",
+    "category": "Import-Export",
+}
+
+import os
+import sys
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, PointerProperty, StringProperty
+
+from . import export
+
+
+def _import_linework():
+    """Imports linework: installed (Blender 4.2+ installs the extension's wheel), else the
+    copy bundled beside this add-on for Blender 3.x (``vendor/``)."""
+    try:
+        import linework  # noqa: F401
+    except ImportError:
+        sys.path.append(os.path.join(os.path.dirname(__file__), "vendor"))
+        import linework  # noqa: F401
+
+
+FORMATS = [
+    ("SVG", "SVG", "Layered SVG of the lines, in pixels of the render resolution"),
+    ("PDF", "PDF", "PDF of the lines"),
+    ("PNG", "PNG (lines over tone)", "The lines over Gooch tone, rendered on the GPU"),
+]
+HIDDEN = [
+    ("hide", "Hide", "Leave hidden lines out"),
+    ("dashed", "Dashed", "Draw hidden lines dashed"),
+    ("show", "Show", "Draw hidden lines solid"),
+]
+CONTOURS = [
+    ("mesh", "Mesh", "Silhouettes along mesh edges between front and back faces"),
+    ("smooth", "Smooth", "Smooth contours, the zero set of interpolated vertex normals"),
+]
+
+
+def _width(kind: str) -> FloatProperty:
+    return FloatProperty(
+        name=kind.capitalize(),
+        description=f"Stroke width of {kind} lines in pixels",
+        default=export.STROKE_WIDTHS[kind],
+        min=0.01,
+        soft_max=10.0,
+    )
+
+
+class LineworkOptions:
+    """The export's options, shared by the scene's settings and the operator."""
+
+    file_format: EnumProperty(name="Format", items=FORMATS, default="SVG")
+    crease_angle: FloatProperty(
+        name="Crease angle",
+        description="Edges whose faces turn by more than this are creases",
+        subtype="ANGLE",
+        default=0.6981317007977318,  # 40 degrees
+        min=0.0,
+        max=3.141592653589793,
+    )
+    silhouette: BoolProperty(name="Silhouettes", default=True)
+    crease: BoolProperty(name="Creases", default=True)
+    boundary: BoolProperty(name="Boundaries", default=True)
+    intersection: BoolProperty(name="Intersections", default=True)
+    border: BoolProperty(name="Borders", description="Where two objects meet", default=False)
+    hidden: EnumProperty(name="Hidden lines", items=HIDDEN, default="hide")
+    contours: EnumProperty(name="Contours", items=CONTOURS, default="mesh")
+    silhouette_width: _width("silhouette")
+    crease_width: _width("crease")
+    boundary_width: _width("boundary")
+    intersection_width: _width("intersection")
+    border_width: _width("border")
+    hidden_width: _width("hidden")
+    group_by_object: BoolProperty(
+        name="Group by object", description="One SVG group per object in each layer"
+    )
+    selected_only: BoolProperty(name="Selected only", description="Draw the selected objects only")
+
+    def export_options(self) -> export.Options:
+        import math
+
+        return export.Options(
+            file_format=self.file_format,
+            crease_angle=round(math.degrees(self.crease_angle), 4),
+            kinds=[k for k in export.KINDS if getattr(self, k)],
+            hidden=self.hidden,
+            contours=self.contours,
+            stroke_width={k: getattr(self, f"{k}_width") for k in export.STROKE_WIDTHS},
+            group_by_object=self.group_by_object,
+            selected_only=self.selected_only,
+        )
+
+
+OPTION_NAMES = [name for name in LineworkOptions.__annotations__]
+
+
+class LineworkSettings(LineworkOptions, bpy.types.PropertyGroup):
+    """The panel's options, kept with the scene."""
+
+    filepath: StringProperty(name="File", subtype="FILE_PATH", default="//drawing.svg")
+
+
+class EXPORT_SCENE_OT_linework(LineworkOptions, bpy.types.Operator):
+    """Draw the scene's exact lines as its active camera sees it (linework)"""
+
+    bl_idname = "export_scene.linework"
+    bl_label = "Export line drawing (linework)"
+    bl_options = {"PRESET"}
+
+    filepath: StringProperty(subtype="FILE_PATH")
+    filter_glob: StringProperty(default="*.svg;*.pdf;*.png", options={"HIDDEN"})
+
+    def invoke(self, context, event):
+        if not self.filepath:
+            stem = os.path.splitext(bpy.data.filepath or "untitled.blend")[0]
+            self.filepath = stem + "." + self.file_format.lower()
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        path = bpy.path.abspath(self.filepath)
+        extension = "." + self.file_format.lower()
+        if not path.lower().endswith(extension):
+            path = os.path.splitext(path)[0] + extension
+        try:
+            _import_linework()
+            result = export.export(context, path, self.export_options())
+        except Exception as e:  # linework's errors and bad scenes alike: one line to the user
+            self.report({"ERROR"}, f"linework: {e}")
+            return {"CANCELLED"}
+        lines = "" if result.polylines < 0 else f"{result.polylines} polylines, "
+        self.report(
+            {"INFO"},
+            f"linework: {result.path}: {lines}{result.triangles} triangles in "
+            f"{result.objects} objects, {result.seconds:.2f} s",
+        )
+        print(f"linework: the same view: linework draw MESH {result.flags}")
+        return {"FINISHED"}
+
+
+class RENDER_PT_linework(bpy.types.Panel):
+    bl_label = "Export line drawing (linework)"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "output"
+
+    def draw(self, context):
+        settings = context.scene.linework
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(settings, "filepath")
+        layout.prop(settings, "file_format")
+        layout.prop(settings, "crease_angle")
+        kinds = layout.column(heading="Lines", align=True)
+        for kind in export.KINDS:
+            kinds.prop(settings, kind)
+        layout.prop(settings, "hidden")
+        layout.prop(settings, "contours")
+        widths = layout.column(heading="Stroke widths", align=True)
+        for kind in export.STROKE_WIDTHS:
+            widths.prop(settings, f"{kind}_width")
+        layout.prop(settings, "group_by_object")
+        layout.prop(settings, "selected_only")
+        row = layout.row()
+        row.operator_context = "EXEC_DEFAULT"
+        op = row.operator(EXPORT_SCENE_OT_linework.bl_idname, text="Export", icon="EXPORT")
+        op.filepath = settings.filepath
+        for name in OPTION_NAMES:
+            setattr(op, name, getattr(settings, name))
+
+
+def _menu_entry(self, context):
+    self.layout.operator(EXPORT_SCENE_OT_linework.bl_idname, text="Line drawing (linework)")
+
+
+CLASSES = (LineworkSettings, EXPORT_SCENE_OT_linework, RENDER_PT_linework)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.linework = PointerProperty(type=LineworkSettings)
+    bpy.types.TOPBAR_MT_file_export.append(_menu_entry)
+
+
+def unregister():
+    bpy.types.TOPBAR_MT_file_export.remove(_menu_entry)
+    del bpy.types.Scene.linework
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

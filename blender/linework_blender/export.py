@@ -1,0 +1,143 @@
+"""The export itself, without Blender's user interface: in, the evaluated scene, its
+active camera and the export options; out, an SVG or PDF of the exact lines, or a PNG of
+the lines over Gooch tone, at the render resolution, and a one-line summary with the
+``linework draw`` flags of the same view.
+"""
+
+import math
+import os
+import struct
+import tempfile
+import time
+from dataclasses import dataclass, field
+from typing import Dict, List
+
+from . import camera, scene
+
+KINDS = ("silhouette", "crease", "boundary", "intersection", "border")
+DEFAULT_KINDS = ("silhouette", "crease", "boundary", "intersection")
+STROKE_WIDTHS = {
+    "silhouette": 2.0,
+    "crease": 1.0,
+    "boundary": 1.5,
+    "intersection": 1.25,
+    "border": 0.75,
+    "hidden": 0.75,
+}
+
+
+@dataclass
+class Options:
+    """What the panel offers; the defaults are ``linework draw``'s."""
+
+    file_format: str = "SVG"  # SVG, PDF or PNG (lines over tone)
+    crease_angle: float = 40.0  # degrees
+    kinds: List[str] = field(default_factory=lambda: list(DEFAULT_KINDS))
+    hidden: str = "hide"  # hide, dashed or show
+    contours: str = "mesh"  # mesh or smooth
+    stroke_width: Dict[str, float] = field(default_factory=lambda: dict(STROKE_WIDTHS))
+    group_by_object: bool = False
+    selected_only: bool = False
+
+
+@dataclass
+class Result:
+    """What one export drew, and how long it took."""
+
+    path: str
+    polylines: int
+    triangles: int
+    objects: int
+    seconds: float
+    flags: str
+
+
+def draw_arguments(options: Options) -> Dict[str, object]:
+    """``Model.draw`` keyword arguments for the options (the view's come separately)."""
+    return {
+        "crease_angle": _f32(options.crease_angle),
+        "kinds": list(options.kinds),
+        "hidden": options.hidden,
+        "contours": options.contours,
+        "stroke_width": {k: _f32(w) for k, w in options.stroke_width.items()},
+        "group_by": "object" if options.group_by_object else "none",
+    }
+
+
+def _f32(x: float) -> float:
+    """``x`` rounded to the single precision linework keeps angles and widths in, so that
+    the printed flags read back as the same number."""
+    return struct.unpack("<f", struct.pack("<f", x))[0]
+
+
+def option_flags(options: Options) -> str:
+    """``linework draw`` flags for the options, as ``draw_arguments`` gives them."""
+    flags = [
+        f"--crease-angle={camera.shortest(_f32(options.crease_angle))}",
+        f"--kinds={','.join(options.kinds)}",
+        f"--hidden={options.hidden}",
+        f"--contours={options.contours}",
+    ]
+    flags += [f"--stroke-width={k}={camera.shortest(_f32(w))}" for k, w in options.stroke_width.items()]
+    if options.group_by_object:
+        flags.append("--group-by=object")
+    return " ".join(flags)
+
+
+def scene_view(context, arrays: scene.SceneArrays) -> Dict[str, object]:
+    """The view through the scene's active camera, or a ValueError saying why not."""
+    cam = context.scene.camera
+    if cam is None:
+        raise ValueError("the scene has no active camera")
+    return camera.view_arguments(cam, context.scene.render, arrays.center())
+
+
+def export(context, path: str, options: Options) -> Result:
+    """Draws the scene through its active camera to ``path``. The file is written whole
+    or not at all: a failure leaves an existing file as it was."""
+    import linework
+
+    start = time.perf_counter()
+    arrays = scene.gather(context.evaluated_depsgraph_get(), options.selected_only)
+    if len(arrays.triangles) == 0:
+        raise ValueError("nothing to draw: the scene has no visible mesh")
+    view = scene_view(context, arrays)
+    model = linework.Model.from_arrays(**arrays.model_arguments())
+    if options.file_format == "PNG":
+        size = tuple(int(math.ceil(s)) for s in view["size"])
+        data = model.render(**{**view, "size": size}, **_render_arguments(options))
+        polylines = -1
+    else:
+        drawing = model.draw(**view, **draw_arguments(options))
+        data = drawing.pdf() if options.file_format == "PDF" else drawing.svg().encode()
+        polylines = len(drawing.polylines)
+    _write_whole(path, data)
+    flags = f"{camera.cli_flags(view)} {option_flags(options)}"
+    return Result(
+        path=path,
+        polylines=polylines,
+        triangles=len(arrays.triangles),
+        objects=len(arrays.object_names),
+        seconds=time.perf_counter() - start,
+        flags=flags,
+    )
+
+
+def _render_arguments(options: Options) -> Dict[str, object]:
+    args = draw_arguments(options)
+    del args["group_by"]
+    return args
+
+
+def _write_whole(path: str, data: bytes) -> None:
+    """Writes through a temporary file beside ``path``, renamed over it when complete."""
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".linework-", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as out:
+            out.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
