@@ -7,9 +7,8 @@ front right above), and times, in this process:
 
 - linework's export (``export_scene.linework``'s work: gather the evaluated scene, prepare
   the model, draw, write the SVG), at the first camera and after the camera turns 5°, 10°
-  and 15° about the vertical axis through the model's middle;
-- the same draws with the prepared model kept (what a live view would pay per camera
-  change);
+  and 15° about the vertical axis through the model's middle (the scene's triangles are
+  unchanged, so those exports reuse the prepared model);
 - Line Art (a scene Line Art modifier on a Grease Pencil object, Blender's defaults: crease
   angle 140°, i.e. linework's 40°, occlusion level 0): its first evaluation, and its
   re-evaluation after each turn.
@@ -70,6 +69,9 @@ def add_camera(center: Vector, radius: float):
     direction = Vector((0.9, -1.2, 0.8)).normalized()
     cam.location = center + direction * radius * 2.6
     cam.rotation_euler = (-direction).to_track_quat("-Z", "Y").to_euler()
+    # Line Art clips at the camera's range (default 0.1–100 m); LDraw models are in LDU.
+    cam.data.clip_start = radius * 0.01
+    cam.data.clip_end = radius * 10.0
     return cam
 
 
@@ -131,8 +133,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     sys.path.insert(0, addon_dir)
     sys.path.append(os.path.join(addon_dir, "linework_blender", "vendor"))
-    import linework
-    from linework_blender import export, scene
+    from linework_blender import export
 
     import_s = import_mesh(mesh)
     center, radius = bounds()
@@ -140,22 +141,12 @@ def main():
     times = {"mesh": os.path.basename(mesh), "import_s": import_s}
 
     options = export.Options()
-    exports, draws = [], []
+    exports = []
     for k, degrees in enumerate((0.0,) + TURNS_DEG):
         if degrees:
             turn(cam, center, degrees - ((0.0,) + TURNS_DEG)[k - 1])
         result = export.export(bpy.context, os.path.join(out, f"linework-{k}.svg"), options)
         exports.append(result.seconds)
-    arrays = scene.gather(bpy.context.evaluated_depsgraph_get())
-    model = linework.Model.from_arrays(**arrays.model_arguments())
-    turn(cam, center, -TURNS_DEG[-1])
-    for k, degrees in enumerate((0.0,) + TURNS_DEG):
-        if degrees:
-            turn(cam, center, degrees - ((0.0,) + TURNS_DEG)[k - 1])
-        view = export.scene_view(bpy.context, arrays)
-        start = time.perf_counter()
-        model.draw(**view, **export.draw_arguments(options))
-        draws.append(time.perf_counter() - start)
     turn(cam, center, -TURNS_DEG[-1])
     os.replace(os.path.join(out, "linework-0.svg"), os.path.join(out, "linework.svg"))
 
@@ -168,9 +159,8 @@ def main():
         again.append(timed_update())
 
     times.update(
-        triangles=len(arrays.triangles),
+        triangles=result.triangles,
         linework_export_s=exports,
-        linework_draw_s=draws,
         lineart_first_s=first,
         lineart_again_s=again,
         lineart_strokes=strokes,
@@ -179,8 +169,8 @@ def main():
         json.dump(times, f, indent=1)
     span = lambda xs: f"{min(xs):.2f}–{max(xs):.2f}"  # noqa: E731
     print(
-        f"| {times['mesh']} | {times['triangles']:,} | {exports[0]:.2f} | {span(exports[1:])} | "
-        f"{span(draws[1:])} | {first:.2f} | {span(again)} |"
+        f"| {times['mesh']} | {times['triangles']:,} | {exports[0]:.2f} s | {span(exports[1:])} s | "
+        f"{first:.2f} s | {span(again)} s |"
     )
 
 

@@ -15,6 +15,7 @@ import argparse
 import glob
 import os
 import pathlib
+import re
 import subprocess
 import sys
 import tempfile
@@ -23,7 +24,8 @@ import zipfile
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parent
 ADDON = HERE / "linework_blender"
-VERSION = "0.1.0"
+MANIFEST = (ADDON / "blender_manifest.toml").read_text()
+VERSION = re.search(r'^version = "([^"]+)"', MANIFEST, re.M).group(1)
 
 
 def addon_sources():
@@ -61,8 +63,7 @@ def installed_package_files(package_dir: pathlib.Path):
 
 def manifest(wheel_name: str) -> str:
     """``blender_manifest.toml`` of the extension: the template with its wheel named."""
-    template = (ADDON / "blender_manifest.toml").read_text()
-    return template.replace("WHEEL", f"./wheels/{wheel_name}")
+    return MANIFEST.replace("WHEEL", f"./wheels/{wheel_name}")
 
 
 def extension_zip(out: pathlib.Path, wheel: pathlib.Path) -> pathlib.Path:

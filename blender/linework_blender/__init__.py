@@ -19,6 +19,7 @@ bl_info = {
     "category": "Import-Export",
 }
 
+import math
 import os
 import sys
 
@@ -56,7 +57,7 @@ CONTOURS = [
 
 def _width(kind: str) -> FloatProperty:
     return FloatProperty(
-        name=kind.capitalize(),
+        name=f"{kind.capitalize()} width",
         description=f"Stroke width of {kind} lines in pixels",
         default=export.STROKE_WIDTHS[kind],
         min=0.01,
@@ -95,8 +96,6 @@ class LineworkOptions:
     selected_only: BoolProperty(name="Selected only", description="Draw the selected objects only")
 
     def export_options(self) -> export.Options:
-        import math
-
         return export.Options(
             file_format=self.file_format,
             crease_angle=round(math.degrees(self.crease_angle), 4),
@@ -166,6 +165,7 @@ class RENDER_PT_linework(bpy.types.Panel):
         settings = context.scene.linework
         layout = self.layout
         layout.use_property_split = True
+        layout.use_property_decorate = False
         layout.prop(settings, "filepath")
         layout.prop(settings, "file_format")
         layout.prop(settings, "crease_angle")
@@ -174,7 +174,7 @@ class RENDER_PT_linework(bpy.types.Panel):
             kinds.prop(settings, kind)
         layout.prop(settings, "hidden")
         layout.prop(settings, "contours")
-        widths = layout.column(heading="Stroke widths", align=True)
+        widths = layout.column(align=True)
         for kind in export.STROKE_WIDTHS:
             widths.prop(settings, f"{kind}_width")
         layout.prop(settings, "group_by_object")

@@ -95,14 +95,12 @@ def scene_view(context, arrays: scene.SceneArrays) -> Dict[str, object]:
 def export(context, path: str, options: Options) -> Result:
     """Draws the scene through its active camera to ``path``. The file is written whole
     or not at all: a failure leaves an existing file as it was."""
-    import linework
-
     start = time.perf_counter()
     arrays = scene.gather(context.evaluated_depsgraph_get(), options.selected_only)
     if len(arrays.triangles) == 0:
         raise ValueError("nothing to draw: the scene has no visible mesh")
     view = scene_view(context, arrays)
-    model = linework.Model.from_arrays(**arrays.model_arguments())
+    model = prepared_model(arrays)
     if options.file_format == "PNG":
         size = tuple(int(math.ceil(s)) for s in view["size"])
         data = model.render(**{**view, "size": size}, **_render_arguments(options))
@@ -123,6 +121,23 @@ def export(context, path: str, options: Options) -> Result:
     )
 
 
+_last_model = None  # (the arrays it was prepared from, the model)
+
+
+def prepared_model(arrays: scene.SceneArrays):
+    """The linework model of these arrays: the last export's, where the scene's triangles
+    are the same (a camera turn, a change of options), else prepared anew (welding, edge
+    table and BVH: most of an export's time on a large scene)."""
+    global _last_model
+    import linework
+
+    if _last_model is not None and _last_model[0].same_as(arrays):
+        return _last_model[1]
+    model = linework.Model.from_arrays(**arrays.model_arguments())
+    _last_model = (arrays, model)
+    return model
+
+
 def _render_arguments(options: Options) -> Dict[str, object]:
     args = draw_arguments(options)
     del args["group_by"]
@@ -136,6 +151,9 @@ def _write_whole(path: str, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as out:
             out.write(data)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # as open() would create it, not mkstemp's 0600
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -35,6 +35,18 @@ class SceneArrays:
         lo, hi = self.positions.min(axis=0), self.positions.max(axis=0)
         return tuple(float(c) for c in (lo + hi) * 0.5)
 
+    def same_as(self, other: "SceneArrays") -> bool:
+        """Whether both hold the same triangles, objects and materials."""
+        return (
+            self.object_names == other.object_names
+            and self.material_names == other.material_names
+            and self.material_colors == other.material_colors
+            and all(
+                np.array_equal(getattr(self, name), getattr(other, name))
+                for name in ("positions", "triangles", "object_ids", "material_ids")
+            )
+        )
+
     def model_arguments(self) -> Dict[str, object]:
         """Keyword arguments of ``Model.from_arrays``."""
         return {

@@ -187,6 +187,24 @@ def check_other_formats(config, name, view):
     assert tuple(image.size) == (w, h), f"{name}: PNG is {tuple(image.size)}, the drawing {w}x{h}"
 
 
+def check_model_reuse(addon, scene):
+    """A camera turn reuses the prepared model; moving an object prepares it anew."""
+    depsgraph = bpy.context.evaluated_depsgraph_get
+    first = addon.export.prepared_model(addon.scene.gather(depsgraph()))
+    scene.camera.rotation_euler.z += 0.2
+    assert addon.export.prepared_model(addon.scene.gather(depsgraph())) is first
+    next(o for o in scene.objects if o.type == "MESH").location.x += 0.5
+    bpy.context.view_layer.update()
+    assert addon.export.prepared_model(addon.scene.gather(depsgraph())) is not first
+
+
+def check_file_mode(path):
+    umask = os.umask(0)
+    os.umask(umask)
+    mode = os.stat(path).st_mode & 0o777
+    assert mode == 0o666 & ~umask, f"{path}: mode {mode:o}, not as open() makes files"
+
+
 def check_failure_leaves_no_file(config):
     bpy.context.scene.camera = None
     path = os.path.join(config["out"], "no-camera.svg")
@@ -214,6 +232,8 @@ def main():
             if scene_name == "cylinder":
                 assert len(arrays.object_names) == 4, arrays.object_names
                 check_other_formats(config, name, view)
+                check_file_mode(os.path.join(config["out"], name + ".svg"))
+                check_model_reuse(addon, scene)
     check_failure_leaves_no_file(config)
     print("\n".join(results))
     print("blender add-on: all checks passed")

@@ -216,3 +216,67 @@ def test_a_missing_material_library_is_a_warning(tmp_path):
     obj.write_text("mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     m = linework.Model.open(obj)
     assert len(m.warnings) == 1 and "nowhere.mtl" in m.warnings[0]
+
+
+def decode_png(data: bytes) -> np.ndarray:
+    """An 8-bit RGB or RGBA PNG as an (h, w, channels) array (zlib and the five filters)."""
+    import zlib
+
+    pos, idat, header = 8, b"", None
+    while pos < len(data):
+        length, kind = struct.unpack(">I4s", data[pos : pos + 8])
+        body = data[pos + 8 : pos + 8 + length]
+        if kind == b"IHDR":
+            header = struct.unpack(">IIBBBBB", body)
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + length
+    width, height, depth, color = header[:4]
+    assert depth == 8 and color in (2, 6), header
+    n = 3 if color == 2 else 4
+    raw = zlib.decompress(idat)
+    out = np.zeros((height, width * n), dtype=np.int32)
+    stride = width * n + 1
+    for y in range(height):
+        kind, row = raw[y * stride], np.frombuffer(raw, np.uint8, width * n, y * stride + 1).astype(np.int32)
+        up = out[y - 1] if y else np.zeros(width * n, np.int32)
+        line = np.zeros(width * n, np.int32)
+        for x in range(width * n):
+            left = line[x - n] if x >= n else 0
+            corner = up[x - n] if x >= n else 0
+            if kind == 0:
+                pred = 0
+            elif kind == 1:
+                pred = left
+            elif kind == 2:
+                pred = up[x]
+            elif kind == 3:
+                pred = (left + up[x]) // 2
+            else:
+                p = left + up[x] - corner
+                pa, pb, pc = abs(p - left), abs(p - up[x]), abs(p - corner)
+                pred = left if pa <= pb and pa <= pc else (up[x] if pb <= pc else corner)
+            line[x] = (row[x] + pred) & 0xFF
+        out[y] = line
+    return out.reshape(height, width, n)
+
+
+def test_render_at_a_scale_puts_the_lines_where_draw_does(models, cli):
+    """``scale`` in render: the dark pixels span what draw's polylines span at that scale."""
+    model = models(BRICKS)
+    kwargs = {"view": "front", "scale": 1.0, "size": (160, 120), "pan": (7.0, -5.0)}
+    try:
+        png = model.render(**kwargs, fill="none", msaa=1)
+    except linework.LineworkError:
+        if os.environ.get("CI"):
+            raise
+        pytest.skip("needs a GPU adapter (Debian: apt-get install mesa-vulkan-drivers libvulkan1)")
+    image = decode_png(png)
+    ys, xs = np.nonzero(image[:, :, :3].max(axis=2) < 128)
+    points = np.concatenate([p.points for p in model.draw(**kwargs).polylines])
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    assert abs(xs.min() - lo[0]) <= 2 and abs(xs.max() - hi[0]) <= 2, (xs.min(), xs.max(), lo, hi)
+    assert abs(ys.min() - lo[1]) <= 2 and abs(ys.max() - hi[1]) <= 2, (ys.min(), ys.max(), lo, hi)
+    # At twice the scale the drawing is twice as wide: the scale is not refitted.
+    wide = np.concatenate([p.points for p in model.draw(**{**kwargs, "scale": 2.0, "size": (320, 240)}).polylines])
+    assert np.allclose(np.ptp(wide, axis=0), 2 * np.ptp(points, axis=0), atol=1e-3)

@@ -1,6 +1,6 @@
 """The Blender add-on, installed into Blender from its zip and run headless
-(``blender/tests/test_addon.py`` holds the checks inside Blender). Without Blender this
-skips with a notice; under CI it fails instead."""
+(``blender/tests/test_addon.py`` holds the checks inside Blender), and its packaging.
+Without Blender the first skips with a notice; under CI it fails instead."""
 
 import importlib.util
 import json
@@ -14,11 +14,16 @@ import pytest
 import linework
 from conftest import REPO, SHARED, cli_path
 
-BLENDER = shutil.which("blender")
-if BLENDER is None:
-    if os.environ.get("CI"):
-        raise RuntimeError("blender is missing: `apt-get install blender python3-numpy`")
-    pytest.skip("blender is missing: `apt-get install blender python3-numpy`", allow_module_level=True)
+
+def blender() -> str:
+    """Blender's executable; without it the test skips with a notice (fails under CI)."""
+    path = shutil.which("blender")
+    if path is None:
+        notice = "blender is missing (Debian: apt-get install blender python3-numpy)"
+        if os.environ.get("CI"):
+            pytest.fail(notice)
+        pytest.skip(notice)
+    return path
 
 
 def load_build_script():
@@ -40,7 +45,7 @@ def run_blender(script: pathlib.Path, config: dict, tmp_path: pathlib.Path):
     config_path.write_text(json.dumps(config))
     env = dict(os.environ, BLENDER_USER_SCRIPTS=str(tmp_path / "scripts"))
     return subprocess.run(
-        [BLENDER, "-b", "--factory-startup", "--python-exit-code", "1", "--python", str(script), "--", str(config_path)],
+        [blender(), "-b", "--factory-startup", "--python-exit-code", "1", "--python", str(script), "--", str(config_path)],
         capture_output=True,
         text=True,
         env=env,
@@ -79,3 +84,18 @@ def test_the_extension_manifest_names_its_wheel(tmp_path):
     assert manifest["type"] == "add-on" and manifest["blender_version_min"] == "4.2.0"
     assert manifest["wheels"] == [f"./wheels/{wheel.name}"]
     assert {"__init__.py", "camera.py", "scene.py", "export.py", f"wheels/{wheel.name}"} <= names
+
+
+def test_the_addon_versions_agree():
+    """bl_info, the extension manifest and the Python package carry one version."""
+    import ast
+    import tomllib
+
+    source = (REPO / "blender" / "linework_blender" / "__init__.py").read_text()
+    bl_info = next(
+        ast.literal_eval(node.value)
+        for node in ast.parse(source).body
+        if isinstance(node, ast.Assign) and node.targets[0].id == "bl_info"
+    )
+    manifest = tomllib.loads((REPO / "blender" / "linework_blender" / "blender_manifest.toml").read_text())
+    assert ".".join(map(str, bl_info["version"])) == manifest["version"] == linework.__version__
