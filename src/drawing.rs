@@ -124,6 +124,28 @@ pub enum HiddenLines {
     Show,
 }
 
+/// The most hidden-line levels a drawing may ask for
+/// ([`LineOptions::hidden_levels`](crate::LineOptions)).
+pub const MAX_HIDDEN_LEVELS: u32 = 9;
+
+/// The layers of the hidden lines, in drawing order (the deepest first, so that
+/// shallower ones lie on top): without levels, `hidden` with every hidden polyline
+/// (`None`); with `levels` N, `hidden-N` … `hidden-1`, each with the polylines of that
+/// level.
+pub fn hidden_layers(levels: u32) -> Vec<(&'static str, Option<u32>)> {
+    const NAMES: [&str; MAX_HIDDEN_LEVELS as usize] = [
+        "hidden-1", "hidden-2", "hidden-3", "hidden-4", "hidden-5", "hidden-6", "hidden-7",
+        "hidden-8", "hidden-9",
+    ];
+    match levels.min(MAX_HIDDEN_LEVELS) {
+        0 => vec![("hidden", None)],
+        n => (1..=n)
+            .rev()
+            .map(|k| (NAMES[k as usize - 1], Some(k)))
+            .collect(),
+    }
+}
+
 /// A chained feature line.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Polyline {
@@ -131,6 +153,10 @@ pub struct Polyline {
     pub kind: LineKind,
     /// Seen from the eye.
     pub visible: bool,
+    /// For a hidden polyline of a drawing with hidden-line levels: how many front-facing
+    /// surfaces lie in front of it (1 …; Appel's quantitative invisibility).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub qi: Option<u32>,
     /// The last point joins the first (which is not repeated).
     pub closed: bool,
     /// Image points: SVG user units, y down.
@@ -274,6 +300,10 @@ pub struct Stats {
     /// all is well, and always 0 without checking; not written to JSON then).
     #[serde(skip_serializing_if = "is_zero")]
     pub shortcut_disagreements: usize,
+    /// With hidden-line levels: hidden parts whose front-facing surfaces in front were
+    /// counted along their own ray, nearest first (not written to JSON without levels).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub level_walks: usize,
     /// What the view's occlusion buffer cost: faces rasterised, cells written (zeros
     /// without a buffer).
     pub occlusion_buffer: BufferWork,
@@ -296,6 +326,9 @@ pub struct Drawing {
     pub camera: CameraInfo,
     /// The lines: visible ones, and hidden ones when they were asked for.
     pub polylines: Vec<Polyline>,
+    /// Hidden-line levels drawn (their polylines carry `qi`; 0: none, one `hidden` layer).
+    #[serde(skip)]
+    pub hidden_levels: u32,
     /// Counts and timings.
     pub stats: Stats,
 }

@@ -65,6 +65,16 @@ pub struct LineOptions {
     /// from their own ray where their own count is clear-cut. Slow; for tests. Default:
     /// false.
     pub check_shortcuts: bool,
+    /// Hidden-line levels: N > 0 keeps the hidden pieces with 1 … N front-facing surfaces
+    /// in front of them (Appel's count: one closed box in front is level 1; a piece
+    /// hidden by back faces alone counts 1), each polyline with its `qi`, and leaves
+    /// out the deeper ones; at most [`MAX_HIDDEN_LEVELS`]. It costs a walk along one ray per
+    /// hidden piece, and the view goes without the occlusion buffer, so that every
+    /// contour in front splits the lines behind it. Default: 0 (hidden lines as
+    /// `hidden` says).
+    ///
+    /// [`MAX_HIDDEN_LEVELS`]: crate::drawing::MAX_HIDDEN_LEVELS
+    pub hidden_levels: u32,
 }
 
 impl Default for LineOptions {
@@ -80,6 +90,7 @@ impl Default for LineOptions {
             group_by_object: false,
             shared_rays: true,
             check_shortcuts: false,
+            hidden_levels: 0,
         }
     }
 }
@@ -330,9 +341,11 @@ impl Model {
         // unfound, and only one drawn alone gains by it. Smooth contours need them all:
         // the faces crossing theirs are where they are pierced, and the occlusion
         // buffer cannot vouch for them.
+        let levels = lines.hidden_levels.min(crate::drawing::MAX_HIDDEN_LEVELS);
         let prune = single
             && want_intersections
             && lines.hidden == HiddenLines::Hide
+            && levels == 0
             && !smooth
             && self.intersections.get().is_none();
         let t = Instant::now();
@@ -379,18 +392,26 @@ impl Model {
 
         let t = Instant::now();
         let options = VisibilityOptions {
-            keep_hidden: lines.hidden != HiddenLines::Hide,
-            occlusion: lines.occlusion,
+            keep_hidden: lines.hidden != HiddenLines::Hide || levels > 0,
+            occlusion: match levels {
+                0 => lines.occlusion,
+                _ => Occlusion::Off,
+            },
             shared_rays: lines.shared_rays,
             check: lines.check_shortcuts,
+            levels,
         };
-        let vis = resolve(&view_lines, cam, &cls, &eye_outside, &options, buffer);
+        let mut vis = resolve(&view_lines, cam, &cls, &eye_outside, &options, buffer);
+        if levels > 0 {
+            vis.pieces.retain(|p| p.visible || p.level <= levels);
+        }
         stats.timings_ms.visibility = buffer_ms + ms(t.elapsed());
         stats.rays = vis.rays;
         stats.proven_hidden = vis.proven_hidden;
         stats.entered_hidden = vis.entered_hidden;
         stats.shared_rays = vis.shared_rays;
         stats.shortcut_disagreements = vis.disagreements;
+        stats.level_walks = vis.level_walks;
         stats.occlusion_buffer = vis.buffer;
 
         let t = Instant::now();
@@ -407,6 +428,7 @@ impl Model {
             size: [cam.page.0 / cam.unit.px(), cam.page.1 / cam.unit.px()],
             camera: CameraInfo::new(cam, &self.mesh),
             polylines,
+            hidden_levels: levels,
             stats,
         }
     }

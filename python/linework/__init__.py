@@ -50,6 +50,8 @@ class Polyline:
     points: np.ndarray
     points3d: np.ndarray
     object: Optional[str] = None
+    qi: Optional[int] = None
+    """With ``hidden_levels``: a hidden polyline's level (front-facing surfaces in front)."""
 
 
 class Drawing:
@@ -96,8 +98,9 @@ class Drawing:
                     points=np.frombuffer(xy, dtype="<f4").reshape(-1, 2),
                     points3d=np.frombuffer(xyz, dtype="<f8").reshape(-1, 3),
                     object=obj,
+                    qi=qi,
                 )
-                for kind, visible, closed, xy, xyz, obj in self._native.raw_polylines()
+                for kind, visible, closed, xy, xyz, obj, qi in self._native.raw_polylines()
             ]
         return self._polylines
 
@@ -231,6 +234,7 @@ class Model:
         group_by: str = "none",
         stroke_width: Optional[Dict[str, float]] = None,
         line_color: Optional[Union[str, Dict[str, str]]] = None,
+        hidden_levels: int = 0,
     ) -> Drawing:
         """Draws one view; every option is the CLI's ``draw`` flag of the same name.
 
@@ -241,7 +245,9 @@ class Model:
         ``units`` (px, mm, in), ``scale`` (drawing units per model unit) and ``paper``
         (``"A4"``, ``"letter,landscape"``) draw at true size. ``stroke_width`` maps a kind
         (or ``hidden``) to a width; ``line_color`` is one ``#RRGGBB`` for every kind or a
-        map from kind to colour.
+        map from kind to colour. ``hidden_levels`` N (1 … 9) keeps the hidden lines behind
+        1 … N front-facing surfaces, each polyline with its level as ``qi``, in layers
+        ``hidden-1`` … ``hidden-N``.
         """
         widths = list(stroke_width.items()) if stroke_width else None
         colors: Optional[List[Tuple[Optional[str], str]]]
@@ -255,7 +261,7 @@ class Model:
             view, _vec(eye), _vec(target), _vec(up), perspective, fov,
             _pair(size), margin, orbit, fit, zoom, _pair(pan), units, scale, paper,
             crease_angle, hidden, list(kinds) if kinds is not None else None,
-            border_by, contours, min_length, group_by, widths, colors,
+            border_by, contours, min_length, group_by, widths, colors, hidden_levels,
         )
         return Drawing(native)
 

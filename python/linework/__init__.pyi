@@ -25,6 +25,8 @@ class Polyline:
     points3d: npt.NDArray[np.float64]
     """(n, 3) the same vertices in the mesh file's coordinates."""
     object: Optional[str]
+    qi: Optional[int]
+    """With ``hidden_levels``: a hidden polyline's level (front-facing surfaces in front)."""
 
 class Drawing:
     def svg(self) -> str: ...
@@ -92,6 +94,7 @@ class Model:
         group_by: Literal["none", "object"] = "none",
         stroke_width: Optional[Dict[str, float]] = None,
         line_color: Optional[Union[str, Dict[str, str]]] = None,
+        hidden_levels: int = 0,
     ) -> Drawing: ...
     def render(
         self,
@@ -129,6 +132,7 @@ class Model:
         lines: bool = True,
         msaa: int = 4,
         background: Optional[str] = "#ffffff",
+        hidden_levels: int = 0,
     ) -> bytes: ...
 
 def inspect(

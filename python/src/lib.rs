@@ -92,6 +92,15 @@ struct DrawArgs {
     svg: SvgOptions,
 }
 
+/// `hidden_levels`, checked: 0 (none) to the most a drawing may have.
+fn checked_levels(levels: u32) -> PyResult<u32> {
+    let most = linework::drawing::MAX_HIDDEN_LEVELS;
+    if levels > most {
+        return Err(error(format!("hidden_levels {levels} is more than {most}")));
+    }
+    Ok(levels)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn draw_args(
     view: &str,
@@ -331,7 +340,8 @@ impl Model {
     #[pyo3(signature = (view="iso", eye=None, target=None, up=None, perspective=false, fov=35.0,
         size=None, margin=None, orbit=0.0, fit="bounds", zoom=1.0, pan=(0.0, 0.0), units=None,
         scale=None, paper=None, crease_angle=40.0, hidden="hide", kinds=None, border_by="object",
-        contours="mesh", min_length=0.0, group_by="none", stroke_width=None, line_color=None))]
+        contours="mesh", min_length=0.0, group_by="none", stroke_width=None, line_color=None,
+        hidden_levels=0))]
     #[allow(clippy::too_many_arguments)]
     fn draw(
         &self,
@@ -360,6 +370,7 @@ impl Model {
         group_by: &str,
         stroke_width: Option<Vec<(String, f32)>>,
         line_color: Option<Vec<(Option<String>, String)>>,
+        hidden_levels: u32,
     ) -> PyResult<Drawing> {
         let args = draw_args(
             view,
@@ -389,7 +400,10 @@ impl Model {
         )?;
         let model = Arc::clone(&self.model);
         let camera = args.camera.clone();
-        let lines = args.lines;
+        let lines = LineOptions {
+            hidden_levels: checked_levels(hidden_levels)?,
+            ..args.lines
+        };
         let drawing = py
             .detach(move || model.draw(&camera, &lines))
             .map_err(error)?;
@@ -405,7 +419,7 @@ impl Model {
         scale=None, crease_angle=40.0, hidden="hide", kinds=None, border_by="object",
         contours="mesh", min_length=0.0, stroke_width=None, line_color=None, fill="gooch", cool="#000066",
         warm="#666600", alpha=0.2, beta=0.6, base="#ffffff", light=None, shading="flat",
-        colors="material", lines=true, msaa=4, background=Some("#ffffff")))]
+        colors="material", lines=true, msaa=4, background=Some("#ffffff"), hidden_levels=0))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &self,
@@ -443,6 +457,7 @@ impl Model {
         lines: bool,
         msaa: u32,
         background: Option<&str>,
+        hidden_levels: u32,
     ) -> PyResult<Bound<'py, PyBytes>> {
         use linework::render::{Fill, Light, RenderOptions, Shading, ToneOptions};
         let args = draw_args(
@@ -514,7 +529,10 @@ impl Model {
         };
         let model = Arc::clone(&self.model);
         let camera = args.camera;
-        let line_options = args.lines;
+        let line_options = LineOptions {
+            hidden_levels: checked_levels(hidden_levels)?,
+            ..args.lines
+        };
         let png = py
             .detach(move || -> linework::Result<Vec<u8>> {
                 let gpu = gpu()?;
@@ -576,7 +594,7 @@ impl Drawing {
     }
 
     /// The polylines as tuples (kind, visible, closed, points as little-endian f32 x, y
-    /// pairs, points3d as f64 x, y, z triples, object name or None).
+    /// pairs, points3d as f64 x, y, z triples, object name or None, hidden level or None).
     #[allow(clippy::type_complexity)]
     fn raw_polylines<'py>(
         &self,
@@ -588,6 +606,7 @@ impl Drawing {
         Bound<'py, PyBytes>,
         Bound<'py, PyBytes>,
         Option<String>,
+        Option<u32>,
     )> {
         self.drawing
             .polylines
@@ -611,6 +630,7 @@ impl Drawing {
                     PyBytes::new(py, &xy),
                     PyBytes::new(py, &xyz),
                     p.object.clone(),
+                    p.qi,
                 )
             })
             .collect()

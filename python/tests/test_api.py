@@ -280,3 +280,17 @@ def test_render_at_a_scale_puts_the_lines_where_draw_does(models, cli):
     # At twice the scale the drawing is twice as wide: the scale is not refitted.
     wide = np.concatenate([p.points for p in model.draw(**{**kwargs, "scale": 2.0, "size": (320, 240)}).polylines])
     assert np.allclose(np.ptp(wide, axis=0), 2 * np.ptp(points, axis=0), atol=1e-3)
+
+
+def test_hidden_levels_match_the_cli(cli, models, tmp_path):
+    """``hidden_levels``: the CLI's JSON, each hidden polyline with its ``qi`` (1 … N)."""
+    out = tmp_path / "levels.json"
+    cli("draw", CAR, "-o", out, "--hidden-levels", "2")
+    drawing = models(CAR).draw(hidden_levels=2)
+    assert without_timings(drawing.json()) == without_timings(out.read_text())
+    hidden = [p for p in drawing.polylines if not p.visible]
+    assert hidden and {p.qi for p in hidden} == {1, 2}
+    assert all(p.qi is None for p in drawing.polylines if p.visible)
+    assert 'id="hidden-2"' in drawing.svg() and 'id="hidden-1"' in drawing.svg()
+    with pytest.raises(linework.LineworkError, match="hidden_levels 10"):
+        models(CAR).draw(hidden_levels=10)

@@ -10,7 +10,6 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::drawing::LineKind;
 use crate::drawing::Polyline;
 
 // Where it lived before it moved beside the polylines it measures.
@@ -47,13 +46,14 @@ pub fn chain(model: &Lines, camera: &Camera, pieces: &[Piece], by_object: bool) 
         .collect();
     order.sort_by_key(|&i| {
         let p = &pieces[i as usize];
-        (p.kind, !p.visible, part_of(i))
+        (p.kind, !p.visible, p.level, part_of(i))
     });
-    // Each group (kind, visibility, object) chains on its own: on both cores.
+    // Each group (kind, visibility, hidden level, object) chains on its own: on both cores.
     let groups: Vec<&[u32]> = order
         .chunk_by(|&a, &b| {
             let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
-            pa.kind == pb.kind && pa.visible == pb.visible && part_of(a) == part_of(b)
+            (pa.kind, pa.visible, pa.level) == (pb.kind, pb.visible, pb.level)
+                && part_of(a) == part_of(b)
         })
         .collect();
     let chained: Vec<Vec<Polyline>> = groups
@@ -61,15 +61,11 @@ pub fn chain(model: &Lines, camera: &Camera, pieces: &[Piece], by_object: bool) 
         .map(|group| {
             let first = &pieces[group[0] as usize];
             let mut out = Vec::new();
-            chain_group(
-                model,
-                camera,
-                pieces,
-                group,
-                first.kind,
-                first.visible,
-                &mut out,
-            );
+            chain_group(model, camera, pieces, group, &mut out);
+            let qi = (first.level > 0).then_some(first.level);
+            for p in &mut out {
+                p.qi = qi;
+            }
             if by_object {
                 let name = model.scene.mesh.objects.get(part_of(group[0]) as usize);
                 for p in &mut out {
@@ -101,15 +97,18 @@ fn end_point(model: &Lines, p: &Piece, end: usize) -> Vec3 {
     a.lerp(b, if end == 0 { p.t0 } else { p.t1 })
 }
 
+/// Chains one group of pieces (one kind, visibility, level and object) into `out`.
 fn chain_group(
     model: &Lines,
     camera: &Camera,
     pieces: &[Piece],
     group: &[u32],
-    kind: LineKind,
-    visible: bool,
     out: &mut Vec<Polyline>,
 ) {
+    let (kind, visible) = (
+        pieces[group[0] as usize].kind,
+        pieces[group[0] as usize].visible,
+    );
     // Incidence: (vertex, local piece index, end), sorted by vertex.
     let mut inc: Vec<(u32, u32, u8)> = Vec::with_capacity(group.len() * 2);
     for (k, &i) in group.iter().enumerate() {
@@ -218,6 +217,7 @@ fn chain_group(
         out.push(Polyline {
             kind,
             visible,
+            qi: None,
             closed,
             points,
             points3d,

@@ -266,6 +266,21 @@ impl<'a> Lines<'a> {
         }
     }
 
+    /// How many front-facing surfaces lie between point `p`, on a line whose rays ignore
+    /// `own`, and the eye, up to `limit` ([`Scene::front_surfaces_between`]).
+    pub fn front_surfaces(&self, cam: &Camera, own: &Own, p: Vec3, limit: u32) -> u32 {
+        let scene = self.scene;
+        match own {
+            Own::Two(two) => scene.front_surfaces_between(cam, p, 0.0, |f| two.contains(&f), limit),
+            Own::Faces(faces) => {
+                scene.front_surfaces_between(cam, p, 0.0, |f| faces.contains(&f), limit)
+            }
+            Own::Ring { vertices, near } => {
+                scene.front_surfaces_between(cam, p, *near, |f| self.in_ring(f, *vertices), limit)
+            }
+        }
+    }
+
     /// Whether point `p` on a line whose rays ignore `own` is seen from the eye.
     pub fn is_visible(&self, cam: &Camera, own: &Own, p: Vec3) -> bool {
         let scene = self.scene;

@@ -132,6 +132,49 @@ impl<'a> Scene<'a> {
         self.bvh.blocked(ray, 2.0 * offset, ignore).map(|b| !b)
     }
 
+    /// Appel's quantitative invisibility of point `p` (centred frame), counted on front
+    /// faces, up to `limit`: how many front-facing surfaces lie between it and the eye
+    /// (`limit` where that many or more do), ignoring the faces `ignore` accepts and every
+    /// hit nearer to `p` than `near` (or than the ray offset) or to the eye than the
+    /// offset. Hits within twice the offset of the nearest one are one surface (a ray
+    /// through the edge two faces share, a face stored twice, a sticker on a face),
+    /// front-facing where any of them is. One closed box in front counts 1: the ray
+    /// leaves it through a front face. The surfaces are found nearest first, so the
+    /// count stops at `limit`.
+    pub fn front_surfaces_between(
+        &self,
+        cam: &Camera,
+        p: Vec3,
+        near: f32,
+        ignore: impl Fn(u32) -> bool,
+        limit: u32,
+    ) -> u32 {
+        let (dir, dist) = cam.toward_eye(p);
+        let offset = RAY_OFFSET_REL * self.mesh.diagonal as f32;
+        let (origin, dir) = (Vec3A::from(p), ray_direction(dir));
+        let end = dist - offset;
+        let front = |f: u32, t: f32| {
+            cam.is_front_facing(self.topology.normals[f as usize], p + Vec3::from(dir) * t)
+        };
+        let (mut from, mut surfaces) = (offset.max(near), 0);
+        while surfaces < limit && from < end {
+            let Some((t, face)) = self
+                .bvh
+                .closest_ignoring(Ray::new(origin, dir, from, end), &ignore)
+            else {
+                break;
+            };
+            let last = (t + 2.0 * offset).min(end);
+            let mut is_front = front(face, t);
+            self.bvh.each_hit(Ray::new(origin, dir, t, last), |f, u| {
+                is_front |= !ignore(f) && front(f, u);
+            });
+            surfaces += is_front as u32;
+            from = last.next_up();
+        }
+        surfaces
+    }
+
     /// The faces around each vertex, built on the first call and kept.
     pub fn vertex_faces(&self) -> &'a VertexFaces {
         self.caches

@@ -357,6 +357,25 @@ impl MeshBvh {
         found.then_some((hit.t, face))
     }
 
+    /// The nearest hit on `ray` of a face that `ignore` does not rule out: its distance
+    /// and face.
+    pub fn closest_ignoring(&self, ray: Ray, ignore: impl Fn(u32) -> bool) -> Option<(f32, u32)> {
+        let mut hit = obvhs::ray::RayHit::none();
+        let mut face = u32::MAX;
+        let found = self.bvh.ray_traverse(ray, &mut hit, |ray, k| {
+            let mut best = f32::INFINITY;
+            for i in self.leaf_range(k as u32, 1) {
+                let t = intersect(&self.tris[i], ray);
+                if t < best && t < ray.tmax && !ignore(self.faces[i]) {
+                    best = t;
+                    face = self.faces[i];
+                }
+            }
+            best
+        });
+        found.then_some((hit.t, face))
+    }
+
     /// Calls `f(face, t)` for every hit on `ray` within its `[tmin, tmax]`.
     pub fn each_hit(&self, ray: Ray, mut f: impl FnMut(u32, f32)) {
         self.bvh.ray_traverse_anyhit(ray, |ray, k| {

@@ -10,7 +10,7 @@ use pdf_writer::{Content, Finish, Name, Pdf, Rect, Ref, Str, TextStr};
 use crate::camera::Unit;
 use crate::drawing::HiddenLines;
 use crate::drawing::LineKind;
-use crate::drawing::{Drawing, Polyline};
+use crate::drawing::{hidden_layers, Drawing, Polyline};
 use crate::output::sheet::{Mark, Sheet};
 use crate::output::style::SvgOptions;
 
@@ -84,16 +84,25 @@ fn document(
             .collect()
     };
     let hw = options.hidden_width;
-    let mut layers = vec![Layer {
-        name: "hidden",
-        width: hw,
-        color: match options.hidden {
-            HiddenLines::Show => [0.5019608; 3],
-            _ => options.hidden_color,
-        },
-        dash: (options.hidden != HiddenLines::Show).then_some([hw * 4.0, hw * 3.0]),
-        lines: select(&|p| !p.visible),
-    }];
+    // The placed drawings of a sheet share one setting; a single drawing has its own.
+    let levels = placed
+        .iter()
+        .map(|(d, _)| d.hidden_levels)
+        .max()
+        .unwrap_or(0);
+    let mut layers: Vec<Layer> = hidden_layers(levels)
+        .into_iter()
+        .map(|(name, level)| Layer {
+            name,
+            width: hw,
+            color: match options.hidden {
+                HiddenLines::Show => [0.5019608; 3],
+                _ => options.hidden_color,
+            },
+            dash: (options.hidden != HiddenLines::Show).then_some([hw * 4.0, hw * 3.0]),
+            lines: select(&|p| !p.visible && (level.is_none() || p.qi == level)),
+        })
+        .collect();
     for kind in LineKind::DRAW_ORDER {
         layers.push(Layer {
             name: kind.name(),

@@ -1,7 +1,8 @@
 //! A [`Drawing`] as a layered SVG document, and PNG bytes in and out of SVG.
 //!
 //! The SVG has one Inkscape layer (`<g>`) per kind — `silhouette`, `boundary`, `crease` —
-//! plus `hidden`, drawn first so visible lines lie on top; one `<path>` per polyline with
+//! plus `hidden` (or, with hidden-line levels, `hidden-N` … `hidden-1`), drawn first so
+//! visible lines lie on top; one `<path>` per polyline with
 //! coordinates rounded to 2 decimals; round caps and joins.
 
 use std::fmt::Write as _;
@@ -9,7 +10,7 @@ use std::fmt::Write as _;
 use super::numbers::{fmt_num, num_with, UnitScale};
 use super::style::{hex, SvgOptions};
 use crate::camera::Unit;
-use crate::drawing::{Drawing, HiddenLines, LineKind, Polyline};
+use crate::drawing::{hidden_layers, Drawing, HiddenLines, LineKind, Polyline};
 
 /// The `d` attribute of `p`'s `<path>`, its points in the unit `u`.
 fn path_data(p: &Polyline, u: UnitScale) -> String {
@@ -164,15 +165,18 @@ pub(crate) fn write_view(
         let _ = writeln!(s, "</g>");
     };
     let hw = options.hidden_width;
-    match options.hidden {
-        HiddenLines::Show => layer("hidden", hw, "#808080", None, &|p| !p.visible),
-        _ => layer(
-            "hidden",
-            hw,
-            &hex(options.hidden_color),
-            Some(format!("{} {}", hw * 4.0, hw * 3.0)),
-            &|p| !p.visible,
-        ),
+    for (name, level) in hidden_layers(drawing.hidden_levels) {
+        let in_layer = |p: &Polyline| !p.visible && (level.is_none() || p.qi == level);
+        match options.hidden {
+            HiddenLines::Show => layer(name, hw, "#808080", None, &in_layer),
+            _ => layer(
+                name,
+                hw,
+                &hex(options.hidden_color),
+                Some(format!("{} {}", hw * 4.0, hw * 3.0)),
+                &in_layer,
+            ),
+        }
     }
     for kind in LineKind::DRAW_ORDER {
         layer(

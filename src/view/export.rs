@@ -181,6 +181,9 @@ impl Flags<'_> {
         if l.border_by != d.border_by {
             *s += " --border-by material";
         }
+        if l.hidden_levels != d.hidden_levels {
+            let _ = write!(s, " --hidden-levels {}", l.hidden_levels);
+        }
         if l.contours != d.contours {
             *s += " --contours smooth";
         }

@@ -77,6 +77,7 @@ impl App {
             "[" | "]" | "{" | "}" => self.step_crease_angle(&key, shift),
             "c" => self.toggle_contours(),
             "d" => self.cycle_hidden_lines(),
+            "l" => self.cycle_hidden_levels(),
             "1" | "3" | "7" | "0" => self.view_preset(&key, ctrl),
             "5" => self.toggle_perspective()?,
             "home" => self.home_view(),
@@ -173,6 +174,13 @@ impl App {
             HiddenLines::Dashed => HiddenLines::Show,
             HiddenLines::Show => HiddenLines::Hide,
         };
+        self.request_lines();
+    }
+
+    /// L: hidden-line levels none, 1, 2, 3 (the layers behind one, two, three surfaces).
+    fn cycle_hidden_levels(&mut self) {
+        let lines = &mut self.options.lines;
+        lines.hidden_levels = (lines.hidden_levels + 1) % 4;
         self.request_lines();
     }
 

@@ -28,6 +28,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("← →  ↑ ↓", "alpha − +, beta + −"),
     ("[ ]  (Shift: 5°)", "crease angle − +"),
     ("D", "hidden: hide, dashed, show"),
+    ("L", "hidden-line levels: none, 1, 2, 3"),
     ("C", "silhouettes: mesh edges / smooth contours"),
     ("Ctrl+S", "export SVG and PNG, print the commands"),
     ("P", "this panel"),
@@ -286,6 +287,13 @@ fn side_panel(
             ui.radio_value(&mut lines.hidden, h, name);
         }
     });
+    ui.add(
+        egui::Slider::new(
+            &mut lines.hidden_levels,
+            0..=crate::drawing::MAX_HIDDEN_LEVELS,
+        )
+        .text("hidden-line levels (0: none)"),
+    );
     let svg = &mut render.svg;
     for (w, name) in [
         (&mut svg.silhouette_width, "silhouette"),

@@ -349,6 +349,11 @@ pub struct LineArgs {
     /// Hidden lines.
     #[arg(long, value_enum, default_value = "hide", help_heading = "Lines")]
     pub hidden: HiddenArg,
+    /// Hidden lines behind 1 … N front-facing surfaces, in layers hidden-1 … hidden-N
+    /// (one closed box in front is level 1), dashed unless --hidden show; deeper ones are
+    /// left out. Costs a ray walk per hidden piece.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=linework::drawing::MAX_HIDDEN_LEVELS as i64), help_heading = "Lines")]
+    pub hidden_levels: Option<u32>,
     /// Kinds of lines to draw, comma separated: silhouette, crease, boundary,
     /// intersection (where parts pass through each other), border (between parts).
     #[arg(long, default_value = "silhouette,crease,boundary,intersection", value_parser = parse_kinds, help_heading = "Lines")]
@@ -396,6 +401,7 @@ impl LineArgs {
                 ContoursArg::Smooth => Contours::Smooth,
             },
             group_by_object: self.group_by == GroupByArg::Object,
+            hidden_levels: self.hidden_levels.unwrap_or(0),
             ..LineOptions::default()
         }
     }

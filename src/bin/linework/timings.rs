@@ -84,6 +84,12 @@ fn print_timings(s: &Stats, polylines: usize, started: Instant) {
     if let Some(line) = buffer_work(s) {
         eprintln!("  {line}");
     }
+    if s.level_walks > 0 {
+        eprintln!(
+            "  hidden-line levels: {} hidden parts counted along their own ray",
+            s.level_walks
+        );
+    }
     let view = [
         ("classify", t.classify),
         ("visibility", t.visibility),

@@ -66,6 +66,10 @@ pub struct Piece {
     pub t1: f32,
     /// Seen from the eye.
     pub visible: bool,
+    /// For a hidden piece, when [`VisibilityOptions::levels`] asks: how many front-facing
+    /// surfaces lie in front of it (at least 1; Appel's count; at most the levels asked
+    /// for plus one, which stands for "deeper"). 0 otherwise.
+    pub level: u32,
 }
 
 /// The result of the visibility stage.
@@ -89,6 +93,9 @@ pub struct Visibility {
     pub disagreements: usize,
     /// What the view's occlusion buffer cost to build (zeros without one).
     pub buffer: BufferWork,
+    /// Hidden parts whose front-facing surfaces in front were counted for hidden-line
+    /// levels (one ray walk each).
+    pub level_walks: usize,
 }
 
 /// Splits and ray-tests every candidate of `cls`, seen through `camera`; `eye_outside`
@@ -117,8 +124,10 @@ pub fn resolve(
     } else {
         0
     };
+    let (pieces, level_walks) = pass.pieces(&splits, &nodes, &answers);
     Visibility {
-        pieces: pass.pieces(&splits, &nodes, &answers),
+        pieces,
+        level_walks,
         rays: answers.rays,
         shared_rays: answers.shared,
         proven_hidden,
@@ -234,47 +243,80 @@ impl Pass<'_> {
             .count()
     }
 
-    /// The pieces, consecutive ones of an edge merged where their answers agree. (Only
-    /// the open candidates can have a visible piece; without hidden pieces, every split
-    /// kept is open.)
-    fn pieces(&self, splits: &[Split], nodes: &Nodes, answers: &links::Answers) -> Vec<Piece> {
+    /// The pieces, consecutive ones of an edge merged where their answers (and, with
+    /// levels, their counts of surfaces in front) agree. (Only the open candidates can
+    /// have a visible piece; without hidden pieces, every split kept is open.)
+    ///
+    /// Returns the pieces and the number of hidden parts whose levels were counted.
+    ///
+    /// Each hidden part is counted along its own ray. (Carrying a count from the part
+    /// before across a clean crossing of a contour in front, ±1 for a silhouette and ±1
+    /// or 0 for a boundary, was tried: on LEGO models, where parts touch and faces
+    /// coincide, a few tenths of a percent of the carried counts differed from their own
+    /// rays, and from a brute-force count.)
+    fn pieces(
+        &self,
+        splits: &[Split],
+        nodes: &Nodes,
+        answers: &links::Answers,
+    ) -> (Vec<Piece>, usize) {
         let keep_hidden = self.options.keep_hidden;
-        let mut pieces: Vec<Piece> = Vec::new();
+        // Every part as a piece, with its split and the parameter its ray starts from.
+        let mut parts: Vec<(Piece, usize, f32)> = Vec::new();
         for (i, s) in splits.iter().enumerate() {
-            let (cand, parts) = (&self.cls.candidates[s.candidate as usize], s.parts());
-            let at = pieces.len();
-            if nodes.first[i] == u32::MAX {
-                // Hidden all along.
-                if keep_hidden && !parts.is_empty() {
-                    pieces.push(Piece {
-                        edge: cand.edge,
-                        kind: cand.kind,
-                        t0: parts[0].t0,
-                        t1: parts[parts.len() - 1].t1,
-                        visible: false,
-                    });
-                }
+            let open = nodes.first[i] != u32::MAX;
+            if !open && !keep_hidden {
                 continue;
             }
-            for (k, part) in parts.iter().enumerate() {
-                let visible = answers.visible(nodes.first[i] + k as u32);
-                if pieces.len() > at && pieces[pieces.len() - 1].visible == visible {
-                    pieces.last_mut().unwrap().t1 = part.t1;
-                } else {
-                    pieces.push(Piece {
-                        edge: cand.edge,
-                        kind: cand.kind,
-                        t0: part.t0,
-                        t1: part.t1,
-                        visible,
-                    });
-                }
+            let cand = &self.cls.candidates[s.candidate as usize];
+            for (k, part) in s.parts().iter().enumerate() {
+                let piece = Piece {
+                    edge: cand.edge,
+                    kind: cand.kind,
+                    t0: part.t0,
+                    t1: part.t1,
+                    visible: open && answers.visible(nodes.first[i] + k as u32),
+                    level: 0,
+                };
+                parts.push((piece, i, part.mid));
             }
+        }
+        let mut level_walks = 0;
+        if self.options.levels > 0 && keep_hidden {
+            let limit = self.options.levels + 1;
+            level_walks = parts.iter().filter(|(p, ..)| !p.visible).count();
+            parts
+                .par_iter_mut()
+                .filter(|(p, ..)| !p.visible)
+                .for_each(|(p, _, mid)| {
+                    let (a, b) = self.lines.points(p.edge);
+                    let own = self.lines.own(p.edge);
+                    let at = a.lerp(b, *mid);
+                    p.level = self
+                        .lines
+                        .front_surfaces(self.camera, &own, at, limit)
+                        .max(1);
+                });
+        }
+        let mut pieces: Vec<Piece> = Vec::with_capacity(parts.len());
+        let mut last_split = usize::MAX;
+        for (p, split, _) in parts {
+            match pieces.last_mut() {
+                Some(last)
+                    if split == last_split
+                        && last.visible == p.visible
+                        && last.level == p.level =>
+                {
+                    last.t1 = p.t1
+                }
+                _ => pieces.push(p),
+            }
+            last_split = split;
         }
         if !keep_hidden {
             pieces.retain(|p| p.visible);
         }
-        pieces
+        (pieces, level_walks)
     }
 }
 

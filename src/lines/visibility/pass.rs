@@ -76,6 +76,11 @@ pub struct VisibilityOptions {
     /// Every shortcut's answer also checked against its own ray (see
     /// [`LineOptions::check_shortcuts`](crate::LineOptions)).
     pub check: bool,
+    /// N > 0: count the front-facing surfaces in front of every hidden piece up to
+    /// N + 1 (its [`Piece::level`](super::Piece)), nearest first, along one ray per
+    /// hidden part. Needs `keep_hidden` and [`Occlusion::Off`], so that every contour in
+    /// front splits.
+    pub levels: u32,
 }
 
 impl Default for VisibilityOptions {
@@ -85,6 +90,7 @@ impl Default for VisibilityOptions {
             occlusion: Occlusion::Auto,
             shared_rays: true,
             check: false,
+            levels: 0,
         }
     }
 }
