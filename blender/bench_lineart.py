@@ -132,7 +132,6 @@ def main():
     mesh, out, addon_dir = arguments()
     os.makedirs(out, exist_ok=True)
     sys.path.insert(0, addon_dir)
-    sys.path.append(os.path.join(addon_dir, "linework_blender", "vendor"))
     from linework_blender import export
 
     import_s = import_mesh(mesh)
@@ -145,7 +144,7 @@ def main():
     for k, degrees in enumerate((0.0,) + TURNS_DEG):
         if degrees:
             turn(cam, center, degrees - ((0.0,) + TURNS_DEG)[k - 1])
-        result = export.export(bpy.context, os.path.join(out, f"linework-{k}.svg"), options)
+        result = export.export_scene(bpy.context, os.path.join(out, f"linework-{k}.svg"), options)
         exports.append(result.seconds)
     turn(cam, center, -TURNS_DEG[-1])
     os.replace(os.path.join(out, "linework-0.svg"), os.path.join(out, "linework.svg"))

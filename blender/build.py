@@ -41,6 +41,7 @@ def addon_zip(out: pathlib.Path, linework_files) -> pathlib.Path:
     with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
         for path, name in addon_sources():
             z.write(path, f"linework_blender/{name}")
+        z.writestr("linework_blender/vendor/__init__.py", "")
         for data, name in linework_files:
             z.writestr(f"linework_blender/vendor/linework/{name}", data)
     return out
@@ -61,9 +62,20 @@ def installed_package_files(package_dir: pathlib.Path):
             yield path.read_bytes(), path.relative_to(package_dir).as_posix()
 
 
+def blender_platform(wheel_name: str) -> str:
+    """Blender's name for the platform of a wheel (its file name's last tag)."""
+    tag = wheel_name[: -len(".whl")].split("-")[-1]
+    arch = "arm64" if tag.endswith(("arm64", "aarch64")) else "x64"
+    for prefix, system in (("manylinux", "linux"), ("linux", "linux"), ("macosx", "macos"), ("win", "windows")):
+        if tag.startswith(prefix):
+            return f"{system}-{arch}"
+    raise SystemExit(f"{wheel_name}: no Blender platform for the wheel's tag {tag}")
+
+
 def manifest(wheel_name: str) -> str:
-    """``blender_manifest.toml`` of the extension: the template with its wheel named."""
-    return MANIFEST.replace("WHEEL", f"./wheels/{wheel_name}")
+    """``blender_manifest.toml`` of the extension: the template with its wheel and that
+    wheel's platform."""
+    return MANIFEST.replace("WHEEL", f"./wheels/{wheel_name}").replace("PLATFORM", blender_platform(wheel_name))
 
 
 def extension_zip(out: pathlib.Path, wheel: pathlib.Path) -> pathlib.Path:

@@ -15,28 +15,18 @@ bl_info = {
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
     "location": "File > Export > Line drawing (linework); Properties > Output",
-    "description": "Exact vector line drawings (SVG, PDF) of the scene through its camera",
+    "description": "Exact vector line drawings (SVG, PDF) through the camera",
     "category": "Import-Export",
 }
 
 import math
 import os
-import sys
+import traceback
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, PointerProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
 from . import export
-
-
-def _import_linework():
-    """Imports linework: installed (Blender 4.2+ installs the extension's wheel), else the
-    copy bundled beside this add-on for Blender 3.x (``vendor/``)."""
-    try:
-        import linework  # noqa: F401
-    except ImportError:
-        sys.path.append(os.path.join(os.path.dirname(__file__), "vendor"))
-        import linework  # noqa: F401
 
 
 FORMATS = [
@@ -73,9 +63,9 @@ class LineworkOptions:
         name="Crease angle",
         description="Edges whose faces turn by more than this are creases",
         subtype="ANGLE",
-        default=0.6981317007977318,  # 40 degrees
+        default=math.radians(40.0),
         min=0.0,
-        max=3.141592653589793,
+        max=math.pi,
     )
     silhouette: BoolProperty(name="Silhouettes", default=True)
     crease: BoolProperty(name="Creases", default=True)
@@ -83,6 +73,13 @@ class LineworkOptions:
     intersection: BoolProperty(name="Intersections", default=True)
     border: BoolProperty(name="Borders", description="Where two objects meet", default=False)
     hidden: EnumProperty(name="Hidden lines", items=HIDDEN, default="hide")
+    hidden_levels: IntProperty(
+        name="Hidden levels",
+        description="Hidden lines behind 1 … N front-facing surfaces, a layer each (0: as Hidden lines says)",
+        default=0,
+        min=0,
+        max=9,
+    )
     contours: EnumProperty(name="Contours", items=CONTOURS, default="mesh")
     silhouette_width: _width("silhouette")
     crease_width: _width("crease")
@@ -101,6 +98,7 @@ class LineworkOptions:
             crease_angle=round(math.degrees(self.crease_angle), 4),
             kinds=[k for k in export.KINDS if getattr(self, k)],
             hidden=self.hidden,
+            hidden_levels=self.hidden_levels,
             contours=self.contours,
             stroke_width={k: getattr(self, f"{k}_width") for k in export.STROKE_WIDTHS},
             group_by_object=self.group_by_object,
@@ -134,25 +132,48 @@ class EXPORT_SCENE_OT_linework(LineworkOptions, bpy.types.Operator):
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
 
+    def check(self, context):
+        """Keeps the file browser's extension that of the format (as ExportHelper does)."""
+        fixed = bpy.path.ensure_ext(self.filepath, "." + self.file_format.lower())
+        if fixed != self.filepath:
+            self.filepath = fixed
+            return True
+        return False
+
     def execute(self, context):
-        path = bpy.path.abspath(self.filepath)
-        extension = "." + self.file_format.lower()
-        if not path.lower().endswith(extension):
-            path = os.path.splitext(path)[0] + extension
         try:
-            _import_linework()
-            result = export.export(context, path, self.export_options())
-        except Exception as e:  # linework's errors and bad scenes alike: one line to the user
+            path = output_path(self.filepath, self.file_format)
+            result = export.export_scene(context, path, self.export_options())
+        except (ValueError, OSError, export.linework_module().LineworkError) as e:
             self.report({"ERROR"}, f"linework: {e}")
             return {"CANCELLED"}
-        lines = "" if result.polylines < 0 else f"{result.polylines} polylines, "
+        except Exception as e:  # a bug: the traceback to the console, one line to the user
+            traceback.print_exc()
+            self.report({"ERROR"}, f"linework: {type(e).__name__}: {e}")
+            return {"CANCELLED"}
+        lines = "" if result.polylines is None else f"{result.polylines} polylines, "
         self.report(
             {"INFO"},
             f"linework: {result.path}: {lines}{result.triangles} triangles in "
             f"{result.objects} objects, {result.seconds:.2f} s",
         )
-        print(f"linework: the same view: linework draw MESH {result.flags}")
+        print(f"linework: the same view: {result.command}")
         return {"FINISHED"}
+
+
+def output_path(filepath: str, file_format: str) -> str:
+    """The absolute file to write, with the format's extension; a ValueError for no file
+    name, or a path relative to an unsaved .blend file."""
+    if filepath.startswith("//") and not bpy.data.filepath:
+        raise ValueError(f"{filepath} is relative to the .blend file: save it first, or choose an absolute path")
+    path = bpy.path.abspath(filepath)
+    if not os.path.basename(path):
+        raise ValueError(f"'{filepath}' names no file")
+    extension = "." + file_format.lower()
+    stem, ext = os.path.splitext(path)
+    if ext.lower() in (".svg", ".pdf", ".png") and ext.lower() != extension:
+        path = stem  # drawing.svg exported as PDF is drawing.pdf, not drawing.svg.pdf
+    return bpy.path.ensure_ext(path, extension)
 
 
 class RENDER_PT_linework(bpy.types.Panel):
@@ -173,6 +194,7 @@ class RENDER_PT_linework(bpy.types.Panel):
         for kind in export.KINDS:
             kinds.prop(settings, kind)
         layout.prop(settings, "hidden")
+        layout.prop(settings, "hidden_levels")
         layout.prop(settings, "contours")
         widths = layout.column(align=True)
         for kind in export.STROKE_WIDTHS:
@@ -187,6 +209,11 @@ class RENDER_PT_linework(bpy.types.Panel):
             setattr(op, name, getattr(settings, name))
 
 
+@bpy.app.handlers.persistent
+def _forget_model_on_load(*_args):
+    export.forget_model()
+
+
 def _menu_entry(self, context):
     self.layout.operator(EXPORT_SCENE_OT_linework.bl_idname, text="Line drawing (linework)")
 
@@ -199,9 +226,13 @@ def register():
         bpy.utils.register_class(cls)
     bpy.types.Scene.linework = PointerProperty(type=LineworkSettings)
     bpy.types.TOPBAR_MT_file_export.append(_menu_entry)
+    bpy.app.handlers.load_pre.append(_forget_model_on_load)
 
 
 def unregister():
+    if _forget_model_on_load in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.remove(_forget_model_on_load)
+    export.forget_model()
     bpy.types.TOPBAR_MT_file_export.remove(_menu_entry)
     del bpy.types.Scene.linework
     for cls in reversed(CLASSES):

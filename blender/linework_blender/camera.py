@@ -25,7 +25,6 @@ class Frame:
     height: float
     fitted: float
     """The side the sensor (or the orthographic scale) spans: width or height."""
-    sensor_is_vertical: bool
 
 
 def render_frame(render, sensor_fit: str) -> Frame:
@@ -40,7 +39,7 @@ def render_frame(render, sensor_fit: str) -> Frame:
         vertical = aspx * winx < aspy * winy
     else:
         vertical = sensor_fit == "VERTICAL"
-    return Frame(width, height, height if vertical else width, vertical)
+    return Frame(width, height, height if vertical else width)
 
 
 def _unit(v: Sequence[float]) -> Vec3:
@@ -63,6 +62,8 @@ def view_arguments(camera_object, render, center: Vec3) -> Dict[str, object]:
     scene's render settings. ``center`` (the scene's middle) places the target of an
     orthographic view on the camera's axis beside the model, where linework puts the eye
     in front of everything; it does not move the picture."""
+    if camera_object.type != "CAMERA":
+        raise ValueError(f"the scene's camera '{camera_object.name}' is a {camera_object.type.lower()}, not a camera")
     cam = camera_object.data
     if cam.type not in ("PERSP", "ORTHO"):
         raise ValueError(f"camera '{camera_object.name}' is {cam.type}: linework draws perspective and orthographic cameras")

@@ -79,6 +79,8 @@ class SceneArrays:
 
 @dataclass
 class _Collector:
+    """The arrays of the objects gathered so far."""
+
     positions: List[np.ndarray] = field(default_factory=list)
     triangles: List[np.ndarray] = field(default_factory=list)
     object_ids: List[np.ndarray] = field(default_factory=list)
@@ -87,23 +89,27 @@ class _Collector:
     materials: Dict[str, int] = field(default_factory=dict)
     material_colors: List[Optional[Tuple[float, float, float]]] = field(default_factory=list)
     vertex_count: int = 0
+    taken: set = field(default_factory=set)
+    next_suffix: Dict[str, int] = field(default_factory=dict)
 
     def material_index(self, material) -> int:
         if material is None:
             return -1
-        if material.name not in self.materials:
-            self.materials[material.name] = len(self.materials)
+        key = material.name_full  # a library's material may share a local one's name
+        if key not in self.materials:
+            self.materials[key] = len(self.materials)
             self.material_colors.append(material_color(material))
-        return self.materials[material.name]
+        return self.materials[key]
 
-    def unique_name(self, name: str) -> str:
-        taken = set(self.object_names)
-        if name not in taken:
-            return name
-        k = 2
-        while f"{name}.{k}" in taken:
-            k += 1
-        return f"{name}.{k}"
+    def add_name(self, name: str) -> None:
+        """Adds ``name`` as the next object's, made unique with ``.2``, ``.3``, …"""
+        unique = name
+        while unique in self.taken:
+            k = self.next_suffix.get(name, 2)
+            self.next_suffix[name] = k + 1
+            unique = f"{name}.{k}"
+        self.taken.add(unique)
+        self.object_names.append(unique)
 
 
 def material_color(material) -> Tuple[float, float, float]:
@@ -140,17 +146,28 @@ def _instance_name(instance) -> str:
     return obj.name
 
 
+def _drawn(instance, selected_only: bool) -> bool:
+    """Whether an object instance is drawn: a mesh-like object that the render shows
+    (not hidden from it, not an emitter whose particles alone show), and with
+    ``selected_only`` one selected (or instanced by a selected object)."""
+    obj = instance.object
+    if obj.type not in DRAWABLE_TYPES or not instance.show_self:
+        return False
+    source = instance.parent if instance.is_instance and instance.parent else obj
+    if obj.original.hide_render or source.original.hide_render:
+        return False
+    return not selected_only or source.original.select_get()
+
+
 def gather(depsgraph, selected_only: bool = False) -> SceneArrays:
-    """Every drawable object instance of the evaluated scene, in world space, one linework
-    object each. ``selected_only`` keeps the selected objects (and what they instance)."""
-    out = _Collector()
+    """Every drawn object instance of the evaluated scene (modifiers as the viewport
+    evaluates them), in world space, one linework object each. ``selected_only`` keeps
+    the selected objects (and what they instance)."""
+    acc = _Collector()
     for instance in depsgraph.object_instances:
+        if not _drawn(instance, selected_only):
+            continue
         obj = instance.object
-        if obj.type not in DRAWABLE_TYPES:
-            continue
-        source = instance.parent if instance.is_instance and instance.parent else obj
-        if selected_only and not source.original.select_get():
-            continue
         mesh = obj.to_mesh()
         try:
             if mesh is None or len(mesh.polygons) == 0:
@@ -158,31 +175,31 @@ def gather(depsgraph, selected_only: bool = False) -> SceneArrays:
             world, tris, slots = _mesh_arrays(mesh, instance.matrix_world)
             slot_materials = [slot.material for slot in obj.material_slots]
             lookup = np.array(
-                [out.material_index(m) for m in slot_materials] or [-1], dtype=np.int64
+                [acc.material_index(m) for m in slot_materials] or [-1], dtype=np.int64
             )
             slots = np.clip(slots, 0, len(lookup) - 1)
         finally:
             obj.to_mesh_clear()
-        object_id = len(out.object_names)
-        out.object_names.append(out.unique_name(_instance_name(instance)))
-        out.positions.append(world)
-        out.triangles.append(tris + out.vertex_count)
-        out.object_ids.append(np.full(len(tris), object_id, dtype=np.int64))
-        out.material_ids.append(lookup[slots])
-        out.vertex_count += len(world)
-    return _finish(out)
+        object_id = len(acc.object_names)
+        acc.add_name(_instance_name(instance))
+        acc.positions.append(world)
+        acc.triangles.append(tris + acc.vertex_count)
+        acc.object_ids.append(np.full(len(tris), object_id, dtype=np.int64))
+        acc.material_ids.append(lookup[slots])
+        acc.vertex_count += len(world)
+    return _finish(acc)
 
 
-def _finish(out: _Collector) -> SceneArrays:
+def _finish(acc: _Collector) -> SceneArrays:
     def joined(parts, shape, dtype):
         return np.concatenate(parts) if parts else np.zeros(shape, dtype=dtype)
 
     return SceneArrays(
-        positions=joined(out.positions, (0, 3), np.float64),
-        triangles=joined(out.triangles, (0, 3), np.int64),
-        object_ids=joined(out.object_ids, (0,), np.int64),
-        object_names=out.object_names,
-        material_ids=joined(out.material_ids, (0,), np.int64),
-        material_names=list(out.materials),
-        material_colors=out.material_colors,
+        positions=joined(acc.positions, (0, 3), np.float64),
+        triangles=joined(acc.triangles, (0, 3), np.int64),
+        object_ids=joined(acc.object_ids, (0,), np.int64),
+        object_names=acc.object_names,
+        material_ids=joined(acc.material_ids, (0,), np.int64),
+        material_names=list(acc.materials),
+        material_colors=acc.material_colors,
     )

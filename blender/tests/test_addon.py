@@ -5,13 +5,19 @@
 CONFIG names the add-on zip to install, the ``linework`` CLI, the car OBJ and a folder for
 output. For each scene (a cube; a cylinder through a plate, with a modifier and a
 collection instance; the car OBJ imported) and each camera (perspective with shift,
-vertical sensor fit with a 2:1 pixel aspect, orthographic with shift), it checks that
+vertical sensor fit with a 2:1 pixel aspect, automatic fit on a portrait frame with a 1:1.5
+pixel aspect at 50 %, orthographic with shift), it checks that
 
 - ``export_scene.linework`` writes an SVG whose paths equal ``linework draw``'s of the same
   triangles (written as an OBJ) with the printed camera flags;
 - every drawn vertex lies where Blender's ``world_to_camera_view`` puts its 3D point, and
   the drawing's extent is the extent of the projected vertices, within 0.5 px;
-- a PDF and a PNG (lines over tone) export too, and a failed export leaves no file.
+- a PDF (its page the drawing's size) and a PNG (lines over tone, the drawing's size)
+  export too; a camera turn reuses the prepared model; objects hidden from the render are
+  left out and ``selected_only`` keeps the selection;
+- failed exports (no camera, a camera that is not one, no file name, a missing folder, a
+  folder in the way, a path relative to an unsaved .blend) report one line and leave no
+  file, not even a temporary one.
 """
 
 import json
@@ -103,6 +109,12 @@ def add_camera(scene, kind: str):
         data.lens = 35.0
         scene.render.pixel_aspect_x = 2.0
         scene.render.resolution_x, scene.render.resolution_y = 300, 500
+    elif kind == "portrait":
+        data.lens = 30.0
+        data.shift_x, data.shift_y = -0.02, 0.04
+        scene.render.pixel_aspect_y = 1.5
+        scene.render.resolution_x, scene.render.resolution_y = 400, 600
+        scene.render.resolution_percentage = 50
     else:
         data.type = "ORTHO"
         data.ortho_scale = radius * 2.6
@@ -136,8 +148,9 @@ def check_same_as_cli(addon, config, name, scene):
     """The operator's SVG equals the CLI's on the same triangles and flags."""
     out = os.path.join(config["out"], name)
     svg = out + ".svg"
-    assert bpy.ops.export_scene.linework(filepath=svg, border=True) == {"FINISHED"}
-    options = addon.export.Options(kinds=list(addon.export.KINDS))
+    levels = 1 if name.endswith("orthographic") else 0  # hidden-line levels, once a scene
+    assert bpy.ops.export_scene.linework(filepath=svg, border=True, hidden_levels=levels) == {"FINISHED"}
+    options = addon.export.Options(kinds=list(addon.export.KINDS), hidden_levels=levels)
     arrays = addon.scene.gather(bpy.context.evaluated_depsgraph_get())
     view = addon.export.scene_view(bpy.context, arrays)
     arrays.write_obj(out + ".obj")
@@ -155,8 +168,7 @@ def check_same_as_cli(addon, config, name, scene):
 
 def check_projection(addon, name, scene, arrays, view):
     """Drawn points sit where Blender projects them; the drawing spans the projected vertices."""
-    import linework
-
+    linework = addon.export.linework_module()
     cam = scene.camera
     size = view["size"]
     model = linework.Model.from_arrays(**arrays.model_arguments())
@@ -180,7 +192,10 @@ def check_projection(addon, name, scene, arrays, view):
 def check_other_formats(config, name, view):
     out = os.path.join(config["out"], name)
     assert bpy.ops.export_scene.linework(filepath=out + ".pdf", file_format="PDF") == {"FINISHED"}
-    assert open(out + ".pdf", "rb").read(5) == b"%PDF-"
+    pdf = open(out + ".pdf", "rb").read()
+    box = [float(x) for x in re.search(rb"/MediaBox \[([^\]]*)\]", pdf).group(1).split()]
+    want = [0.0, 0.0, view["size"][0] * 0.75, view["size"][1] * 0.75]  # 1 px = 0.75 pt
+    assert all(abs(a - b) < 0.01 for a, b in zip(box, want)), f"{name}: PDF page {box}, not {want}"
     assert bpy.ops.export_scene.linework(filepath=out + ".png", file_format="PNG") == {"FINISHED"}
     image = bpy.data.images.load(out + ".png")
     w, h = (math.ceil(s) for s in view["size"])
@@ -205,16 +220,45 @@ def check_file_mode(path):
     assert mode == 0o666 & ~umask, f"{path}: mode {mode:o}, not as open() makes files"
 
 
-def check_failure_leaves_no_file(config):
-    bpy.context.scene.camera = None
-    path = os.path.join(config["out"], "no-camera.svg")
+def refused(says: str, **kwargs):
+    """The export fails with an error report saying ``says``."""
     try:
-        bpy.ops.export_scene.linework(filepath=path)
+        bpy.ops.export_scene.linework(**kwargs)
     except RuntimeError as e:  # the operator's error report
-        assert "no active camera" in str(e), e
+        assert says in str(e), e
     else:
-        raise AssertionError("an export without a camera succeeded")
-    assert not os.path.exists(path)
+        raise AssertionError(f"an export with {kwargs} succeeded")
+
+
+def check_failures_leave_no_file(config):
+    """Bad exports give a one-line error and leave no file, nor a temporary one."""
+    out = config["out"]
+    before = set(os.listdir(out))
+    os.mkdir(os.path.join(out, "a-folder.svg"))
+    refused("cannot write", filepath=os.path.join(out, "a-folder.svg"))
+    refused("cannot write", filepath=os.path.join(out, "missing", "x.svg"))
+    refused("names no file", filepath=out + os.sep)
+    refused("save it first", filepath="//drawing.svg")
+    cam = bpy.context.scene.camera
+    bpy.context.scene.camera = bpy.data.objects.new("empty", None)
+    refused("not a camera", filepath=os.path.join(out, "empty.svg"))
+    bpy.context.scene.camera = None
+    refused("no active camera", filepath=os.path.join(out, "no-camera.svg"))
+    bpy.context.scene.camera = cam
+    assert set(os.listdir(out)) == before | {"a-folder.svg"}, set(os.listdir(out)) - before
+
+
+def check_what_is_drawn(addon, scene):
+    """Objects hidden from the render are left out; ``selected_only`` keeps the selection."""
+    gather = lambda selected=False: addon.scene.gather(bpy.context.evaluated_depsgraph_get(), selected)  # noqa: E731
+    plate = next(o for o in scene.objects if o.name.startswith("Cube"))
+    everything = gather().object_names
+    plate.hide_render = True
+    assert len(gather().object_names) == len(everything) - 2, gather().object_names  # it and its instance
+    plate.hide_render = False
+    for o in scene.objects:
+        o.select_set(o.type == "MESH" and o.name.startswith("Cylinder"))
+    assert gather(selected=True).object_names == ["Cylinder"], gather(selected=True).object_names
 
 
 def main():
@@ -222,7 +266,7 @@ def main():
     addon = install(config["addon"])
     results = []
     for scene_name, build in (("cube", cube_scene), ("cylinder", cylinder_scene), ("car", car_scene)):
-        for kind in ("perspective", "vertical-fit", "orthographic"):
+        for kind in ("perspective", "vertical-fit", "portrait", "orthographic"):
             scene = build(config["car"])
             add_camera(scene, kind)
             name = f"{scene_name}-{kind}"
@@ -234,7 +278,8 @@ def main():
                 check_other_formats(config, name, view)
                 check_file_mode(os.path.join(config["out"], name + ".svg"))
                 check_model_reuse(addon, scene)
-    check_failure_leaves_no_file(config)
+                check_what_is_drawn(addon, scene)
+    check_failures_leave_no_file(config)
     print("\n".join(results))
     print("blender add-on: all checks passed")
 

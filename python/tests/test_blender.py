@@ -54,6 +54,7 @@ def run_blender(script: pathlib.Path, config: dict, tmp_path: pathlib.Path):
 
 
 def test_the_addon_draws_what_the_cli_draws_where_blender_projects(tmp_path):
+    blender()  # skips (or fails under CI) before any work without Blender
     out = tmp_path / "out"
     out.mkdir()
     config = {
@@ -69,9 +70,11 @@ def test_the_addon_draws_what_the_cli_draws_where_blender_projects(tmp_path):
 
 
 def test_the_extension_manifest_names_its_wheel(tmp_path):
-    """The 4.2+ extension zip: manifest (valid TOML, the wheel it lists inside), add-on."""
-    import tomllib
+    """The 4.2+ extension zip: manifest (valid TOML, the wheel it lists inside, its
+    platform, a tagline Blender's checks accept), add-on."""
     import zipfile
+
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
 
     build = load_build_script()
     wheel = tmp_path / "linework-0.1.0-cp39-abi3-linux_x86_64.whl"
@@ -83,13 +86,16 @@ def test_the_extension_manifest_names_its_wheel(tmp_path):
         names = set(z.namelist())
     assert manifest["type"] == "add-on" and manifest["blender_version_min"] == "4.2.0"
     assert manifest["wheels"] == [f"./wheels/{wheel.name}"]
+    assert manifest["platforms"] == ["linux-x64"]
+    assert len(manifest["tagline"]) <= 64 and manifest["tagline"][-1].isalnum()
     assert {"__init__.py", "camera.py", "scene.py", "export.py", f"wheels/{wheel.name}"} <= names
 
 
 def test_the_addon_versions_agree():
     """bl_info, the extension manifest and the Python package carry one version."""
     import ast
-    import tomllib
+
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
 
     source = (REPO / "blender" / "linework_blender" / "__init__.py").read_text()
     bl_info = next(
