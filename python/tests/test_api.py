@@ -294,3 +294,17 @@ def test_hidden_levels_match_the_cli(cli, models, tmp_path):
     assert 'id="hidden-2"' in drawing.svg() and 'id="hidden-1"' in drawing.svg()
     with pytest.raises(linework.LineworkError, match="hidden_levels 10"):
         models(CAR).draw(hidden_levels=10)
+
+
+def test_render_draws_hidden_levels_dashed(models):
+    """Hidden-line levels reach the GPU render as dashed lines (as in the SVG)."""
+    model = models(BRICKS)
+    try:
+        plain = decode_png(model.render(size=(200, 160), fill="none", msaa=1))
+    except linework.LineworkError:
+        if os.environ.get("CI"):
+            raise
+        pytest.skip("needs a GPU adapter (Debian: apt-get install mesa-vulkan-drivers libvulkan1)")
+    levels = decode_png(model.render(size=(200, 160), fill="none", msaa=1, hidden_levels=1))
+    dark = lambda image: int((image[:, :, :3].max(axis=2) < 128).sum())  # noqa: E731
+    assert dark(levels) > dark(plain) + 50, (dark(levels), dark(plain))

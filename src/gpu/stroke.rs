@@ -51,11 +51,12 @@ pub(super) fn stroke_lines(drawing: &Drawing, svg: &SvgOptions) -> (Vec<LineVert
         );
     };
     let hw = svg.hidden_width;
+    // (A drawing holds hidden polylines only where they were asked for: `hidden` dashed
+    // or shown, or hidden-line levels, which are dashed unless shown, as in the SVG.)
     for p in drawing.polylines.iter().filter(|p| !p.visible) {
         match svg.hidden {
-            HiddenLines::Hide => {}
             HiddenLines::Show => stroke(&p.points, p.closed, hw, grey),
-            HiddenLines::Dashed => {
+            HiddenLines::Dashed | HiddenLines::Hide => {
                 for dash in dashes(&p.points, p.closed, hw * 4.0, hw * 3.0) {
                     stroke(&dash, false, hw, ink);
                 }
