@@ -15,7 +15,8 @@
 //!
 //! and the fuzzer's seed corpus in `fuzz/seeds/`: tiny meshes in the OBJ syntax people
 //! write (objects, groups, materials, polygons, negative and `v/vt/vn` indices), an
-//! ASCII STL, a PLY, and a glTF and a GLB.
+//! ASCII STL, a PLY, a glTF and a GLB, and LDraw documents (parts placed, mirrored and
+//! inverted, BFC, colours, a reference cycle, nested repeats).
 
 use glam::DVec3;
 use linework::shapes::{
@@ -155,6 +156,27 @@ fn main() -> std::io::Result<()> {
         (
             "quad.ply",
             "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
+        ),
+        (
+            "model.mpd",
+            "0 FILE model.ldr\n0 Name: model.ldr\n1 4 0 0 0 1 0 0 0 1 0 0 0 1 brick.dat\n0 STEP\n\
+             1 0x2FF8800 30 -24 0 -1 0 0 0 1 0 0 0 1 brick.dat\n0 BFC INVERTNEXT\n\
+             1 16 0 -48 0 0 0 1 0 1 0 -1 0 0 brick.dat\n2 24 0 0 0 20 0 0\n\
+             0 FILE brick.dat\n0 !LDRAW_ORG Part\n0 BFC CERTIFY CCW\n\
+             4 16 -10 0 -10 10 0 -10 10 0 10 -10 0 10\n4 16 -10 -24 10 10 -24 10 10 -24 -10 -10 -24 -10\n\
+             1 16 0 -24 0 1 0 0 0 1 0 0 0 1 s/side.dat\n\
+             0 FILE parts/s/side.dat\n0 BFC CERTIFY CW\n3 16 -10 0 -10 10 0 -10 0 24 -10\n\
+             5 24 0 0 0 1 0 0 0 1 0 1 1 0\n",
+        ),
+        (
+            "cycle.ldr",
+            "0 FILE a.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 b.ldr\n0 FILE b.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 a.ldr\n3 7 0 0 0 1 0 0 0 1 0\n",
+        ),
+        (
+            "nested.ldr",
+            "0 FILE l0.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 l1.ldr\n1 7 5 0 0 1 0 0 0 1 0 0 0 1 l1.ldr\n\
+             0 FILE l1.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 l2.ldr\n1 7 0 5 0 1 0 0 0 1 0 0 0 1 l2.ldr\n\
+             0 FILE l2.ldr\n3 7 0 0 0 1 0 0 0 1 0\n",
         ),
         (
             "degenerate.obj",

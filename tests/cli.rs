@@ -934,7 +934,7 @@ fn mesh_help_names_every_format_the_loader_reads() {
     for command in commands() {
         let entries = help_entries(&[command]);
         let text = help_of(&entries, "<MESH>");
-        for ext in ["obj", "stl", "ply", "gltf", "glb"] {
+        for ext in ["obj", "stl", "ply", "gltf", "glb", "ldr", "mpd", "dat"] {
             let format = Format::from_extension(Path::new(&format!("mesh.{ext}")))
                 .unwrap_or_else(|| panic!(".{ext} is no longer read"));
             // A new format fails to compile here until the help names it.
@@ -943,6 +943,7 @@ fn mesh_help_names_every_format_the_loader_reads() {
                 Format::Stl => "STL",
                 Format::Ply => "PLY",
                 Format::Gltf => "glTF",
+                Format::Ldraw => "LDraw",
             };
             assert!(text.contains(name), "{command} <MESH> lacks {name}: {text}");
         }

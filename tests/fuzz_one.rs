@@ -3,7 +3,7 @@
 
 use linework::{CameraOptions, Contours, HiddenLines, KindSet, LineOptions, Model, WeldOptions};
 
-/// Parses `bytes` as a mesh file (OBJ, STL, PLY or glTF) and, when that succeeds, draws it from two views with
+/// Parses `bytes` as a mesh file (OBJ, STL, PLY, glTF or LDraw) and, when that succeeds, draws it from two views with
 /// every kind (mesh contours from one, smooth from the other), writes SVG and JSON, and
 /// builds the inspect report. Errors are fine; a panic or a hang is the bug.
 pub fn run(bytes: &[u8]) {
@@ -20,18 +20,24 @@ pub fn run(bytes: &[u8]) {
     let folder = std::env::temp_dir().join("linework-fuzz");
     let _ = std::fs::create_dir_all(&folder);
     let path = &folder.join(name);
-    let mesh = match linework::mesh::load::parse_mesh(path, bytes) {
-        Ok(mesh) => mesh,
-        Err(e) => {
-            // The glTF reader's last line of defence is not a way out.
-            let message = e.to_string();
-            assert!(
-                !message.contains(linework::load::formats::GLTF_PANIC),
-                "{message}"
-            );
-            return;
-        }
+    // A budget, so that a few nested LDraw lines cannot ask for billions of triangles.
+    let options = linework::LoadOptions {
+        max_triangles: Some(1 << 16),
+        ..Default::default()
     };
+    let mesh =
+        match linework::mesh::load::parse_mesh_with(path, bytes, &options, &Default::default()) {
+            Ok(mesh) => mesh,
+            Err(e) => {
+                // The glTF reader's last line of defence is not a way out.
+                let message = e.to_string();
+                assert!(
+                    !message.contains(linework::load::formats::GLTF_PANIC),
+                    "{message}"
+                );
+                return;
+            }
+        };
     let Ok(model) = Model::new(&mesh, &WeldOptions::default()) else {
         return;
     };

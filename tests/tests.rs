@@ -11,6 +11,7 @@ mod degenerate;
 mod formats;
 mod fuzz;
 mod inspect;
+mod ldraw;
 mod levels;
 mod page;
 mod parts;

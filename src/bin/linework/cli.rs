@@ -455,8 +455,9 @@ impl LineArgs {
 /// The input mesh argument.
 #[derive(Clone, Debug, Args)]
 pub struct MeshArg {
-    /// Mesh file: OBJ, STL (binary or ASCII), PLY (ASCII or binary) or glTF 2.0 (.gltf or
-    /// .glb), read as its extension says, else as its content looks.
+    /// Mesh file: OBJ, STL (binary or ASCII), PLY (ASCII or binary), glTF 2.0 (.gltf or
+    /// .glb) or LDraw (.ldr, .mpd, .dat), read as its extension says, else as its content
+    /// looks.
     pub mesh: PathBuf,
 }
 

@@ -22,6 +22,8 @@ pub enum Format {
     Ply,
     /// glTF 2.0, JSON (`.gltf`) or binary (`.glb`).
     Gltf,
+    /// LDraw: a model (`.ldr`), a multi-part document (`.mpd`) or a part (`.dat`).
+    Ldraw,
 }
 
 impl Format {
@@ -33,6 +35,7 @@ impl Format {
             "stl" => Format::Stl,
             "ply" => Format::Ply,
             "gltf" | "glb" => Format::Gltf,
+            "ldr" | "mpd" | "dat" => Format::Ldraw,
             _ => return None,
         })
     }
@@ -65,6 +68,15 @@ impl Format {
         if t.starts_with("solid") && t.contains("facet") {
             return Some(Format::Stl);
         }
+        // LDraw: lines that start with a line type, a comment or meta command first.
+        let first = t
+            .trim_start_matches('\u{feff}')
+            .split_whitespace()
+            .take(2)
+            .collect::<Vec<_>>();
+        if matches!(first.as_slice(), ["0", _] | ["1" | "3" | "4", _]) {
+            return Some(Format::Ldraw);
+        }
         None
     }
 
@@ -75,6 +87,7 @@ impl Format {
             Format::Stl => "an STL",
             Format::Ply => "a PLY",
             Format::Gltf => "a glTF",
+            Format::Ldraw => "an LDraw",
         }
     }
 }

@@ -1,11 +1,11 @@
-//! Stage 1 — **load**: a mesh file's bytes in — Wavefront OBJ, STL, PLY or glTF, told
+//! Stage 1 — **load**: a mesh file's bytes in — Wavefront OBJ, STL, PLY, glTF or LDraw, told
 //! apart by extension and content — and a [`Mesh`] of triangles out, for the weld stage.
 //!
 //! Every object and group of the file is kept; polygons are triangulated as fans; each
 //! triangle remembers its object and material. Coordinates are read in `f64` so that CAD
 //! exports far from the origin keep their precision until the weld stage centres them.
 //! Zero-area triangles are dropped here and counted. The OBJ reader is here; the other
-//! formats are in `formats`, arrays a caller already holds ([`MeshArrays`]) in `arrays`,
+//! formats are in `formats` and `ldraw`, arrays a caller already holds ([`MeshArrays`]) in `arrays`,
 //! and the [`Mesh`] they all fill in `soup`.
 
 use std::path::Path;
@@ -16,6 +16,7 @@ use crate::error::{Error, Result};
 
 mod arrays;
 pub mod formats;
+pub mod ldraw;
 mod options;
 pub mod refs;
 mod soup;
@@ -111,6 +112,7 @@ pub fn parse_mesh_with(
         Format::Stl => formats::parse_stl_with(path, bytes, options)?,
         Format::Ply => formats::parse_ply_with(path, bytes, options)?,
         Format::Gltf => formats::parse_gltf_with(path, bytes, options)?,
+        Format::Ldraw => ldraw::parse_ldraw_with(path, bytes, options)?,
     };
     progress.fetch_add(bytes.len() as u64, std::sync::atomic::Ordering::Relaxed);
     let triangles = (mesh.triangles.len() + mesh.degenerate_triangles) as u64;

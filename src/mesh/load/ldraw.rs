@@ -1,0 +1,707 @@
+//! LDraw models (`.ldr`, `.mpd`, `.dat`): in, the bytes of one document — its own lines
+//! and, in a multi-part document, every `0 FILE` section (submodels, parts, primitives);
+//! out, the [`Mesh`] of every face the main model expands to, one object per part (named
+//! after the part file and the building step it comes in), one material per LDraw
+//! colour, turned to +Y up.
+//!
+//! Line types: 1 (a subfile, placed by its 4×3 transform, recursively), 3 and 4 (a
+//! triangle, a quad as two triangles); 2 and 5 (edge and conditional lines) are not
+//! faces and are left out. Meta commands: `0 FILE`/`0 NOFILE` (sections), `0 STEP`,
+//! `0 !COLOUR` (the colour table; the standard colours are built in) and `0 BFC`
+//! (`CERTIFY CCW|CW`, `CCW`/`CW`, `INVERTNEXT`; a mirroring transform flips the
+//! winding). Faces of BFC-certified files are written counter-clockwise; the weld
+//! stage's winding repair sees to the rest.
+//!
+//! Subfiles are found inside the document, by name without regard to case or slashes,
+//! as given and under `parts/`, `p/` and `models/`. A subfile it does not hold is one
+//! warning naming it, and its lines are skipped. References form no cycle (an error
+//! naming the files in it) and nest at most [`MAX_DEPTH`] deep; the triangles they
+//! expand to are counted before any is made, against the triangle budget.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::{DMat3, DVec3};
+
+use super::options::LoadOptions;
+use super::soup::Mesh;
+use crate::error::{Error, Result};
+
+/// How deep references may nest (the official library nests under ten).
+pub const MAX_DEPTH: usize = 64;
+/// The most triangles a document may expand to without a budget of its own (twenty
+/// times the largest model here; a few lines nested ten deep can ask for billions).
+pub const MAX_EXPANDED: u64 = 20_000_000;
+/// LDraw's "the colour of the part it is placed in".
+const INHERIT: u32 = 16;
+/// LDraw's "the edge colour of the part it is placed in".
+const EDGE: u32 = 24;
+
+/// One line that matters of a section.
+enum Line {
+    /// A subfile placed by `rot`, `offset` (file coordinates), in `colour`; `invert`:
+    /// after `0 BFC INVERTNEXT`.
+    Ref {
+        colour: u32,
+        rot: DMat3,
+        offset: DVec3,
+        name: String,
+        invert: bool,
+    },
+    /// A triangle or quad in `colour`; `ccw`: its winding where the file is certified.
+    Face {
+        colour: u32,
+        corners: Vec<DVec3>,
+        ccw: Option<bool>,
+    },
+    /// `0 STEP`.
+    Step,
+}
+
+/// A section: the main model or one `0 FILE`.
+struct Section {
+    name: String,
+    lines: Vec<Line>,
+    /// A part or primitive (not a model): everything below a reference to it is one object.
+    is_part: bool,
+}
+
+/// The parsed document.
+struct Document {
+    sections: Vec<Section>,
+    /// The main model: the lines before the first `0 FILE`, or the first `0 FILE`.
+    main: usize,
+    by_name: HashMap<String, usize>,
+    colours: HashMap<u32, (String, [f32; 3])>,
+}
+
+/// Reads an LDraw document (see the module's notes).
+pub fn parse_ldraw_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Mesh> {
+    // (Older files may be Latin-1: their comments are all that could be non-ASCII.)
+    let text = String::from_utf8_lossy(bytes);
+    let doc = Document::parse(path, &text)?;
+    let mut warnings = Vec::new();
+    let links = doc.resolve(path, &mut warnings);
+    let total = doc.count_triangles(path, &links)?;
+    options.check_triangles(path, total, false)?;
+    if total > MAX_EXPANDED && options.max_triangles.is_none() {
+        return Err(bad(
+            path,
+            None,
+            format!("it expands to {total} triangles, over {MAX_EXPANDED} (--max-triangles allows more)"),
+        ));
+    }
+    let mut out = Expansion {
+        doc: &doc,
+        links: &links,
+        mesh: Mesh {
+            warnings,
+            ..Mesh::default()
+        },
+        materials: HashMap::new(),
+        model_objects: HashMap::new(),
+        step: 0,
+    };
+    out.model(doc.main, Placement::identity());
+    Ok(out.mesh)
+}
+
+fn bad(path: &Path, line: Option<usize>, message: String) -> Error {
+    Error::Parse {
+        path: path.to_owned(),
+        line,
+        message,
+    }
+}
+
+/// A subfile's name as the document is searched for it: lower case, `/` for `\`.
+fn key(name: &str) -> String {
+    name.trim().replace('\\', "/").to_ascii_lowercase()
+}
+
+impl Document {
+    /// The sections of `text`: the lines before the first `0 FILE` (the main model, where
+    /// it has any), then one per `0 FILE`.
+    fn parse(path: &Path, text: &str) -> Result<Document> {
+        let mut doc = Document {
+            sections: vec![Section {
+                name: main_name(path),
+                lines: Vec::new(),
+                is_part: is_part_name(&main_name(path)),
+            }],
+            main: 0,
+            by_name: HashMap::new(),
+            colours: standard_colours(),
+        };
+        let mut bfc = Bfc::default();
+        for (k, raw) in text.lines().enumerate() {
+            let n = k + 1;
+            let fields: Vec<&str> = raw.split_whitespace().collect();
+            let current = doc.sections.len() - 1;
+            match fields.first().copied() {
+                Some("0") => match Meta::of(&fields[1..]) {
+                    Meta::File(name) => {
+                        doc.by_name.entry(key(&name)).or_insert(current + 1);
+                        doc.sections.push(Section {
+                            is_part: is_part_name(&name),
+                            name,
+                            lines: Vec::new(),
+                        });
+                        bfc = Bfc::default();
+                    }
+                    Meta::Step => doc.sections[current].lines.push(Line::Step),
+                    Meta::Part => doc.sections[current].is_part = true,
+                    Meta::Colour(code, name, rgb) => {
+                        doc.colours.insert(code, (name, rgb));
+                    }
+                    Meta::Bfc(words) => bfc.apply(&words),
+                    Meta::Other => {}
+                },
+                Some("1") => {
+                    let line = parse_ref(path, n, &fields, bfc.invert_next)?;
+                    bfc.invert_next = false;
+                    doc.sections[current].lines.push(line);
+                }
+                Some(kind @ ("3" | "4")) => {
+                    let count = if kind == "3" { 3 } else { 4 };
+                    let face = parse_face(path, n, &fields, count, bfc.ccw())?;
+                    doc.sections[current].lines.push(face);
+                }
+                // Edge and conditional lines, and whatever else: not faces.
+                _ => {}
+            }
+        }
+        let drawn = |s: &Section| s.lines.iter().any(|l| !matches!(l, Line::Step));
+        if !drawn(&doc.sections[0]) && doc.sections.len() > 1 {
+            doc.main = 1;
+        }
+        Ok(doc)
+    }
+
+    /// Per section and line: the section a reference names, where the document has it;
+    /// a warning for each name it does not.
+    fn resolve(&self, path: &Path, warnings: &mut Vec<String>) -> Vec<Vec<Option<usize>>> {
+        let mut missing: Vec<String> = Vec::new();
+        let links = self
+            .sections
+            .iter()
+            .map(|s| {
+                s.lines
+                    .iter()
+                    .map(|l| match l {
+                        Line::Ref { name, .. } => {
+                            let found = self.find(name);
+                            if found.is_none() && !missing.contains(name) {
+                                missing.push(name.clone());
+                            }
+                            found
+                        }
+                        _ => None,
+                    })
+                    .collect()
+            })
+            .collect();
+        for name in missing {
+            warnings.push(format!(
+                "{}: subfile {name} is not in the document: its lines are left out",
+                path.display()
+            ));
+        }
+        links
+    }
+
+    fn find(&self, name: &str) -> Option<usize> {
+        let k = key(name);
+        ["", "parts/", "p/", "models/"]
+            .iter()
+            .find_map(|prefix| self.by_name.get(&format!("{prefix}{k}")).copied())
+    }
+
+    /// The triangles the main model expands to; an error for a reference cycle or
+    /// nesting deeper than [`MAX_DEPTH`].
+    fn count_triangles(&self, path: &Path, links: &[Vec<Option<usize>>]) -> Result<u64> {
+        let mut memo: Vec<Option<u64>> = vec![None; self.sections.len()];
+        let mut stack: Vec<usize> = Vec::new();
+        self.count(path, links, self.main, &mut memo, &mut stack)
+    }
+
+    fn count(
+        &self,
+        path: &Path,
+        links: &[Vec<Option<usize>>],
+        s: usize,
+        memo: &mut Vec<Option<u64>>,
+        stack: &mut Vec<usize>,
+    ) -> Result<u64> {
+        if let Some(n) = memo[s] {
+            return Ok(n);
+        }
+        if let Some(at) = stack.iter().position(|&x| x == s) {
+            let names: Vec<&str> = stack[at..]
+                .iter()
+                .map(|&x| self.sections[x].name.as_str())
+                .collect();
+            return Err(bad(
+                path,
+                None,
+                format!("a reference cycle: {} → {}", names.join(" → "), names[0]),
+            ));
+        }
+        if stack.len() >= MAX_DEPTH {
+            return Err(bad(
+                path,
+                None,
+                format!(
+                    "references nest more than {MAX_DEPTH} deep (at {})",
+                    self.sections[s].name
+                ),
+            ));
+        }
+        stack.push(s);
+        let mut n: u64 = 0;
+        for (line, link) in self.sections[s].lines.iter().zip(&links[s]) {
+            n = n.saturating_add(match (line, link) {
+                (Line::Face { corners, .. }, _) => corners.len() as u64 - 2,
+                (Line::Ref { .. }, Some(t)) => self.count(path, links, *t, memo, stack)?,
+                _ => 0,
+            });
+        }
+        stack.pop();
+        memo[s] = Some(n);
+        Ok(n)
+    }
+}
+
+/// The main model's name: the file's.
+fn main_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// A part or primitive file, by its name (`.dat`), as opposed to a model.
+fn is_part_name(name: &str) -> bool {
+    key(name).ends_with(".dat")
+}
+
+/// The meta commands of type 0 lines that matter here.
+enum Meta {
+    File(String),
+    Step,
+    Part,
+    Colour(u32, String, [f32; 3]),
+    Bfc(Vec<String>),
+    Other,
+}
+
+impl Meta {
+    fn of(words: &[&str]) -> Meta {
+        match words.first().copied() {
+            Some("FILE") => Meta::File(words[1..].join(" ")),
+            Some("STEP") => Meta::Step,
+            Some("!LDRAW_ORG") => match words.get(1) {
+                Some(kind) if kind.contains("Part") || kind.contains("Primitive") => Meta::Part,
+                _ => Meta::Other,
+            },
+            Some("!COLOUR") => colour_line(words).unwrap_or(Meta::Other),
+            Some("BFC") => Meta::Bfc(words[1..].iter().map(|w| w.to_ascii_uppercase()).collect()),
+            _ => Meta::Other,
+        }
+    }
+}
+
+/// `!COLOUR name CODE n VALUE #RRGGBB …`.
+fn colour_line(words: &[&str]) -> Option<Meta> {
+    let name = words.get(1)?.to_string();
+    let at = |tag: &str| {
+        words
+            .iter()
+            .position(|w| *w == tag)
+            .and_then(|k| words.get(k + 1))
+    };
+    let code: u32 = at("CODE")?.parse().ok()?;
+    let rgb = hex_rgb(at("VALUE")?.trim_start_matches('#'))?;
+    Some(Meta::Colour(code, name, rgb))
+}
+
+fn hex_rgb(hex: &str) -> Option<[f32; 3]> {
+    let v = u32::from_str_radix(hex.get(hex.len().checked_sub(6)?..)?, 16).ok()?;
+    Some([(v >> 16) & 255, (v >> 8) & 255, v & 255].map(|c| c as f32 / 255.0))
+}
+
+/// The BFC state of a section.
+#[derive(Default)]
+struct Bfc {
+    certified: bool,
+    /// The winding the next faces are written in: counter-clockwise unless `CW`.
+    cw: bool,
+    invert_next: bool,
+}
+
+impl Bfc {
+    fn apply(&mut self, words: &[String]) {
+        for w in words {
+            match w.as_str() {
+                "CERTIFY" => self.certified = true,
+                "NOCERTIFY" => self.certified = false,
+                "CW" => self.cw = true,
+                "CCW" => self.cw = false,
+                "INVERTNEXT" => self.invert_next = true,
+                _ => {}
+            }
+        }
+    }
+
+    /// The winding of the next faces, where the section is certified.
+    fn ccw(&self) -> Option<bool> {
+        self.certified.then_some(!self.cw)
+    }
+}
+
+fn numbers(path: &Path, line: usize, fields: &[&str]) -> Result<Vec<f64>> {
+    fields
+        .iter()
+        .map(|f| match f.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            _ => Err(bad(
+                path,
+                Some(line),
+                format!("`{f}` is not a finite number"),
+            )),
+        })
+        .collect()
+}
+
+fn colour_code(path: &Path, line: usize, field: &str) -> Result<u32> {
+    if let Some(hex) = field
+        .strip_prefix("0x2")
+        .or_else(|| field.strip_prefix("0X2"))
+    {
+        // A direct colour 0x2RRGGBB: kept as its own code above the table's.
+        return u32::from_str_radix(hex, 16)
+            .map(|v| 0x0200_0000 | v)
+            .map_err(|_| bad(path, Some(line), format!("`{field}` is not a colour")));
+    }
+    field
+        .parse()
+        .map_err(|_| bad(path, Some(line), format!("`{field}` is not a colour")))
+}
+
+fn parse_ref(path: &Path, line: usize, fields: &[&str], invert: bool) -> Result<Line> {
+    if fields.len() < 15 {
+        return Err(bad(
+            path,
+            Some(line),
+            "a type 1 line needs a colour, 12 numbers and a file".into(),
+        ));
+    }
+    let colour = colour_code(path, line, fields[1])?;
+    let v = numbers(path, line, &fields[2..14])?;
+    let offset = DVec3::new(v[0], v[1], v[2]);
+    // Rows a b c / d e f / g h i: x' = a·x + b·y + c·z + x0, …
+    let rot = DMat3::from_cols(
+        DVec3::new(v[3], v[6], v[9]),
+        DVec3::new(v[4], v[7], v[10]),
+        DVec3::new(v[5], v[8], v[11]),
+    );
+    Ok(Line::Ref {
+        colour,
+        rot,
+        offset,
+        name: fields[14..].join(" "),
+        invert,
+    })
+}
+
+fn parse_face(
+    path: &Path,
+    line: usize,
+    fields: &[&str],
+    count: usize,
+    ccw: Option<bool>,
+) -> Result<Line> {
+    if fields.len() < 2 + 3 * count {
+        return Err(bad(
+            path,
+            Some(line),
+            format!(
+                "a type {} line needs a colour and {} numbers",
+                count,
+                3 * count
+            ),
+        ));
+    }
+    let colour = colour_code(path, line, fields[1])?;
+    let v = numbers(path, line, &fields[2..2 + 3 * count])?;
+    let corners = v.chunks(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect();
+    Ok(Line::Face {
+        colour,
+        corners,
+        ccw,
+    })
+}
+
+/// Where a section is placed: its transform to the file's (model) coordinates, the
+/// colour code 16 stands for, and whether its winding is inverted.
+#[derive(Clone, Copy)]
+struct Placement {
+    rot: DMat3,
+    offset: DVec3,
+    colour: u32,
+    invert: bool,
+    /// The object the section's faces belong to, once inside a part.
+    object: Option<u32>,
+}
+
+impl Placement {
+    fn identity() -> Placement {
+        Placement {
+            rot: DMat3::IDENTITY,
+            offset: DVec3::ZERO,
+            colour: 7,
+            invert: false,
+            object: None,
+        }
+    }
+}
+
+/// The mesh being made from the document.
+struct Expansion<'a> {
+    doc: &'a Document,
+    links: &'a [Vec<Option<usize>>],
+    mesh: Mesh,
+    materials: HashMap<u32, u32>,
+    /// Per model section: the object of the faces written straight into it.
+    model_objects: HashMap<usize, u32>,
+    /// The main model's step so far.
+    step: u32,
+}
+
+impl Expansion<'_> {
+    /// Section `s`'s faces and subfiles, placed by `at`.
+    fn model(&mut self, s: usize, at: Placement) {
+        let (doc, links) = (self.doc, self.links);
+        for (line, link) in doc.sections[s].lines.iter().zip(&links[s]) {
+            match line {
+                Line::Step if s == doc.main => self.step += 1,
+                Line::Step => {}
+                Line::Face {
+                    colour,
+                    corners,
+                    ccw,
+                } => {
+                    let object = match at.object {
+                        Some(o) => o,
+                        None => self.model_object(s),
+                    };
+                    self.face(&at, object, *colour, corners, *ccw);
+                }
+                Line::Ref {
+                    colour,
+                    rot,
+                    offset,
+                    invert,
+                    name,
+                } => {
+                    let Some(t) = *link else { continue };
+                    let object = match at.object {
+                        Some(o) => Some(o),
+                        None if doc.sections[t].is_part => Some(self.new_object(name)),
+                        None => None,
+                    };
+                    let placed = Placement {
+                        rot: at.rot * *rot,
+                        offset: at.rot * *offset + at.offset,
+                        colour: resolve_colour(*colour, at.colour),
+                        invert: at.invert ^ *invert,
+                        object,
+                    };
+                    self.model(t, placed);
+                }
+            }
+        }
+    }
+
+    /// A new object for part `part`, named after it and the main model's step.
+    fn new_object(&mut self, part: &str) -> u32 {
+        self.mesh
+            .objects
+            .push(format!("{} (step {})", key(part), self.step + 1));
+        self.mesh.objects.len() as u32 - 1
+    }
+
+    /// The object of the faces written straight into model section `s`.
+    fn model_object(&mut self, s: usize) -> u32 {
+        if let Some(&o) = self.model_objects.get(&s) {
+            return o;
+        }
+        let name = self.doc.sections[s].name.clone();
+        self.mesh.objects.push(key(&name));
+        let o = self.mesh.objects.len() as u32 - 1;
+        self.model_objects.insert(s, o);
+        o
+    }
+
+    /// One triangle or quad of `object`, placed by `at`, its winding made
+    /// counter-clockwise where its file is certified.
+    fn face(
+        &mut self,
+        at: &Placement,
+        object: u32,
+        colour: u32,
+        corners: &[DVec3],
+        ccw: Option<bool>,
+    ) {
+        let material = self.material(resolve_colour(colour, at.colour));
+        // Mirrored placements and INVERTNEXT flip the winding of certified faces.
+        let flip = match ccw {
+            Some(ccw) => !ccw ^ at.invert ^ (at.rot.determinant() < 0.0),
+            None => false,
+        };
+        let base = self.mesh.positions.len() as u32;
+        for &c in corners {
+            let p = at.rot * c + at.offset;
+            // LDraw's −Y is up: turned to +Y up (a half turn about X keeps the winding).
+            self.mesh
+                .positions
+                .push(DVec3::new(p.x, -p.y, -p.z) + DVec3::ZERO); // no −0
+        }
+        let fan = [[0, 1, 2], [0, 2, 3]];
+        for tri in &fan[..corners.len() - 2] {
+            let mut t = tri.map(|i| base + i);
+            if flip {
+                t.swap(1, 2);
+            }
+            self.mesh.push_triangle(t, object, material);
+        }
+    }
+
+    fn material(&mut self, code: u32) -> u32 {
+        if let Some(&m) = self.materials.get(&code) {
+            return m;
+        }
+        let (name, rgb) = match self.doc.colours.get(&code) {
+            Some((name, rgb)) => (name.clone(), Some(*rgb)),
+            None if code >= 0x0200_0000 => (
+                format!("#{:06X}", code & 0xFF_FFFF),
+                hex_rgb(&format!("{:06X}", code & 0xFF_FFFF)),
+            ),
+            None => (format!("colour {code}"), None),
+        };
+        let m = self.mesh.materials.len() as u32;
+        self.mesh.materials.push(name);
+        self.mesh.material_colors.push(rgb);
+        self.materials.insert(code, m);
+        m
+    }
+}
+
+/// A line's colour placed in a part of colour `parent`.
+fn resolve_colour(code: u32, parent: u32) -> u32 {
+    match code {
+        INHERIT | EDGE => parent,
+        c => c,
+    }
+}
+
+/// The standard solid colours, for documents that carry no colour table.
+fn standard_colours() -> HashMap<u32, (String, [f32; 3])> {
+    [
+        (0, "Black", "05131D"),
+        (1, "Blue", "0055BF"),
+        (2, "Green", "257A3E"),
+        (4, "Red", "C91A09"),
+        (7, "Light_Grey", "9BA19D"),
+        (8, "Dark_Grey", "6D6E5C"),
+        (14, "Yellow", "F2CD37"),
+        (15, "White", "FFFFFF"),
+        (19, "Tan", "E4CD9E"),
+        (25, "Orange", "FE8A18"),
+        (28, "Dark_Tan", "958A73"),
+        (70, "Reddish_Brown", "582A12"),
+        (71, "Light_Bluish_Grey", "A0A5A9"),
+        (72, "Dark_Bluish_Grey", "6C6E68"),
+    ]
+    .into_iter()
+    .map(|(code, name, hex)| (code, (name.to_owned(), hex_rgb(hex).unwrap())))
+    .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Mesh> {
+        parse_ldraw_with(Path::new("t.ldr"), text.as_bytes(), &LoadOptions::default())
+    }
+
+    #[test]
+    fn a_quad_in_a_placed_part_is_two_triangles_turned_up_and_coloured() {
+        let doc = "0 FILE main.ldr\n1 4 10 0 0 1 0 0 0 1 0 0 0 1 sq.dat\n0 STEP\n0 FILE sq.dat\n0 BFC CERTIFY CCW\n4 16 0 0 0 1 0 0 1 0 1 0 0 1\n";
+        let m = parse(doc).unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(m.objects, vec!["sq.dat (step 1)".to_owned()]);
+        assert_eq!(m.materials, vec!["Red".to_owned()]);
+        // (10, 0, 0) + (1, 0, 1) → (11, 0, 1) → +Y up: (11, −0, −1).
+        assert!(m
+            .positions
+            .iter()
+            .any(|p| (*p - DVec3::new(11.0, 0.0, -1.0)).length() < 1e-12));
+    }
+
+    #[test]
+    fn a_mirroring_placement_flips_certified_winding() {
+        let part = "0 FILE t.dat\n0 BFC CERTIFY CCW\n3 16 0 0 0 1 0 0 0 0 1\n";
+        let normal = |m: &Mesh| {
+            let [a, b, c] = m.triangles[0].map(|i| m.positions[i as usize]);
+            (b - a).cross(c - a).normalize()
+        };
+        let plain = parse(&format!(
+            "0 FILE m.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 t.dat\n{part}"
+        ))
+        .unwrap();
+        let mirrored = parse(&format!(
+            "0 FILE m.ldr\n1 7 0 0 0 -1 0 0 0 1 0 0 0 1 t.dat\n{part}"
+        ))
+        .unwrap();
+        // The mirror maps the face's normal to its mirror image, not to its negation.
+        let (n0, n1) = (normal(&plain), normal(&mirrored));
+        assert!(
+            (n1 - DVec3::new(-n0.x, n0.y, n0.z)).length() < 1e-12,
+            "{n0} {n1}"
+        );
+    }
+
+    #[test]
+    fn cycles_depth_and_missing_files() {
+        let cyclic = "0 FILE a.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 b.ldr\n0 FILE b.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 a.ldr\n";
+        let e = parse(cyclic).unwrap_err().to_string();
+        assert!(
+            e.contains("cycle") && e.contains("a.ldr") && e.contains("b.ldr"),
+            "{e}"
+        );
+        let m = parse("1 7 0 0 0 1 0 0 0 1 0 0 0 1 gone.dat\n3 7 0 0 0 1 0 0 0 1 0\n").unwrap();
+        assert!(
+            m.warnings.iter().any(|w| w.contains("gone.dat")),
+            "{:?}",
+            m.warnings
+        );
+        let e = parse("3 7 0 0 0 1 0 nan 0 1 0\n").unwrap_err().to_string();
+        assert!(e.contains(":1") || e.contains("line 1"), "{e}");
+    }
+
+    #[test]
+    fn nested_repeats_are_counted_before_they_are_made() {
+        // Ten levels of ten references: 10^10 triangles, refused before any is made.
+        let mut doc = String::new();
+        for k in 0..10 {
+            doc += &format!("0 FILE l{k}.ldr\n");
+            for _ in 0..10 {
+                doc += &format!("1 7 0 0 0 1 0 0 0 1 0 0 0 1 l{}.ldr\n", k + 1);
+            }
+        }
+        doc += "0 FILE l10.ldr\n3 7 0 0 0 1 0 0 0 1 0\n";
+        let e = parse(&doc).unwrap_err().to_string();
+        assert!(e.contains("10000000000 triangles"), "{e}");
+    }
+}

@@ -1,0 +1,186 @@
+//! LDraw documents read directly: the packed models of `../shared/ldraw` against their OBJ
+//! conversions in `../shared/meshes` (the same triangles, so the same lines), their
+//! colours and parts, and what hostile documents get.
+
+use linework::{CameraOptions, Drawing, LineKind, LineOptions, Model, ViewPreset, WeldOptions};
+
+use crate::util::*;
+
+/// `../shared/ldraw/NAME` beside this repository.
+fn shared_ldraw(name: &str) -> std::path::PathBuf {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/ldraw")
+        .join(name);
+    assert!(
+        path.exists(),
+        "{} is missing: the tests need ../shared/ldraw",
+        path.display()
+    );
+    path
+}
+
+/// Total 3D length per kind and visibility.
+fn lengths(d: &Drawing) -> Vec<(LineKind, bool, f64)> {
+    let mut out: Vec<(LineKind, bool, f64)> = Vec::new();
+    for kind in LineKind::DRAW_ORDER {
+        for visible in [true, false] {
+            out.push((kind, visible, total3d(d, Some(kind), visible)));
+        }
+    }
+    out
+}
+
+/// The car draws the same lines from `car.mpd` as from the OBJ made of it (turned to +Y
+/// up, one object per brick, coordinates written exactly): the same welded triangles, the
+/// same lengths of every kind, seen and hidden, from three views.
+#[test]
+fn the_car_draws_as_its_obj_conversion() {
+    let ldraw = Model::open(&shared_ldraw("car.mpd"), &WeldOptions::default()).unwrap();
+    let conv = Model::open(&shared_mesh("ldraw-car.obj"), &WeldOptions::default()).unwrap();
+    assert_eq!(
+        ldraw.topology.triangles.len(),
+        conv.topology.triangles.len()
+    );
+    assert_eq!(ldraw.mesh.positions.len(), conv.mesh.positions.len());
+    assert_eq!(ldraw.mesh.objects.len(), 61);
+    let lines = LineOptions {
+        kinds: linework::KindSet::NONE
+            .with(LineKind::Silhouette)
+            .with(LineKind::Crease)
+            .with(LineKind::Boundary),
+        ..with_hidden()
+    };
+    for view in [ViewPreset::Iso, ViewPreset::Front, ViewPreset::Top] {
+        let camera = CameraOptions {
+            view,
+            ..Default::default()
+        };
+        let (a, b) = (
+            ldraw.draw(&camera, &lines).unwrap(),
+            conv.draw(&camera, &lines).unwrap(),
+        );
+        for ((kind, visible, la), (_, _, lb)) in lengths(&a).into_iter().zip(lengths(&b)) {
+            assert_close(
+                la,
+                lb,
+                1e-6 * lb.max(1.0),
+                &format!("{view:?} {kind:?} visible {visible}"),
+            );
+        }
+    }
+}
+
+/// The TIE interceptor and the X-wing mini (whose OBJ conversions round coordinates to
+/// 1e-3) and the AT-ST (1M triangles) read as their conversions do: the same triangles,
+/// welded vertices and edge topology.
+#[test]
+fn packed_models_have_the_topology_of_their_obj_conversions() {
+    for (mpd, obj) in [
+        (
+            "6965-1-tieintercep_4h4mxk5.mpd",
+            "ldraw-6965-tie-interceptor.obj",
+        ),
+        (
+            "30051-1-x-wingfighter-mini.mpd",
+            "ldraw-30051-x-wing-mini.obj",
+        ),
+        ("10174-1-imperialat-st-ucs.mpd", "ldraw-10174-at-st.obj"),
+    ] {
+        let ldraw = Model::open(&shared_ldraw(mpd), &WeldOptions::default()).unwrap();
+        let conv = Model::open(&shared_mesh(obj), &WeldOptions::default()).unwrap();
+        assert_eq!(
+            ldraw.topology.triangles.len(),
+            conv.topology.triangles.len(),
+            "{mpd}"
+        );
+        assert_eq!(
+            ldraw.mesh.positions.len(),
+            conv.mesh.positions.len(),
+            "{mpd}"
+        );
+        assert_eq!(
+            ldraw.topology.edge_counts(),
+            conv.topology.edge_counts(),
+            "{mpd}"
+        );
+    }
+}
+
+/// Each brick is an object named after its part and step, in its LDraw colour.
+#[test]
+fn bricks_are_objects_in_their_colours() {
+    let mesh = linework::load_mesh(&shared_ldraw("car.mpd")).unwrap();
+    assert!(
+        mesh.objects
+            .iter()
+            .all(|o| o.ends_with(')') && o.contains(".dat (step ")),
+        "{:?}",
+        &mesh.objects[..3]
+    );
+    let steps: std::collections::BTreeSet<&str> = mesh
+        .objects
+        .iter()
+        .filter_map(|o| o.rsplit("(step ").next())
+        .collect();
+    assert_eq!(steps.len(), 8, "{steps:?}"); // car.mpd has eight steps
+    let red = mesh
+        .materials
+        .iter()
+        .position(|m| m == "Red")
+        .expect("red bricks");
+    let rgb = mesh.material_colors[red].unwrap();
+    assert!(
+        (rgb[0] - 0xC9 as f32 / 255.0).abs() < 1e-6 && (rgb[2] - 0x09 as f32 / 255.0).abs() < 1e-6
+    );
+    assert!(mesh.material_colors.iter().all(|c| c.is_some()));
+}
+
+/// Hostile documents: a reference cycle and a nested repeat over the budget are errors
+/// naming the file; a subfile the document lacks (a path out of it included) is a
+/// warning, never a file read.
+#[test]
+fn hostile_documents_get_one_line_errors() {
+    let dir = std::env::temp_dir().join("linework-ldraw-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cycle = dir.join("cycle.ldr");
+    std::fs::write(&cycle, "0 FILE a.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 b.ldr\n0 FILE b.ldr\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 a.ldr\n").unwrap();
+    let out = linework(&[
+        "draw",
+        cycle.to_str().unwrap(),
+        "-o",
+        dir.join("c.svg").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("cycle.ldr") && err.contains("a.ldr → b.ldr → a.ldr"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let mut bomb = String::new();
+    for k in 0..8 {
+        bomb += &format!("0 FILE l{k}.ldr\n");
+        for j in 0..10 {
+            bomb += &format!("1 7 {j} 0 0 1 0 0 0 1 0 0 0 1 l{}.ldr\n", k + 1);
+        }
+    }
+    bomb += "0 FILE l8.ldr\n3 7 0 0 0 1 0 0 0 1 0\n";
+    let path = dir.join("bomb.ldr");
+    std::fs::write(&path, bomb).unwrap();
+    let out = linework(&[
+        "draw",
+        path.to_str().unwrap(),
+        "-o",
+        dir.join("b.svg").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("bomb.ldr") && err.contains("100000000 triangles"),
+        "{err}"
+    );
+    let outside = dir.join("outside.ldr");
+    std::fs::write(&outside, "1 7 0 0 0 1 0 0 0 1 0 0 0 1 /etc/passwd\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 ../../x.dat\n3 7 0 0 0 10 0 0 0 10 0\n").unwrap();
+    let mesh = linework::load_mesh(&outside).unwrap();
+    assert_eq!(mesh.triangles.len(), 1);
+    assert_eq!(mesh.warnings.len(), 2, "{:?}", mesh.warnings);
+    assert!(mesh.warnings[0].contains("/etc/passwd") && mesh.warnings[1].contains("../../x.dat"));
+}
