@@ -184,3 +184,70 @@ fn hostile_documents_get_one_line_errors() {
     assert_eq!(mesh.warnings.len(), 2, "{:?}", mesh.warnings);
     assert!(mesh.warnings[0].contains("/etc/passwd") && mesh.warnings[1].contains("../../x.dat"));
 }
+
+/// A model that references parts from a parts library on disk: found under `parts/`,
+/// `parts/s/` and `p/` whatever the case of the names, through `--ldraw-library` or
+/// `LDRAWDIR`; a name that would leave the library is never looked up.
+#[test]
+fn subfiles_come_from_a_parts_library() {
+    let dir = std::env::temp_dir().join("linework-ldraw-library");
+    let _ = std::fs::remove_dir_all(&dir);
+    let lib = dir.join("ldraw");
+    for folder in ["Parts/S", "P"] {
+        std::fs::create_dir_all(lib.join(folder)).unwrap();
+    }
+    std::fs::write(
+        lib.join("Parts/3001.DAT"),
+        "0 !LDRAW_ORG Part\n0 BFC CERTIFY CCW\n1 16 0 0 0 1 0 0 0 1 0 0 0 1 s\\3001s01.dat\n1 16 0 -4 0 1 0 0 0 1 0 0 0 1 4-4DISC.dat\n",
+    )
+    .unwrap();
+    std::fs::write(
+        lib.join("Parts/S/3001s01.dat"),
+        "3 16 0 0 0 20 0 0 0 0 20\n",
+    )
+    .unwrap();
+    std::fs::write(
+        lib.join("P/4-4disc.dat"),
+        "4 16 0 0 0 10 0 0 10 0 10 0 0 10\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("secret.dat"), "3 16 0 0 0 1 0 0 0 0 1\n").unwrap();
+    let model = dir.join("model.ldr");
+    std::fs::write(
+        &model,
+        "1 4 0 0 0 1 0 0 0 1 0 0 0 1 3001.dat\n1 1 50 0 0 1 0 0 0 1 0 0 0 1 3001.dat\n1 7 0 0 0 1 0 0 0 1 0 0 0 1 ../secret.dat\n",
+    )
+    .unwrap();
+    let options = linework::LoadOptions {
+        ldraw_library: Some(lib.clone()),
+        ..Default::default()
+    };
+    let mesh = linework::load::load_mesh_with(&model, &options, &Default::default()).unwrap();
+    assert_eq!(
+        mesh.triangles.len(),
+        2 * 3,
+        "two bricks of a triangle and a quad"
+    );
+    assert_eq!(mesh.objects, vec!["3001.dat (step 1)", "3001.dat (step 1)"]);
+    assert_eq!(mesh.materials, vec!["Red", "Blue"]);
+    assert_eq!(mesh.warnings.len(), 1, "{:?}", mesh.warnings);
+    assert!(mesh.warnings[0].contains("../secret.dat") && mesh.warnings[0].contains("library"));
+    // Without a library: warnings for the part; through LDRAWDIR, as with the flag.
+    let alone = linework::load_mesh(&model);
+    assert!(alone.is_err(), "no triangles without the library");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_linework"))
+        .args([
+            "draw",
+            model.to_str().unwrap(),
+            "-o",
+            dir.join("m.svg").to_str().unwrap(),
+        ])
+        .env("LDRAWDIR", &lib)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -134,8 +134,9 @@ class Model:
         weld: bool = True,
         allow_outside_refs: bool = False,
         max_triangles: Optional[int] = None,
+        ldraw_library: Optional[Union[str, "os.PathLike[str]"]] = None,
     ) -> "Model":
-        """Loads and prepares an OBJ, STL, PLY or glTF file.
+        """Loads and prepares an OBJ, STL, PLY, glTF or LDraw file.
 
         ``weld_tolerance``: vertices closer than this fraction of the bounding-box
         diagonal are merged (default 1e-5); ``weld=False`` shares only the vertices the
@@ -146,10 +147,13 @@ class Model:
         ``..`` or a symbolic link out of it; ``allow_outside_refs=True`` lifts that for
         files you trust. ``max_triangles``: a model of more triangles is refused (a
         :class:`LineworkError`) as soon as its header or first pass shows the count.
+        ``ldraw_library``: an LDraw parts library (the folder with ``parts/`` and ``p/``)
+        where an LDraw model's subfiles that it does not carry are looked for.
         """
+        library = None if ldraw_library is None else str(ldraw_library)
         return Model(
             _linework.Model.open(
-                str(path), weld_tolerance, weld, allow_outside_refs, max_triangles
+                str(path), weld_tolerance, weld, allow_outside_refs, max_triangles, library
             )
         )
 
@@ -307,13 +311,16 @@ def inspect(
     weld: bool = True,
     allow_outside_refs: bool = False,
     max_triangles: Optional[int] = None,
+    ldraw_library: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]:
     """The inspect report (welding, topology, crease angles) as a dict, as
-    ``linework inspect --json`` prints it (``allow_outside_refs`` and
-    ``max_triangles`` as for :meth:`Model.open`)."""
+    ``linework inspect --json`` prints it (``allow_outside_refs``, ``max_triangles``
+    and ``ldraw_library`` as for :meth:`Model.open`)."""
+    library = None if ldraw_library is None else str(ldraw_library)
     return _json.loads(
         _linework.inspect_json(
-            str(path), crease_angle, weld_tolerance, weld, allow_outside_refs, max_triangles
+            str(path), crease_angle, weld_tolerance, weld, allow_outside_refs, max_triangles,
+            library,
         )
     )
 

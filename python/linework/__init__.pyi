@@ -49,6 +49,7 @@ class Model:
         weld: bool = True,
         allow_outside_refs: bool = False,
         max_triangles: Optional[int] = None,
+        ldraw_library: Optional[PathLike] = None,
     ) -> Model: ...
     @staticmethod
     def from_arrays(
@@ -142,4 +143,5 @@ def inspect(
     weld: bool = True,
     allow_outside_refs: bool = False,
     max_triangles: Optional[int] = None,
+    ldraw_library: Optional[PathLike] = None,
 ) -> Dict[str, Any]: ...

@@ -251,7 +251,7 @@ impl Model {
     /// Loads and prepares `path` (OBJ, STL, PLY, glTF), its references only beside it
     /// unless `allow_outside_refs`, refused over `max_triangles`.
     #[staticmethod]
-    #[pyo3(signature = (path, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None))]
+    #[pyo3(signature = (path, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None, ldraw_library=None))]
     fn open(
         py: Python<'_>,
         path: PathBuf,
@@ -259,11 +259,13 @@ impl Model {
         weld: bool,
         allow_outside_refs: bool,
         max_triangles: Option<u64>,
+        ldraw_library: Option<PathBuf>,
     ) -> PyResult<Model> {
         let options = weld_options(weld_tolerance, weld)?;
         let load = linework::LoadOptions {
             allow_outside_refs,
             max_triangles,
+            ldraw_library,
         };
         let p = path.clone();
         let model = py
@@ -644,7 +646,7 @@ impl Drawing {
 
 /// The inspect report of `path` as JSON (the CLI's `inspect --json`).
 #[pyfunction]
-#[pyo3(signature = (path, crease_angle=40.0, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None))]
+#[pyo3(signature = (path, crease_angle=40.0, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None, ldraw_library=None))]
 fn inspect_json(
     py: Python<'_>,
     path: PathBuf,
@@ -653,10 +655,12 @@ fn inspect_json(
     weld: bool,
     allow_outside_refs: bool,
     max_triangles: Option<u64>,
+    ldraw_library: Option<PathBuf>,
 ) -> PyResult<String> {
     let load = linework::LoadOptions {
         allow_outside_refs,
         max_triangles,
+        ldraw_library,
     };
     let weld = weld_options(weld_tolerance, weld)?;
     if !(0.0..=180.0).contains(&crease_angle) {

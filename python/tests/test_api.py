@@ -308,3 +308,22 @@ def test_render_draws_hidden_levels_dashed(models):
     levels = decode_png(model.render(size=(200, 160), fill="none", msaa=1, hidden_levels=1))
     dark = lambda image: int((image[:, :, :3].max(axis=2) < 128).sum())  # noqa: E731
     assert dark(levels) > dark(plain) + 50, (dark(levels), dark(plain))
+
+
+def test_ldraw_models_and_a_parts_library(cli, tmp_path):
+    """An LDraw document draws as the CLI draws it; subfiles come from ``ldraw_library``."""
+    car = SHARED.parent / "ldraw" / "car.mpd"
+    out = tmp_path / "car.json"
+    cli("draw", car, "-o", out)
+    model = linework.Model.open(car)
+    assert json.loads(model.draw().json())["polylines"] == json.loads(out.read_text())["polylines"]
+    lib = tmp_path / "ldraw"
+    (lib / "parts").mkdir(parents=True)
+    (lib / "parts" / "tri.dat").write_text("3 16 0 0 0 10 0 0 0 0 10\n")
+    doc = tmp_path / "m.ldr"
+    doc.write_text("1 4 0 0 0 1 0 0 0 1 0 0 0 1 TRI.DAT\n")
+    with pytest.raises(linework.LineworkError):
+        linework.Model.open(doc)  # the part is nowhere: no triangles
+    m = linework.Model.open(doc, ldraw_library=lib)
+    assert m.stats["triangles"] == 1
+    assert linework.inspect(doc, ldraw_library=lib)["objects"] == 1

@@ -59,7 +59,12 @@ pub fn run(mesh: &Path, options: ViewOptions) -> Result<()> {
         .build()
         .map_err(|e| Error::View(format!("cannot open a window: {e}")))?;
     let proxy = event_loop.create_proxy();
-    worker::spawn_loader(mesh.to_owned(), options.load, options.weld, proxy.clone());
+    worker::spawn_loader(
+        mesh.to_owned(),
+        options.load.clone(),
+        options.weld,
+        proxy.clone(),
+    );
     let mut app = App::new(mesh, options, proxy);
     event_loop
         .run_app(&mut app)

@@ -321,6 +321,10 @@ pub struct LoadArgs {
     /// shows the count (before the memory of the later stages is taken).
     #[arg(long, value_name = "N", help_heading = "Mesh")]
     pub max_triangles: Option<u64>,
+    /// An LDraw parts library (the folder with parts/ and p/): where an LDraw model's
+    /// subfiles that it does not carry itself are looked for.
+    #[arg(long, value_name = "DIR", env = "LDRAWDIR", help_heading = "Mesh")]
+    pub ldraw_library: Option<PathBuf>,
 }
 
 impl LoadArgs {
@@ -329,6 +333,7 @@ impl LoadArgs {
         LoadOptions {
             allow_outside_refs: self.allow_outside_refs,
             max_triangles: self.max_triangles,
+            ldraw_library: self.ldraw_library.clone(),
         }
     }
 }

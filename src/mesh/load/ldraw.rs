@@ -13,13 +13,15 @@
 //! stage's winding repair sees to the rest.
 //!
 //! Subfiles are found inside the document, by name without regard to case or slashes,
-//! as given and under `parts/`, `p/` and `models/`. A subfile it does not hold is one
-//! warning naming it, and its lines are skipped. References form no cycle (an error
+//! as given and under `parts/`, `p/` and `models/`; then, where
+//! [`LoadOptions::ldraw_library`] names one, in that parts library's `parts/`, `p/` and
+//! `models/` folders (whatever the case of its folder and file names). A subfile found
+//! nowhere is one warning naming it, and its lines are skipped. References form no cycle (an error
 //! naming the files in it) and nest at most [`MAX_DEPTH`] deep; the triangles they
 //! expand to are counted before any is made, against the triangle budget.
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::{DMat3, DVec3};
 
@@ -79,9 +81,9 @@ struct Document {
 pub fn parse_ldraw_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Mesh> {
     // (Older files may be Latin-1: their comments are all that could be non-ASCII.)
     let text = String::from_utf8_lossy(bytes);
-    let doc = Document::parse(path, &text)?;
+    let mut doc = Document::parse(path, &text)?;
     let mut warnings = Vec::new();
-    let links = doc.resolve(path, &mut warnings);
+    let links = doc.resolve(path, options.ldraw_library.as_deref(), &mut warnings)?;
     let total = doc.count_triangles(path, &links)?;
     options.check_triangles(path, total, false)?;
     if total > MAX_EXPANDED && options.max_triangles.is_none() {
@@ -124,53 +126,12 @@ impl Document {
     /// it has any), then one per `0 FILE`.
     fn parse(path: &Path, text: &str) -> Result<Document> {
         let mut doc = Document {
-            sections: vec![Section {
-                name: main_name(path),
-                lines: Vec::new(),
-                is_part: is_part_name(&main_name(path)),
-            }],
+            sections: Vec::new(),
             main: 0,
             by_name: HashMap::new(),
             colours: standard_colours(),
         };
-        let mut bfc = Bfc::default();
-        for (k, raw) in text.lines().enumerate() {
-            let n = k + 1;
-            let fields: Vec<&str> = raw.split_whitespace().collect();
-            let current = doc.sections.len() - 1;
-            match fields.first().copied() {
-                Some("0") => match Meta::of(&fields[1..]) {
-                    Meta::File(name) => {
-                        doc.by_name.entry(key(&name)).or_insert(current + 1);
-                        doc.sections.push(Section {
-                            is_part: is_part_name(&name),
-                            name,
-                            lines: Vec::new(),
-                        });
-                        bfc = Bfc::default();
-                    }
-                    Meta::Step => doc.sections[current].lines.push(Line::Step),
-                    Meta::Part => doc.sections[current].is_part = true,
-                    Meta::Colour(code, name, rgb) => {
-                        doc.colours.insert(code, (name, rgb));
-                    }
-                    Meta::Bfc(words) => bfc.apply(&words),
-                    Meta::Other => {}
-                },
-                Some("1") => {
-                    let line = parse_ref(path, n, &fields, bfc.invert_next)?;
-                    bfc.invert_next = false;
-                    doc.sections[current].lines.push(line);
-                }
-                Some(kind @ ("3" | "4")) => {
-                    let count = if kind == "3" { 3 } else { 4 };
-                    let face = parse_face(path, n, &fields, count, bfc.ccw())?;
-                    doc.sections[current].lines.push(face);
-                }
-                // Edge and conditional lines, and whatever else: not faces.
-                _ => {}
-            }
-        }
+        doc.add_text(path, text, main_name(path))?;
         let drawn = |s: &Section| s.lines.iter().any(|l| !matches!(l, Line::Step));
         if !drawn(&doc.sections[0]) && doc.sections.len() > 1 {
             doc.main = 1;
@@ -178,36 +139,129 @@ impl Document {
         Ok(doc)
     }
 
-    /// Per section and line: the section a reference names, where the document has it;
-    /// a warning for each name it does not.
-    fn resolve(&self, path: &Path, warnings: &mut Vec<String>) -> Vec<Vec<Option<usize>>> {
+    /// Adds the sections of `text` (the file `path`): one named `name` for its lines
+    /// before any `0 FILE`, then one per `0 FILE`.
+    fn add_text(&mut self, path: &Path, text: &str, name: String) -> Result<()> {
+        self.add_section(name);
+        let mut bfc = Bfc::default();
+        for (k, raw) in text.lines().enumerate() {
+            let n = k + 1;
+            let fields: Vec<&str> = raw.split_whitespace().collect();
+            let current = self.sections.len() - 1;
+            match fields.first().copied() {
+                Some("0") => match Meta::of(&fields[1..]) {
+                    Meta::File(name) => {
+                        self.add_section(name);
+                        bfc = Bfc::default();
+                    }
+                    Meta::Step => self.sections[current].lines.push(Line::Step),
+                    Meta::Part => self.sections[current].is_part = true,
+                    Meta::Colour(code, name, rgb) => {
+                        self.colours.insert(code, (name, rgb));
+                    }
+                    Meta::Bfc(words) => bfc.apply(&words),
+                    Meta::Other => {}
+                },
+                Some("1") => {
+                    let line = parse_ref(path, n, &fields, bfc.invert_next)?;
+                    bfc.invert_next = false;
+                    self.sections[current].lines.push(line);
+                }
+                Some(kind @ ("3" | "4")) => {
+                    let count = if kind == "3" { 3 } else { 4 };
+                    let face = parse_face(path, n, &fields, count, bfc.ccw())?;
+                    self.sections[current].lines.push(face);
+                }
+                // Edge and conditional lines, and whatever else: not faces.
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn add_section(&mut self, name: String) {
+        self.by_name
+            .entry(key(&name))
+            .or_insert(self.sections.len());
+        self.sections.push(Section {
+            is_part: is_part_name(&name),
+            name,
+            lines: Vec::new(),
+        });
+    }
+
+    /// Reads from `library` every subfile the sections name and the document lacks (and
+    /// what those name in turn); then per section and line, the section a reference
+    /// names. A warning for each name found nowhere, or unreadable.
+    fn resolve(
+        &mut self,
+        path: &Path,
+        library: Option<&Path>,
+        warnings: &mut Vec<String>,
+    ) -> Result<Vec<Vec<Option<usize>>>> {
+        let mut library = library.map(Library::new);
         let mut missing: Vec<String> = Vec::new();
-        let links = self
-            .sections
+        let mut s = 0;
+        while s < self.sections.len() {
+            let names: Vec<String> = self.sections[s]
+                .lines
+                .iter()
+                .filter_map(|l| match l {
+                    Line::Ref { name, .. } => Some(name.clone()),
+                    _ => None,
+                })
+                .collect();
+            for name in names {
+                if self.find(&name).is_some() || missing.contains(&name) {
+                    continue;
+                }
+                match library.as_mut().and_then(|l| l.find(&name)) {
+                    Some(file) => match std::fs::read(&file) {
+                        Ok(bytes) => {
+                            self.add_text(&file, &String::from_utf8_lossy(&bytes), name)?
+                        }
+                        Err(e) => {
+                            warnings.push(format!(
+                                "{}: cannot read {}: {e}",
+                                path.display(),
+                                file.display()
+                            ));
+                            missing.push(name);
+                        }
+                    },
+                    None => missing.push(name),
+                }
+            }
+            s += 1;
+        }
+        let where_ = if library.is_some() {
+            "in the document or the library"
+        } else {
+            "in the document"
+        };
+        for name in &missing {
+            warnings.push(format!(
+                "{}: subfile {name} is not {where_}: its lines are left out",
+                path.display()
+            ));
+        }
+        Ok(self.links())
+    }
+
+    /// Per section and line: the section a reference names, where there is one.
+    fn links(&self) -> Vec<Vec<Option<usize>>> {
+        self.sections
             .iter()
             .map(|s| {
                 s.lines
                     .iter()
                     .map(|l| match l {
-                        Line::Ref { name, .. } => {
-                            let found = self.find(name);
-                            if found.is_none() && !missing.contains(name) {
-                                missing.push(name.clone());
-                            }
-                            found
-                        }
+                        Line::Ref { name, .. } => self.find(name),
                         _ => None,
                     })
                     .collect()
             })
-            .collect();
-        for name in missing {
-            warnings.push(format!(
-                "{}: subfile {name} is not in the document: its lines are left out",
-                path.display()
-            ));
-        }
-        links
+            .collect()
     }
 
     fn find(&self, name: &str) -> Option<usize> {
@@ -269,6 +323,63 @@ impl Document {
         stack.pop();
         memo[s] = Some(n);
         Ok(n)
+    }
+}
+
+/// An LDraw parts library on disk: its files found by name whatever their case, under
+/// `parts/`, `p/` and `models/`, each folder listed once.
+struct Library {
+    root: PathBuf,
+    listings: HashMap<PathBuf, HashMap<String, PathBuf>>,
+}
+
+impl Library {
+    fn new(root: &Path) -> Library {
+        Library {
+            root: root.to_owned(),
+            listings: HashMap::new(),
+        }
+    }
+
+    /// The file subfile `name` names in the library, if any. Only plain names are
+    /// looked up: one with `..`, a root or a drive never leaves the library's folders.
+    fn find(&mut self, name: &str) -> Option<PathBuf> {
+        let rel = key(name);
+        let parts: Vec<&str> = rel.split('/').collect();
+        if parts
+            .iter()
+            .any(|c| c.is_empty() || *c == "." || *c == ".." || c.contains(':'))
+        {
+            return None;
+        }
+        for base in ["parts", "p", "models"] {
+            let mut at = self.child(&self.root.clone(), base);
+            for part in &parts {
+                at = at.and_then(|dir| self.child(&dir, part));
+            }
+            if let Some(file) = at.filter(|f| f.is_file()) {
+                return Some(file);
+            }
+        }
+        None
+    }
+
+    /// The entry of folder `dir` whose name is `lower` whatever its case.
+    fn child(&mut self, dir: &Path, lower: &str) -> Option<PathBuf> {
+        let listing = self.listings.entry(dir.to_owned()).or_insert_with(|| {
+            std::fs::read_dir(dir)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| {
+                    (
+                        e.file_name().to_string_lossy().to_ascii_lowercase(),
+                        e.path(),
+                    )
+                })
+                .collect()
+        });
+        listing.get(lower).cloned()
     }
 }
 

@@ -1,14 +1,14 @@
 //! What a model file may make linework read and cost, for files from strangers: the
 //! [`LoadOptions`] every reader takes, and the triangle budget's check.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
 /// What a model file may make linework read, and what it may cost: the rules for files
 /// from strangers. Default: references only to files beside the model, no triangle
-/// budget.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// budget, no LDraw parts library.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {
     /// Follow references (glTF buffers, OBJ `mtllib`) that are absolute, `file:` URLs, or
     /// lead out of the model's folder (see [`refs`](crate::mesh::load::refs)). Default: false.
@@ -18,6 +18,10 @@ pub struct LoadOptions {
     /// count: before welding, the edge table and the BVH take their memory. Default:
     /// none.
     pub max_triangles: Option<u64>,
+    /// An LDraw parts library (the folder that holds `parts/` and `p/`): the subfiles an
+    /// LDraw document does not hold itself are looked for there, and only there.
+    /// Default: none.
+    pub ldraw_library: Option<PathBuf>,
 }
 
 impl LoadOptions {
