@@ -647,6 +647,7 @@ impl Drawing {
 /// The inspect report of `path` as JSON (the CLI's `inspect --json`).
 #[pyfunction]
 #[pyo3(signature = (path, crease_angle=40.0, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None, ldraw_library=None))]
+#[allow(clippy::too_many_arguments)] // the Python function's keyword arguments
 fn inspect_json(
     py: Python<'_>,
     path: PathBuf,
