@@ -340,21 +340,7 @@ impl MeshBvh {
 
     /// The nearest hit on `ray`: its distance and face.
     pub fn closest(&self, ray: Ray) -> Option<(f32, u32)> {
-        let mut hit = obvhs::ray::RayHit::none();
-        let mut face = u32::MAX;
-        let found = self.bvh.ray_traverse(ray, &mut hit, |ray, k| {
-            let mut best = f32::INFINITY;
-            for i in self.leaf_range(k as u32, 1) {
-                let t = intersect(&self.tris[i], ray);
-                // `ray.tmax` is the nearest hit so far: what the traversal keeps.
-                if t < best && t < ray.tmax {
-                    best = t;
-                    face = self.faces[i];
-                }
-            }
-            best
-        });
-        found.then_some((hit.t, face))
+        self.closest_ignoring(ray, |_| false)
     }
 
     /// The nearest hit on `ray` of a face that `ignore` does not rule out: its distance
@@ -366,6 +352,7 @@ impl MeshBvh {
             let mut best = f32::INFINITY;
             for i in self.leaf_range(k as u32, 1) {
                 let t = intersect(&self.tris[i], ray);
+                // `ray.tmax` is the nearest hit so far: what the traversal keeps.
                 if t < best && t < ray.tmax && !ignore(self.faces[i]) {
                     best = t;
                     face = self.faces[i];
