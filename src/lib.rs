@@ -60,6 +60,7 @@ pub mod error;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod inspect;
+pub mod instructions;
 pub mod lines;
 pub mod mesh;
 pub mod model;

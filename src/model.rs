@@ -115,6 +115,9 @@ pub struct Model {
     point_bounds: crate::camera::PointBounds,
     /// Cones of normals over blocks of faces and edges, for classifying views.
     facing: crate::lines::classify::FacingBlocks,
+    /// The edges whose faces belong to more than one object, for views of some objects
+    /// ([`Model::draw_objects`]); found the first time one asks.
+    shared_edges: std::sync::OnceLock<Vec<u32>>,
     /// Per-corner normals for the last crease angle smooth contours were drawn with.
     wedges: Mutex<Option<Arc<Wedges>>>,
     /// Unique in the process: what caches of this model's data (the GPU's fill
@@ -264,6 +267,7 @@ impl Model {
             component_bounds,
             caches,
             intersections: Default::default(),
+            shared_edges: Default::default(),
             facing,
             point_bounds,
             wedges: Default::default(),
@@ -299,7 +303,29 @@ impl Model {
 
     /// Draws one view with a concrete camera.
     pub fn draw_with(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
-        self.draw_view(cam, lines, false)
+        self.draw_view(cam, lines, false, None)
+    }
+
+    /// Draws one view of only the objects `objects` marks (one flag per object of
+    /// [`WeldedMesh::objects`]), as if the mesh held nothing else: the other objects
+    /// hide nothing and draw nothing, the edges they share with drawn ones are
+    /// classified from the drawn faces alone, and the preparation (edge table, BVH,
+    /// intersection lines) is the whole model's, shared by every such view. A building
+    /// step, a part drawn alone. No crossing of a contour decides a piece (the covering
+    /// face it reads from the whole mesh's edge table may be out of play); smooth
+    /// contours are not drawn.
+    pub fn draw_objects(&self, cam: &Camera, lines: &LineOptions, objects: &[bool]) -> Drawing {
+        let in_play: Vec<bool> = self
+            .mesh
+            .triangle_objects
+            .iter()
+            .map(|&o| objects.get(o as usize).copied().unwrap_or(false))
+            .collect();
+        let lines = LineOptions {
+            contours: Contours::Mesh,
+            ..*lines
+        };
+        self.draw_view(cam, &lines, false, Some(&in_play))
     }
 
     /// [`Model::draw_with`] for a process that draws this one view of the model: the
@@ -308,30 +334,30 @@ impl Model {
     /// occlusion buffer proves hidden (on an assembly, most of the model), and what it
     /// finds is not kept: a further view pays for the whole walk as usual.
     pub fn draw_single_view(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
-        self.draw_view(cam, lines, true)
+        self.draw_view(cam, lines, true, None)
     }
 
-    fn draw_view(&self, cam: &Camera, lines: &LineOptions, single: bool) -> Drawing {
+    /// The edges whose faces belong to more than one object.
+    fn shared_edges(&self) -> &[u32] {
+        self.shared_edges.get_or_init(|| {
+            crate::lines::subset::shared_edges(&self.topology, &self.mesh.triangle_objects)
+        })
+    }
+
+    fn draw_view(
+        &self,
+        cam: &Camera,
+        lines: &LineOptions,
+        single: bool,
+        in_play: Option<&[bool]>,
+    ) -> Drawing {
         let mut stats = self.stats;
         let want_intersections = lines.kinds.contains(LineKind::Intersection);
         let t = Instant::now();
         let smooth =
             lines.contours == Contours::Smooth && lines.kinds.contains(LineKind::Silhouette);
         let eye_outside = self.eye_outside(cam);
-        let mut cls = classify(
-            &self.topology,
-            &self.mesh.positions,
-            cam,
-            lines.crease_angle_deg,
-            lines.kinds,
-            &eye_outside,
-            match lines.border_by {
-                BorderBy::Object => &self.mesh.triangle_objects,
-                BorderBy::Material => &self.mesh.triangle_materials,
-            },
-            smooth,
-            Some(&self.facing),
-        );
+        let mut cls = self.classify_view(cam, lines, &eye_outside, smooth, in_play);
         let contour = smooth.then(|| {
             let wedges = self.wedges(lines.crease_angle_deg);
             smooth_contours(&self.topology, &self.mesh.positions, &wedges, cam)
@@ -343,6 +369,7 @@ impl Model {
         // buffer cannot vouch for them.
         let levels = lines.hidden_levels.min(crate::drawing::MAX_HIDDEN_LEVELS);
         let prune = single
+            && in_play.is_none()
             && want_intersections
             && lines.hidden == HiddenLines::Hide
             && levels == 0
@@ -376,16 +403,25 @@ impl Model {
             stats.timings_ms.intersections = ix.ms;
         }
         let t = Instant::now();
-        let view_lines = Lines::new(self.scene(), intersections, contour.as_ref());
+        let fans = in_play.map(|mask| self.scene().fans_in_play(mask));
+        let scene = match (in_play, &fans) {
+            (Some(mask), Some(fans)) => self.scene().with_faces_in_play(mask, fans),
+            _ => self.scene(),
+        };
+        let view_lines = Lines::new(scene, intersections, contour.as_ref());
         for (ids, kind) in [
             (view_lines.intersection_ids(), LineKind::Intersection),
             (view_lines.smooth_ids(), LineKind::Silhouette),
         ] {
-            cls.candidates.extend(ids.map(|edge| Candidate {
-                edge,
-                kind,
-                self_hidden: false,
-            }));
+            cls.candidates
+                .extend(
+                    ids.filter(|&id| view_lines.lies_in_play(id))
+                        .map(|edge| Candidate {
+                            edge,
+                            kind,
+                            self_hidden: false,
+                        }),
+                );
         }
         stats.timings_ms.classify = classify_ms + ms(t.elapsed());
         stats.candidate_edges = cls.candidates.len();
@@ -400,6 +436,7 @@ impl Model {
             shared_rays: lines.shared_rays,
             check: lines.check_shortcuts,
             levels,
+            subset: in_play.is_some(),
         };
         let mut vis = resolve(&view_lines, cam, &cls, &eye_outside, &options, buffer);
         if levels > 0 {
@@ -431,6 +468,50 @@ impl Model {
             hidden_levels: levels,
             stats,
         }
+    }
+
+    /// The view's classification: every edge's kind for `cam`, cut down to the faces
+    /// `in_play` marks where given ([`crate::lines::subset`]).
+    fn classify_view(
+        &self,
+        cam: &Camera,
+        lines: &LineOptions,
+        eye_outside: &[bool],
+        smooth: bool,
+        in_play: Option<&[bool]>,
+    ) -> crate::lines::classify::Classification {
+        let mut cls = classify(
+            &self.topology,
+            &self.mesh.positions,
+            cam,
+            lines.crease_angle_deg,
+            lines.kinds,
+            eye_outside,
+            match lines.border_by {
+                BorderBy::Object => &self.mesh.triangle_objects,
+                BorderBy::Material => &self.mesh.triangle_materials,
+            },
+            smooth,
+            Some(&self.facing),
+        );
+        if let Some(in_play) = in_play {
+            let restriction = crate::lines::subset::Restriction {
+                in_play,
+                shared_edges: self.shared_edges(),
+                crease_deg: lines.crease_angle_deg,
+                kinds: lines.kinds,
+                parts: match lines.kinds.contains(LineKind::Border) {
+                    true => match lines.border_by {
+                        BorderBy::Object => &self.mesh.triangle_objects,
+                        BorderBy::Material => &self.mesh.triangle_materials,
+                    },
+                    false => &[],
+                },
+                smooth,
+            };
+            restriction.apply(&self.topology, &mut cls);
+        }
+        cls
     }
 
     /// Per component: whether the eye of `cam` is certainly outside it (always, for

@@ -11,7 +11,17 @@ use std::path::{Path, PathBuf};
 /// The top-level modules from the lowest to the highest: each may import only from
 /// those before it.
 const LAYERS: &[&str] = &[
-    "util", "error", "mesh", "camera", "drawing", "lines", "model", "output", "gpu", "inspect",
+    "util",
+    "error",
+    "mesh",
+    "camera",
+    "drawing",
+    "lines",
+    "model",
+    "instructions",
+    "output",
+    "gpu",
+    "inspect",
     "view",
 ];
 

@@ -20,6 +20,7 @@ mod real;
 #[cfg(feature = "gpu")]
 mod render;
 mod smooth;
+mod steps;
 mod untrusted;
 #[cfg(feature = "viewer")]
 mod view;

@@ -144,11 +144,21 @@ impl<'a> Lines<'a> {
         }
     }
 
-    /// A face line `id` lies on (for an edge, its first; for an intersection segment,
+    /// A face line `id` lies on (for an edge, its first, or its first in play where some
+    /// faces are out of play; for an intersection segment,
     /// the first of its two triangles; for a smooth segment, the face it crosses).
     #[inline]
     pub fn face(&self, id: u32) -> u32 {
         match self.source(id) {
+            LineSource::Edge(e) if self.scene.is_subset() => {
+                let scene = &self.scene;
+                let mut faces = scene.topology.edge_faces(e);
+                let first = faces.next().unwrap_or(crate::mesh::adjacency::NO_FACE);
+                std::iter::once(first)
+                    .chain(faces)
+                    .find(|&f| scene.in_play(f))
+                    .unwrap_or(first)
+            }
             LineSource::Edge(e) => {
                 let f = self.scene.topology.edges[e as usize].faces;
                 if f[0] != crate::mesh::adjacency::NO_FACE {
@@ -159,6 +169,20 @@ impl<'a> Lines<'a> {
             }
             LineSource::Intersection(k) => self.ix().lines.faces[k as usize][0],
             LineSource::Smooth(k) => self.sm().faces[k as usize],
+        }
+    }
+
+    /// Whether line `id` lies on faces in play only (see
+    /// [`Scene::with_faces_in_play`]): an intersection segment's two triangles, a smooth
+    /// segment's face, an edge's faces.
+    pub fn lies_in_play(&self, id: u32) -> bool {
+        let scene = &self.scene;
+        match self.source(id) {
+            LineSource::Edge(e) => scene.topology.edge_faces(e).all(|f| scene.in_play(f)),
+            LineSource::Intersection(k) => self.ix().lines.faces[k as usize]
+                .iter()
+                .all(|&f| scene.in_play(f)),
+            LineSource::Smooth(k) => scene.in_play(self.sm().faces[k as usize]),
         }
     }
 

@@ -5,7 +5,8 @@
 //! The stages run in this order:
 //!
 //! 1. [`classify`]: front and back faces, and the feature edges of this view
-//!    (silhouette, boundary, crease, border);
+//!    (silhouette, boundary, crease, border); for a view of some objects only,
+//!    [`subset`] cuts them down to the faces in play;
 //! 2. [`contour`]: the smooth contour across faces, where it is asked for;
 //! 3. [`visibility`]: every candidate line split where its visibility can change, then
 //!    decided by BVH rays — or sooner by the [`occlusion`] buffer and the shortcuts that
@@ -23,4 +24,5 @@ pub mod contour;
 pub mod ids;
 pub mod occlusion;
 pub mod scene;
+pub mod subset;
 pub mod visibility;

@@ -32,6 +32,11 @@ pub struct Scene<'a> {
     pub bvh: &'a MeshBvh,
     /// What earlier views found that holds for every view.
     caches: &'a MeshCaches,
+    /// Per face: whether it takes part in this view; `None`: every face does. A face
+    /// out of play hides nothing (see [`Scene::with_faces_in_play`]).
+    in_play: Option<&'a [bool]>,
+    /// The faces in play around each vertex, where some are out of play.
+    fans_in_play: Option<&'a VertexFaces>,
 }
 
 /// What views find about a mesh that holds for every later view: where each edge
@@ -65,7 +70,55 @@ impl<'a> Scene<'a> {
             topology,
             bvh,
             caches,
+            in_play: None,
+            fans_in_play: None,
         }
+    }
+
+    /// The same scene with only the faces `in_play` marks (one flag per face) in it:
+    /// every ray passes through the others, and `fans` (the faces in play around each
+    /// vertex, [`Scene::fans_in_play`]) stand for the mesh's. The piercings kept in the
+    /// caches stay those of the whole mesh (a piercing by a face out of play only splits
+    /// a line where its visibility does not change).
+    pub fn with_faces_in_play(self, in_play: &'a [bool], fans: &'a VertexFaces) -> Scene<'a> {
+        debug_assert_eq!(in_play.len(), self.topology.triangles.len());
+        Scene {
+            in_play: Some(in_play),
+            fans_in_play: Some(fans),
+            ..self
+        }
+    }
+
+    /// The faces that `in_play` marks around each vertex, for
+    /// [`Scene::with_faces_in_play`].
+    pub fn fans_in_play(&self, in_play: &[bool]) -> VertexFaces {
+        let faces: Vec<[u32; 3]> = self
+            .topology
+            .triangles
+            .iter()
+            .zip(in_play)
+            .filter(|&(_, &p)| p)
+            .map(|(t, _)| *t)
+            .collect();
+        VertexFaces::new(&faces, self.mesh.positions.len())
+    }
+
+    /// Whether face `f` takes part in this view.
+    #[inline]
+    pub fn in_play(&self, f: u32) -> bool {
+        self.in_play.is_none_or(|m| m[f as usize])
+    }
+
+    /// How many faces take part in this view.
+    pub fn faces_in_play(&self) -> usize {
+        self.in_play.map_or(self.topology.triangles.len(), |m| {
+            m.iter().filter(|&&p| p).count()
+        })
+    }
+
+    /// Whether some faces are out of play.
+    pub fn is_subset(&self) -> bool {
+        self.in_play.is_some()
     }
 
     /// The first surface point along the ray from `origin` in direction `dir` (centred
@@ -74,7 +127,7 @@ impl<'a> Scene<'a> {
         let dir = ray_direction(dir.normalize_or_zero());
         let ray = Ray::new(Vec3A::from(origin), dir, 0.0, f32::INFINITY);
         self.bvh
-            .closest(ray)
+            .closest_ignoring(ray, |f| !self.in_play(f))
             .map(|(t, _)| origin + Vec3::from(dir) * t)
     }
 
@@ -107,7 +160,7 @@ impl<'a> Scene<'a> {
             return true;
         }
         let ray = Ray::new(Vec3A::from(p), ray_direction(dir), offset, dist - offset);
-        self.bvh.misses(ray, ignore)
+        self.bvh.misses(ray, |f| !self.in_play(f) || ignore(f))
     }
 
     /// Whether point `p` (centred frame) is clearly seen from the eye, ignoring the
@@ -129,7 +182,9 @@ impl<'a> Scene<'a> {
         }
         // From `p` itself: hits nearer than the offset are doubtful, not skipped.
         let ray = Ray::new(Vec3A::from(p), ray_direction(dir), 0.0, dist);
-        self.bvh.blocked(ray, 2.0 * offset, ignore).map(|b| !b)
+        self.bvh
+            .blocked(ray, 2.0 * offset, |f| !self.in_play(f) || ignore(f))
+            .map(|b| !b)
     }
 
     /// Appel's quantitative invisibility of point `p` (centred frame), counted on front
@@ -153,6 +208,7 @@ impl<'a> Scene<'a> {
         let offset = RAY_OFFSET_REL * self.mesh.diagonal as f32;
         let (origin, dir) = (Vec3A::from(p), ray_direction(dir));
         let end = dist - offset;
+        let ignore = |f: u32| !self.in_play(f) || ignore(f);
         let front = |f: u32, t: f32| {
             cam.is_front_facing(self.topology.normals[f as usize], p + Vec3::from(dir) * t)
         };
@@ -160,7 +216,7 @@ impl<'a> Scene<'a> {
         while surfaces < limit && from < end {
             let Some((t, face)) = self
                 .bvh
-                .closest_ignoring(Ray::new(origin, dir, from, end), &ignore)
+                .closest_ignoring(Ray::new(origin, dir, from, end), ignore)
             else {
                 break;
             };
@@ -175,8 +231,11 @@ impl<'a> Scene<'a> {
         surfaces
     }
 
-    /// The faces around each vertex, built on the first call and kept.
+    /// The faces around each vertex (of those in play), built on the first call and kept.
     pub fn vertex_faces(&self) -> &'a VertexFaces {
+        if let Some(fans) = self.fans_in_play {
+            return fans;
+        }
         self.caches
             .vertex_faces
             .get_or_init(|| VertexFaces::new(&self.topology.triangles, self.mesh.positions.len()))

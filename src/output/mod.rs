@@ -8,7 +8,7 @@
 //! - `numbers`: pixels in the drawing's unit, formatted with the decimals it keeps;
 //! - `svg`, `json`: the drawing as SVG or JSON; [`page`]: how a drawing fills a sheet
 //!   of paper; [`sheet`]: several views at one scale with a title block; [`pdf`]: a
-//!   drawing or a sheet as PDF;
+//!   drawing or a sheet as PDF; [`steps`]: building instructions' pages as SVG or PDF;
 //! - `write`: writing the bytes safely.
 
 mod json;
@@ -16,6 +16,7 @@ mod numbers;
 pub mod page;
 pub mod pdf;
 pub mod sheet;
+pub mod steps;
 mod style;
 mod svg;
 mod write;

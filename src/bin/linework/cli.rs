@@ -466,7 +466,7 @@ pub struct MeshArg {
     pub mesh: PathBuf,
 }
 
-fn parse_vec3(s: &str) -> Result<DVec3, String> {
+pub fn parse_vec3(s: &str) -> Result<DVec3, String> {
     let v: Vec<f64> = s
         .split(',')
         .map(|x| {
@@ -634,7 +634,7 @@ fn parse_length(s: &str) -> Result<f32, String> {
     }
 }
 
-fn parse_kinds(s: &str) -> Result<KindSet, String> {
+pub fn parse_kinds(s: &str) -> Result<KindSet, String> {
     KindSet::parse(s.split(','))
 }
 

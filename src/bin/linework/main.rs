@@ -2,7 +2,7 @@
 //! maps errors to exit codes (1 for failures, 2 for usage errors, as clap's) with one
 //! line on stderr. No geometry here: the commands call the library.
 //!
-//! `cli` holds the flag groups the commands share; `draw`, `sheet`, `inspect`, `render`
+//! `cli` holds the flag groups the commands share; `draw`, `sheet`, `steps`, `inspect`, `render`
 //! and `view` one command each; `docs` the man page and completions; `shared` and
 //! `timings` what the commands have in common.
 
@@ -18,6 +18,7 @@ mod inspect;
 mod render;
 mod shared;
 mod sheet;
+mod steps;
 mod timings;
 #[cfg(feature = "viewer")]
 mod view;
@@ -44,6 +45,10 @@ enum Command {
     /// Lay out the standard views (by default front, top, right, iso) at one scale on a
     /// sheet of paper, with a title block, as SVG or PDF.
     Sheet(sheet::SheetArgs),
+    /// Draw building instructions of an LDraw model: a cover and a page per step, the
+    /// step's new parts heavier than the model built so far, with a callout of the new
+    /// parts, as PDF or SVG pages.
+    Steps(steps::StepsArgs),
     /// Print a shell completion script (e.g. `linework completions bash >
     /// /etc/bash_completion.d/linework`).
     Completions {
@@ -70,6 +75,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Draw(args) => draw::run(args),
         Command::Sheet(args) => sheet::run(args),
+        Command::Steps(args) => steps::run(args),
         Command::Completions { shell } => docs::completions(shell, Cli::command()),
         Command::Man => docs::man(Cli::command()),
         Command::Inspect(args) => inspect::run(args),

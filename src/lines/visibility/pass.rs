@@ -81,6 +81,12 @@ pub struct VisibilityOptions {
     /// hidden part. Needs `keep_hidden` and [`Occlusion::Off`], so that every contour in
     /// front splits.
     pub levels: u32,
+    /// The view holds only some of the mesh's faces (see
+    /// [`Scene::with_faces_in_play`]): a contour's covering face, read from the whole
+    /// mesh's edge table, may be out of play, so no crossing decides a piece; with
+    /// `shared_rays` off, every piece the occlusion buffer (of the faces in play) does
+    /// not prove hidden casts its own ray.
+    pub subset: bool,
 }
 
 impl Default for VisibilityOptions {
@@ -91,6 +97,7 @@ impl Default for VisibilityOptions {
             shared_rays: true,
             check: false,
             levels: 0,
+            subset: false,
         }
     }
 }
@@ -114,7 +121,7 @@ pub fn occlusion_buffer(
 ) -> Option<OcclusionBuffer> {
     let topo = scene.topology;
     let budget = match occlusion {
-        Occlusion::Auto if candidates * OCCLUSION_MIN_RATIO < topo.triangles.len() => return None,
+        Occlusion::Auto if candidates * OCCLUSION_MIN_RATIO < scene.faces_in_play() => return None,
         Occlusion::Auto => candidates as f64 * OCCLUSION_CELLS_PER_CANDIDATE,
         Occlusion::On => f64::INFINITY,
         Occlusion::Off => return None,
@@ -122,9 +129,12 @@ pub fn occlusion_buffer(
     OcclusionBuffer::new(
         &scene.mesh.positions,
         &topo.triangles,
+        // (A face out of play is no occluder. Leaving out a back face is safe even where
+        // its closed component is partly out of play: fewer occluders prove less.)
         |f| {
             let c = topo.component[f] as usize;
-            cls.front[f] || !(topo.component_closed[c] && eye_outside[c])
+            scene.in_play(f as u32)
+                && (cls.front[f] || !(topo.component_closed[c] && eye_outside[c]))
         },
         camera,
         scene.mesh.diagonal as f32,

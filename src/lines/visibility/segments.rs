@@ -85,6 +85,7 @@ pub(super) fn project_contour(pass: &Pass, e: u32) -> Option<Segment> {
     }
     // The covering face: a manifold silhouette's front face, a boundary's face.
     let (cover_face, weight) = match edge.topology {
+        _ if pass.options.subset => (None, 0),
         EdgeTopology::Boundary => (Some(edge.faces[0]), 1),
         EdgeTopology::Manifold => {
             let [f0, f1] = edge.faces.map(|f| pass.cls.front[f as usize]);
