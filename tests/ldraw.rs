@@ -251,3 +251,68 @@ fn subfiles_come_from_a_parts_library() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A BFC-certified cube's six quads in LDraw coordinates, counter-clockwise seen from
+/// outside (`inward`: from inside), under `0 BFC CERTIFY CCW`.
+fn certified_cube(inward: bool) -> String {
+    let mut out = String::from("0 BFC CERTIFY CCW\n");
+    for axis in 0..3 {
+        for sign in [-1.0f64, 1.0] {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let corner = |a: f64, b: f64| {
+                let mut p = [0.0; 3];
+                p[axis] = sign;
+                p[u] = a;
+                p[v] = b;
+                glam::DVec3::from(p)
+            };
+            let mut quad = [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)];
+            let n = (quad[1] - quad[0]).cross(quad[2] - quad[0]);
+            let outward = n[axis] * sign > 0.0;
+            if outward == inward {
+                quad.reverse();
+            }
+            let xyz: Vec<String> = quad.iter().map(|p| format!("{} {} {}", p.x, p.y, p.z)).collect();
+            out += &format!("4 16 {}\n", xyz.join(" "));
+        }
+    }
+    out
+}
+
+/// BFC: a certified cube placed as it is, mirrored (a negative determinant), and an
+/// inside-out certified cube under `0 BFC INVERTNEXT`, as it is and mirrored: every face
+/// the reader writes (before any winding repair) turns away from its cube's centre.
+#[test]
+fn certified_winding_survives_mirrors_and_invertnext() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut doc = String::from("0 FILE model.ldr\n0 BFC CERTIFY CCW\n");
+    for (k, (invert, mirror)) in [(false, false), (false, true), (true, false), (true, true)]
+        .into_iter()
+        .enumerate()
+    {
+        let x = if mirror { "-1" } else { "1" };
+        if invert {
+            doc += "0 BFC INVERTNEXT\n";
+        }
+        let part = if invert { "inside.dat" } else { "box.dat" };
+        doc += &format!("1 4 {} 0 0 {x} 0 0 0 1 0 0 0 1 {part}\n", 5 * k);
+    }
+    doc += &format!("0 FILE box.dat\n{}0 FILE inside.dat\n{}", certified_cube(false), certified_cube(true));
+    let path = dir.path().join("bfc.mpd");
+    std::fs::write(&path, doc).unwrap();
+    let mesh = linework::load_mesh(&path).unwrap();
+    assert_eq!(mesh.objects.len(), 4);
+    assert_eq!(mesh.triangles.len(), 4 * 12);
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
+        let o = mesh.triangle_objects[t];
+        // The cubes' centres, turned to +Y up as the reader turns them.
+        let centre = glam::DVec3::new(5.0 * o as f64, 0.0, 0.0);
+        let n = (b - a).cross(c - a);
+        assert!(
+            n.dot((a + b + c) / 3.0 - centre) > 0.0,
+            "{}: triangle {t} faces inward",
+            mesh.objects[o as usize]
+        );
+    }
+}
