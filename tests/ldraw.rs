@@ -266,13 +266,21 @@ fn certified_cube(inward: bool) -> String {
                 p[v] = b;
                 glam::DVec3::from(p)
             };
-            let mut quad = [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)];
+            let mut quad = [
+                corner(-1.0, -1.0),
+                corner(1.0, -1.0),
+                corner(1.0, 1.0),
+                corner(-1.0, 1.0),
+            ];
             let n = (quad[1] - quad[0]).cross(quad[2] - quad[0]);
             let outward = n[axis] * sign > 0.0;
             if outward == inward {
                 quad.reverse();
             }
-            let xyz: Vec<String> = quad.iter().map(|p| format!("{} {} {}", p.x, p.y, p.z)).collect();
+            let xyz: Vec<String> = quad
+                .iter()
+                .map(|p| format!("{} {} {}", p.x, p.y, p.z))
+                .collect();
             out += &format!("4 16 {}\n", xyz.join(" "));
         }
     }
@@ -297,7 +305,11 @@ fn certified_winding_survives_mirrors_and_invertnext() {
         let part = if invert { "inside.dat" } else { "box.dat" };
         doc += &format!("1 4 {} 0 0 {x} 0 0 0 1 0 0 0 1 {part}\n", 5 * k);
     }
-    doc += &format!("0 FILE box.dat\n{}0 FILE inside.dat\n{}", certified_cube(false), certified_cube(true));
+    doc += &format!(
+        "0 FILE box.dat\n{}0 FILE inside.dat\n{}",
+        certified_cube(false),
+        certified_cube(true)
+    );
     let path = dir.path().join("bfc.mpd");
     std::fs::write(&path, doc).unwrap();
     let mesh = linework::load_mesh(&path).unwrap();
@@ -315,4 +327,54 @@ fn certified_winding_survives_mirrors_and_invertnext() {
             mesh.objects[o as usize]
         );
     }
+}
+
+/// `--ldraw-up`: the car's points in the file's own axes (native, −Y up), turned a half
+/// turn about X for +Y up (the default) and a quarter turn for +Z up, the triangles the
+/// same; and the flag through `draw`.
+#[test]
+fn ldraw_up_turns_the_model() {
+    use linework::mesh::load::LdrawUp;
+    let path = shared_ldraw("car.mpd");
+    let load = |up: LdrawUp| {
+        let options = linework::LoadOptions {
+            ldraw_up: up,
+            ..Default::default()
+        };
+        linework::load::load_mesh_with(&path, &options, &Default::default()).unwrap()
+    };
+    let (native, y, z) = (load(LdrawUp::Native), load(LdrawUp::Y), load(LdrawUp::Z));
+    assert_eq!(native.triangles, y.triangles);
+    assert_eq!(native.triangles, z.triangles);
+    assert_eq!(linework::load_mesh(&path).unwrap().positions, y.positions);
+    for ((n, y), z) in native.positions.iter().zip(&y.positions).zip(&z.positions) {
+        assert_eq!(*y, glam::DVec3::new(n.x, -n.y, -n.z) + 0.0);
+        assert_eq!(*z, glam::DVec3::new(n.x, n.z, -n.y) + 0.0);
+    }
+    // The car's roof is its top: highest in +Y, lowest in native Y, highest in +Z.
+    let top = |m: &linework::Mesh, axis: usize| {
+        m.positions.iter().map(|p| p[axis]).fold(f64::MIN, f64::max)
+    };
+    let bottom = |m: &linework::Mesh, axis: usize| {
+        m.positions.iter().map(|p| p[axis]).fold(f64::MAX, f64::min)
+    };
+    assert_eq!(top(&y, 1), -bottom(&native, 1));
+    assert_eq!(top(&z, 2), -bottom(&native, 1));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("car.svg");
+    let run = linework(&[
+        "draw",
+        path.to_str().unwrap(),
+        "--ldraw-up",
+        "z",
+        "--view",
+        "top",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
 }

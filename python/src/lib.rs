@@ -266,6 +266,7 @@ impl Model {
             allow_outside_refs,
             max_triangles,
             ldraw_library,
+            ..Default::default()
         };
         let p = path.clone();
         let model = py
@@ -662,6 +663,7 @@ fn inspect_json(
         allow_outside_refs,
         max_triangles,
         ldraw_library,
+        ..Default::default()
     };
     let weld = weld_options(weld_tolerance, weld)?;
     if !(0.0..=180.0).contains(&crease_angle) {

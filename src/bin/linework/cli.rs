@@ -325,6 +325,21 @@ pub struct LoadArgs {
     /// subfiles that it does not carry itself are looked for.
     #[arg(long, value_name = "DIR", env = "LDRAWDIR", help_heading = "Mesh")]
     pub ldraw_library: Option<PathBuf>,
+    /// Which way up an LDraw model is turned: y (+Y up, as the other formats), z (+Z up)
+    /// or native (the file's own axes, -Y up).
+    #[arg(long, value_enum, default_value = "y", help_heading = "Mesh")]
+    pub ldraw_up: LdrawUpArg,
+}
+
+/// `--ldraw-up`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum LdrawUpArg {
+    /// +Y up.
+    Y,
+    /// +Z up.
+    Z,
+    /// The file's own axes (-Y up).
+    Native,
 }
 
 impl LoadArgs {
@@ -334,6 +349,11 @@ impl LoadArgs {
             allow_outside_refs: self.allow_outside_refs,
             max_triangles: self.max_triangles,
             ldraw_library: self.ldraw_library.clone(),
+            ldraw_up: match self.ldraw_up {
+                LdrawUpArg::Y => linework::mesh::load::LdrawUp::Y,
+                LdrawUpArg::Z => linework::mesh::load::LdrawUp::Z,
+                LdrawUpArg::Native => linework::mesh::load::LdrawUp::Native,
+            },
         }
     }
 }

@@ -2,7 +2,7 @@
 //! and, in a multi-part document, every `0 FILE` section (submodels, parts, primitives);
 //! out, the [`Mesh`] of every face the main model expands to, one object per part (named
 //! after the part file and the building step it comes in), one material per LDraw
-//! colour, turned to +Y up.
+//! colour, turned to +Y up (or as [`LoadOptions::ldraw_up`] says).
 //!
 //! Line types: 1 (a subfile, placed by its 4×3 transform, recursively), 3 and 4 (a
 //! triangle, a quad as two triangles); 2 and 5 (edge and conditional lines) are not
@@ -103,6 +103,7 @@ pub fn parse_ldraw_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Res
         materials: HashMap::new(),
         model_objects: HashMap::new(),
         step: 0,
+        up: options.ldraw_up,
     };
     out.model(doc.main, Placement::identity());
     Ok(out.mesh)
@@ -586,6 +587,8 @@ struct Expansion<'a> {
     model_objects: HashMap<usize, u32>,
     /// The main model's step so far.
     step: u32,
+    /// Where LDraw's up goes.
+    up: super::options::LdrawUp,
 }
 
 impl Expansion<'_> {
@@ -672,10 +675,8 @@ impl Expansion<'_> {
         let base = self.mesh.positions.len() as u32;
         for &c in corners {
             let p = at.rot * c + at.offset;
-            // LDraw's −Y is up: turned to +Y up (a half turn about X keeps the winding).
-            self.mesh
-                .positions
-                .push(DVec3::new(p.x, -p.y, -p.z) + DVec3::ZERO); // no −0
+            // LDraw's −Y is up: turned as asked (a turn keeps the winding).
+            self.mesh.positions.push(self.up.turn(p));
         }
         let fan = [[0, 1, 2], [0, 2, 3]];
         for tri in &fan[..corners.len() - 2] {

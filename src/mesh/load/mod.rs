@@ -22,7 +22,7 @@ pub mod refs;
 mod soup;
 pub use arrays::MeshArrays;
 pub use formats::Format;
-pub use options::LoadOptions;
+pub use options::{LdrawUp, LoadOptions};
 pub(crate) use soup::area_below;
 pub use soup::{Mesh, NO_MATERIAL};
 

@@ -22,6 +22,33 @@ pub struct LoadOptions {
     /// LDraw document does not hold itself are looked for there, and only there.
     /// Default: none.
     pub ldraw_library: Option<PathBuf>,
+    /// Which way an LDraw model is turned (LDraw's own axes have −Y up). Default:
+    /// [`LdrawUp::Y`], as the other formats come.
+    pub ldraw_up: LdrawUp,
+}
+
+/// Where an LDraw model's up (LDraw's −Y) goes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LdrawUp {
+    /// +Y up: a half turn about X, `(x, y, z)` → `(x, −y, −z)`. The default.
+    #[default]
+    Y,
+    /// +Z up (Blender's, CAD's): a quarter turn about X, `(x, y, z)` → `(x, z, −y)`.
+    Z,
+    /// The file's own axes, −Y up.
+    Native,
+}
+
+impl LdrawUp {
+    /// Point `p` of the file turned so.
+    pub fn turn(self, p: glam::DVec3) -> glam::DVec3 {
+        // (+ 0.0: no −0 coordinates.)
+        match self {
+            LdrawUp::Y => glam::DVec3::new(p.x, -p.y, -p.z) + 0.0,
+            LdrawUp::Z => glam::DVec3::new(p.x, p.z, -p.y) + 0.0,
+            LdrawUp::Native => p + 0.0,
+        }
+    }
 }
 
 impl LoadOptions {
