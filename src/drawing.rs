@@ -24,20 +24,33 @@ pub enum LineKind {
     /// Where two triangles of the mesh pass through each other (of two objects, or of one
     /// object with itself): computed once per model.
     Intersection,
+    /// An edge the model's authors drew by hand (LDraw's type 2 lines) that is no line of
+    /// another kind drawn. Off by default.
+    Authored,
 }
 
 impl LineKind {
+    /// Whether a drawing writes this kind's layer even when it has no line of it (every
+    /// kind but [`LineKind::Authored`], so that drawings of models without authored lines
+    /// stay as they were).
+    pub fn always_layered(self) -> bool {
+        self != LineKind::Authored
+    }
+
     /// All kinds, in priority order (an edge that is several is reported as the first).
-    pub const ALL: [LineKind; 5] = [
+    pub const ALL: [LineKind; 6] = [
         LineKind::Silhouette,
         LineKind::Boundary,
         LineKind::Crease,
         LineKind::Border,
         LineKind::Intersection,
+        LineKind::Authored,
     ];
 
-    /// The order layers are drawn in: thin lines first, the outline on top.
-    pub const DRAW_ORDER: [LineKind; 5] = [
+    /// The order layers are drawn in: thin lines first, the outline on top. (The
+    /// `authored` layer is written only where a drawing has such lines.)
+    pub const DRAW_ORDER: [LineKind; 6] = [
+        LineKind::Authored,
         LineKind::Border,
         LineKind::Crease,
         LineKind::Intersection,
@@ -53,6 +66,7 @@ impl LineKind {
             LineKind::Crease => "crease",
             LineKind::Border => "border",
             LineKind::Intersection => "intersection",
+            LineKind::Authored => "authored",
         }
     }
 
@@ -62,13 +76,13 @@ impl LineKind {
     }
 }
 
-/// A set of line kinds. Default: all but [`LineKind::Border`].
+/// A set of line kinds. Default: all but [`LineKind::Border`] and [`LineKind::Authored`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct KindSet(u8);
 
 impl KindSet {
     /// Every kind.
-    pub const ALL: KindSet = KindSet(0b11111);
+    pub const ALL: KindSet = KindSet(0b111111);
     /// No kind.
     pub const NONE: KindSet = KindSet(0);
 
@@ -79,7 +93,7 @@ impl KindSet {
         for name in names.into_iter().map(str::trim).filter(|n| !n.is_empty()) {
             let k = LineKind::from_name(name).ok_or_else(|| {
                 format!(
-                    "unknown kind `{name}` (silhouette, crease, boundary, intersection, border)"
+                    "unknown kind `{name}` (silhouette, crease, boundary, intersection, border, authored)"
                 )
             })?;
             set = set.with(k);
@@ -108,7 +122,9 @@ impl KindSet {
 
 impl Default for KindSet {
     fn default() -> Self {
-        KindSet::ALL.toggled(LineKind::Border)
+        KindSet::ALL
+            .toggled(LineKind::Border)
+            .toggled(LineKind::Authored)
     }
 }
 

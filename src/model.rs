@@ -115,6 +115,9 @@ pub struct Model {
     point_bounds: crate::camera::PointBounds,
     /// Cones of normals over blocks of faces and edges, for classifying views.
     facing: crate::lines::classify::FacingBlocks,
+    /// The edges the file's authors drew ([`WeldedMesh::authored`] that are edges of the
+    /// mesh), sorted.
+    pub authored_edges: Vec<u32>,
     /// The edges whose faces belong to more than one object, for views of some objects
     /// ([`Model::draw_objects`]); found the first time one asks.
     shared_edges: std::sync::OnceLock<Vec<u32>>,
@@ -186,7 +189,11 @@ impl Model {
         let t = Instant::now();
         let welded = weld(&mesh, weld_options)?;
         let weld_ms = ms(t.elapsed());
-        let input = (mesh.positions.len(), mesh.degenerate_triangles);
+        // (An authored line's two ends are no vertices of the file's faces.)
+        let input = (
+            mesh.positions.len() - 2 * mesh.authored_lines.len(),
+            mesh.degenerate_triangles,
+        );
         // The file's own triangle soup is not needed past welding: free it before the
         // edge table and the BVH take their memory.
         drop(mesh);
@@ -209,8 +216,8 @@ impl Model {
         let t = Instant::now();
         let welded = weld(mesh, weld_options)?;
         let weld_ms = ms(t.elapsed());
-        let mut model =
-            Model::from_welded(welded, (mesh.positions.len(), mesh.degenerate_triangles))?;
+        let input = mesh.positions.len() - 2 * mesh.authored_lines.len();
+        let mut model = Model::from_welded(welded, (input, mesh.degenerate_triangles))?;
         model.stats.timings_ms.weld = weld_ms;
         Ok(model)
     }
@@ -260,7 +267,9 @@ impl Model {
             ..Stats::default()
         };
         let caches = MeshCaches::new(topology.edges.len());
+        let authored_edges = topology.edges_between(&welded.authored);
         Ok(Model {
+            authored_edges,
             mesh: welded,
             topology,
             bvh,
@@ -511,7 +520,35 @@ impl Model {
             };
             restriction.apply(&self.topology, &mut cls);
         }
+        if lines.kinds.contains(LineKind::Authored) {
+            self.add_authored(&mut cls, in_play);
+        }
         cls
+    }
+
+    /// Adds to `cls` the authored edges that are no candidate of another kind (and lie
+    /// on a face in play, where `in_play` is given).
+    fn add_authored(
+        &self,
+        cls: &mut crate::lines::classify::Classification,
+        in_play: Option<&[bool]>,
+    ) {
+        let n = cls.candidates.len();
+        for &e in &self.authored_edges {
+            let drawn = cls.candidates[..n]
+                .binary_search_by_key(&e, |c| c.edge)
+                .is_ok();
+            let in_view =
+                in_play.is_none_or(|m| self.topology.edge_faces(e).any(|f| m[f as usize]));
+            if !drawn && in_view {
+                cls.candidates.push(Candidate {
+                    edge: e,
+                    kind: LineKind::Authored,
+                    self_hidden: false,
+                });
+            }
+        }
+        cls.candidates.sort_unstable_by_key(|c| c.edge);
     }
 
     /// Per component: whether the eye of `cam` is certainly outside it (always, for

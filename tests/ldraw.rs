@@ -378,3 +378,112 @@ fn ldraw_up_turns_the_model() {
         String::from_utf8_lossy(&run.stderr)
     );
 }
+
+/// The lines a part's author drew (type 2): on a cube of side 2, its 12 edges, the top
+/// face's diagonal (a flat mesh edge, as the quad is split along it) and a line between
+/// two edge midpoints (on no corner). Welded onto the corners: 13, all along mesh edges;
+/// `inspect` finds the 12 creases among them at 40°, no crease more; drawn from the iso
+/// view with silhouettes, creases and the authored kind, the 6 outline edges are
+/// silhouettes, the 3 inner ones creases, and the authored kind adds only the diagonal,
+/// seen (length 2√2); without silhouettes, the outline is the authors' too.
+#[test]
+fn authored_lines_are_read_drawn_and_counted() {
+    let mut cube = certified_cube(false);
+    let c = [-1.0f64, 1.0];
+    for &a in &c {
+        for &b in &c {
+            for axis in 0..3 {
+                let (mut p, mut q) = ([0.0; 3], [0.0; 3]);
+                p[axis] = -1.0;
+                q[axis] = 1.0;
+                p[(axis + 1) % 3] = a;
+                q[(axis + 1) % 3] = a;
+                p[(axis + 2) % 3] = b;
+                q[(axis + 2) % 3] = b;
+                cube += &format!(
+                    "2 24 {} {} {} {} {} {}\n",
+                    p[0], p[1], p[2], q[0], q[1], q[2]
+                );
+            }
+        }
+    }
+    // The top (LDraw's −Y) quad, outward, runs (x, z) = (1,−1) (1,1) (−1,1) (−1,−1): its
+    // fan splits it along (1,−1)–(−1,1).
+    cube += "2 24 1 -1 -1 -1 -1 1\n2 24 0 -1 -1 1 -1 0\n";
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cube.ldr");
+    std::fs::write(&path, cube).unwrap();
+    let options = linework::LoadOptions {
+        authored_lines: true,
+        ..Default::default()
+    };
+    let mesh = linework::load::load_mesh_with(&path, &options, &Default::default()).unwrap();
+    assert_eq!(mesh.authored_lines.len(), 14);
+    assert!(linework::load_mesh(&path)
+        .unwrap()
+        .authored_lines
+        .is_empty());
+    let model = Model::new(&mesh, &WeldOptions::default()).unwrap();
+    assert_eq!(model.mesh.authored.len(), 13);
+    assert_eq!(model.authored_edges.len(), 13);
+    let cov = linework::inspect::AuthoredCoverage::new(&model, 40.0).unwrap();
+    assert_eq!(
+        (cov.lines, cov.along_edges, cov.covered, cov.extra_creases),
+        (13, 13, 12, 0)
+    );
+    assert_eq!((cov.best_covered, cov.best_extra_creases), (12, 0));
+    let lines = LineOptions {
+        kinds: linework::KindSet::NONE
+            .with(LineKind::Silhouette)
+            .with(LineKind::Crease)
+            .with(LineKind::Authored),
+        ..LineOptions::default()
+    };
+    let d = model.draw(&CameraOptions::default(), &lines).unwrap();
+    let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() < 1e-6, "{what}: {a} != {b}");
+    close(
+        total3d(&d, Some(LineKind::Silhouette), true),
+        12.0,
+        "silhouettes",
+    );
+    close(total3d(&d, Some(LineKind::Crease), true), 6.0, "creases");
+    close(
+        total3d(&d, Some(LineKind::Authored), true),
+        8f64.sqrt(),
+        "authored",
+    );
+    let lines = LineOptions {
+        kinds: linework::KindSet::NONE.with(LineKind::Authored),
+        ..LineOptions::default()
+    };
+    let d = model.draw(&CameraOptions::default(), &lines).unwrap();
+    close(
+        total3d(&d, None, true),
+        18.0 + 8f64.sqrt(),
+        "the authors' lines alone",
+    );
+    // Through the command line: the layer, and inspect's lines.
+    let svg = dir.path().join("cube.svg");
+    let out = linework(&[
+        "draw",
+        path.to_str().unwrap(),
+        "--kinds",
+        "crease,authored",
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(std::fs::read_to_string(&svg)
+        .unwrap()
+        .contains(r#"<g id="authored""#));
+    let out = linework(&["inspect", path.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("lines          13 (13 along one mesh edge)"),
+        "{text}"
+    );
+}

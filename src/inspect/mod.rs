@@ -8,15 +8,19 @@
 //!
 //! - `report`: [`Report::new`] reads the load, weld and adjacency stages' outputs;
 //! - `histogram`: the dihedral-angle histogram and the crease angle it suggests;
+//! - `authored`: how the creases cover the lines a model's authors drew (LDraw), and the
+//!   crease angle that matches them best;
 //! - `text`: the report as readable text;
 //! - `picture`: every visible edge coloured by its dihedral angle, over a legend,
 //!   reusing the classify and visibility stages.
 
+mod authored;
 mod histogram;
 mod picture;
 mod report;
 mod text;
 
+pub use authored::AuthoredCoverage;
 pub use histogram::{
     count_creases, dihedral_histogram, suggest_crease_angle, MIN_CREASE_DEG, MIN_CREASE_FRACTION,
     MIN_PEAK_RATIO, MIN_VALLEY_DEG, VALLEY_FRACTION,

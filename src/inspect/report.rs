@@ -141,6 +141,9 @@ pub struct Report {
     pub suggestion_reason: String,
     /// Line counts that do not depend on the view.
     pub lines: LineCounts,
+    /// The lines the model's authors drew (LDraw type 2) against the creases; `None`
+    /// where it has none.
+    pub authored: Option<super::authored::AuthoredCoverage>,
 }
 
 /// Counts of the view-independent lines.
@@ -240,7 +243,8 @@ impl Report {
             largest_objects: largest,
             materials: mesh.materials.len(),
             vertices: Vertices {
-                input: mesh.positions.len(),
+                // (An authored line's two ends are no vertices of the file's faces.)
+                input: mesh.positions.len() - 2 * mesh.authored_lines.len(),
                 welded: welded.positions.len(),
                 cross_object_welds: welded.cross_object_welds,
             },
@@ -274,6 +278,7 @@ impl Report {
             suggested_crease_angle_deg: suggested,
             suggestion_reason: reason,
             lines: LineCounts::new(model),
+            authored: super::authored::AuthoredCoverage::new(model, crease_angle_deg),
         }
     }
 

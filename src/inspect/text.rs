@@ -176,6 +176,34 @@ impl Report {
             "  intersections  {} segments where {} triangles pass through others",
             l.intersection_segments, l.intersecting_triangles
         );
+        if let Some(a) = &self.authored {
+            let pct = |n: usize| 100.0 * n as f64 / a.along_edges.max(1) as f64;
+            let _ = writeln!(
+                s,
+                "\nAuthored lines (LDraw type 2, drawn by the parts' authors)"
+            );
+            let _ = writeln!(
+                s,
+                "  lines          {} ({} along one mesh edge)",
+                a.lines, a.along_edges
+            );
+            let _ = writeln!(
+                s,
+                "  {:<15}drawn {} ({:.1} %), {} creases more",
+                format!("at {}°", self.crease_angle_deg),
+                a.covered,
+                pct(a.covered),
+                a.extra_creases
+            );
+            let _ = writeln!(
+                s,
+                "  best match     {}°: drawn {} ({:.1} %), {} creases more",
+                a.best_angle_deg,
+                a.best_covered,
+                pct(a.best_covered),
+                a.best_extra_creases
+            );
+        }
     }
 }
 

@@ -167,6 +167,19 @@ impl Topology {
         topo
     }
 
+    /// The ids of the edges between the vertex pairs `pairs` (each smaller first, sorted),
+    /// sorted; a pair that is no edge is left out.
+    pub fn edges_between(&self, pairs: &[[u32; 2]]) -> Vec<u32> {
+        if pairs.is_empty() {
+            return Vec::new();
+        }
+        let mut out: Vec<u32> = (0..self.edges.len() as u32)
+            .filter(|&e| pairs.binary_search(&self.edges[e as usize].v).is_ok())
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
     /// All faces of edge `e` (one, two, or more for a non-manifold edge).
     pub fn edge_faces(&self, e: u32) -> impl Iterator<Item = u32> + '_ {
         let edge = &self.edges[e as usize];

@@ -57,6 +57,10 @@ pub struct WeldedMesh {
     pub collapsed_triangles: usize,
     /// Triangles dropped as copies of another over the same three welded vertices.
     pub duplicate_triangles: usize,
+    /// The lines the file's authors drew ([`Mesh::authored_lines`]) between welded
+    /// vertices, each as its two vertices, smaller first, sorted, without repeats; a line
+    /// whose end lies on no triangle's corner, or whose ends weld together, is left out.
+    pub authored: Vec<[u32; 2]>,
     /// Welded vertices used by triangles of more than one object: the seams that welding
     /// closed between submeshes.
     pub cross_object_welds: usize,
@@ -102,6 +106,10 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     for &i in mesh.triangles.iter().flatten() {
         used[i as usize] = true;
     }
+    // The authored lines' ends weld onto the corners they lie on.
+    for &i in mesh.authored_lines.iter().flatten() {
+        used[i as usize] = true;
+    }
     let local: Vec<DVec3> = mesh.positions.par_iter().map(|&p| p - center).collect();
 
     // Union–find over source vertices.
@@ -128,6 +136,12 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         }
         remap[i] = root_id[r];
     }
+    // An authored line's end is the welded vertex of a corner it welded to, if any.
+    for &i in mesh.authored_lines.iter().flatten() {
+        if remap[i as usize] == u32::MAX {
+            remap[i as usize] = root_id[find(&mut parent, i) as usize];
+        }
+    }
 
     let mut out = WeldedMesh {
         center,
@@ -141,6 +155,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         collapsed_triangles: 0,
         duplicate_triangles: 0,
         cross_object_welds: 0,
+        authored: Vec::new(),
         objects: mesh.objects.clone(),
         materials: mesh.materials.clone(),
         material_colors: mesh.material_colors.clone(),
@@ -173,6 +188,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     out.cross_object_welds = cross.iter().filter(|&&c| c).count();
     drop_duplicate_triangles(&mut out);
     drop_orphan_vertices(&mut out);
+    out.authored = welded_lines(&mesh.authored_lines, &out.remap);
     Ok(out)
 }
 
@@ -217,6 +233,20 @@ fn morton_order(positions: &mut Vec<Vec3>, remap: &mut [u32]) {
 /// survive one weld and vanish in the next, when the model's centre moved by a hair.
 fn is_sliver(a: DVec3, b: DVec3, c: DVec3) -> bool {
     crate::mesh::load::area_below(a, b, c, 1e-6)
+}
+
+/// `lines` (pairs of source vertices) as pairs of welded ones (see
+/// [`WeldedMesh::authored`]).
+fn welded_lines(lines: &[[u32; 2]], remap: &[u32]) -> Vec<[u32; 2]> {
+    let mut out: Vec<[u32; 2]> = lines
+        .iter()
+        .map(|l| l.map(|v| remap[v as usize]))
+        .filter(|&[a, b]| a != u32::MAX && b != u32::MAX && a != b)
+        .map(|[a, b]| [a.min(b), a.max(b)])
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// Drops the welded vertices that only dropped triangles used, so that every vertex

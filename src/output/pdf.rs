@@ -104,6 +104,12 @@ fn document(
         })
         .collect();
     for kind in LineKind::DRAW_ORDER {
+        let drawn = placed
+            .iter()
+            .any(|(d, _)| d.polylines.iter().any(|p| p.kind == kind));
+        if !kind.always_layered() && !drawn {
+            continue;
+        }
         layers.push(Layer {
             name: kind.name(),
             width: options.width(kind),

@@ -18,11 +18,13 @@ pub struct SvgOptions {
     pub border_width: f32,
     /// Stroke width of intersection lines. Default: 1.25.
     pub intersection_width: f32,
+    /// Stroke width of authored lines (LDraw's type 2). Default: 1.0.
+    pub authored_width: f32,
     /// Stroke width of hidden lines. Default: 0.75.
     pub hidden_width: f32,
     /// Stroke colour per kind (indexed by `LineKind as usize`), 0–1 per channel.
     /// Default: black.
-    pub colors: [[f32; 3]; 5],
+    pub colors: [[f32; 3]; 6],
     /// Stroke colour of dashed hidden lines (shown ones are grey). Default: black.
     pub hidden_color: [f32; 3],
     /// Hidden-line style (only matters when the drawing holds hidden lines).
@@ -39,8 +41,9 @@ impl Default for SvgOptions {
             crease_width: 1.0,
             border_width: 0.75,
             intersection_width: 1.25,
+            authored_width: 1.0,
             hidden_width: 0.75,
-            colors: [[0.0; 3]; 5],
+            colors: [[0.0; 3]; 6],
             hidden_color: [0.0; 3],
             hidden: HiddenLines::Dashed,
             title: String::new(),
@@ -63,6 +66,7 @@ impl SvgOptions {
             boundary_width: 0.5 * mm,
             intersection_width: 0.5 * mm,
             crease_width: 0.35 * mm,
+            authored_width: 0.35 * mm,
             border_width: 0.25 * mm,
             hidden_width: 0.25 * mm,
             ..SvgOptions::default()
@@ -77,6 +81,7 @@ impl SvgOptions {
             LineKind::Crease => self.crease_width,
             LineKind::Border => self.border_width,
             LineKind::Intersection => self.intersection_width,
+            LineKind::Authored => self.authored_width,
         }
     }
 
@@ -87,7 +92,7 @@ impl SvgOptions {
 
     /// Every kind's colour, and the hidden lines', set to `c`.
     pub fn set_all_colors(&mut self, c: [f32; 3]) {
-        self.colors = [c; 5];
+        self.colors = [c; 6];
         self.hidden_color = c;
     }
 }

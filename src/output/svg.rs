@@ -179,6 +179,9 @@ pub(crate) fn write_view(
         }
     }
     for kind in LineKind::DRAW_ORDER {
+        if !kind.always_layered() && !drawing.polylines.iter().any(|p| p.kind == kind) {
+            continue;
+        }
         layer(
             kind.name(),
             options.width(kind),

@@ -343,12 +343,23 @@ pub enum LdrawUpArg {
 }
 
 impl LoadArgs {
+    /// The library's load options for a command that draws `kinds`: the authored lines
+    /// are read where they are drawn.
+    pub fn options_for(&self, kinds: KindSet) -> LoadOptions {
+        LoadOptions {
+            authored_lines: kinds.contains(linework::LineKind::Authored),
+            ..self.options()
+        }
+    }
+
     /// The library's load options.
     pub fn options(&self) -> LoadOptions {
         LoadOptions {
             allow_outside_refs: self.allow_outside_refs,
             max_triangles: self.max_triangles,
             ldraw_library: self.ldraw_library.clone(),
+            // (Commands that draw the authored kind, and inspect, ask for them.)
+            authored_lines: false,
             ldraw_up: match self.ldraw_up {
                 LdrawUpArg::Y => linework::mesh::load::LdrawUp::Y,
                 LdrawUpArg::Z => linework::mesh::load::LdrawUp::Z,

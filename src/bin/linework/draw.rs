@@ -77,7 +77,11 @@ pub fn run(args: DrawArgs) -> anyhow::Result<()> {
     for out in &outputs {
         check_output_dir(out)?;
     }
-    let model = open_model(&args.mesh.mesh, &args.load.options(), &args.weld.options())?;
+    let model = open_model(
+        &args.mesh.mesh,
+        &args.load.options_for(args.lines.kinds),
+        &args.weld.options(),
+    )?;
     let job = Job {
         model: &model,
         lines: args.lines.options(),

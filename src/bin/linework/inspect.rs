@@ -58,7 +58,14 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     let crease = args.crease.crease_angle;
     let t = Instant::now();
     let parsed = Default::default();
-    let mesh = linework::mesh::load::load_mesh_with(path, &args.load.options(), &parsed)?;
+    let mesh = linework::mesh::load::load_mesh_with(
+        path,
+        &linework::LoadOptions {
+            authored_lines: true,
+            ..args.load.options()
+        },
+        &parsed,
+    )?;
     let load_ms = elapsed_ms(t);
     let t = Instant::now();
     let pictures = args.svg.is_some() || args.png.is_some();

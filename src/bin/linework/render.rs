@@ -54,7 +54,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         let t = Instant::now();
         Gpu::with_pipelines(msaa).map(|g| (g, elapsed_ms(t)))
     });
-    let model = open_model(&args.mesh.mesh, &args.load.options(), &args.weld.options())?;
+    let model = open_model(
+        &args.mesh.mesh,
+        &args.load.options_for(args.lines.kinds),
+        &args.weld.options(),
+    )?;
     let draw_lines = args.raster.lines_on();
     let lines = args.lines.options();
     let draw = |camera: &CameraOptions| -> anyhow::Result<_> {

@@ -89,7 +89,11 @@ pub struct SheetArgs {
 pub fn run(args: SheetArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let (options, pdf) = plan(&args)?;
-    let model = open_model(&args.mesh.mesh, &args.load.options(), &args.weld.options())?;
+    let model = open_model(
+        &args.mesh.mesh,
+        &args.load.options_for(args.lines.kinds),
+        &args.weld.options(),
+    )?;
     let sheet = linework::output::sheet::layout(&model, &options, &args.lines.options())?;
     let svg_options = args
         .lines

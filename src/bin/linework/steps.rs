@@ -96,7 +96,11 @@ pub fn run(args: StepsArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let pdf = plan_output(&args.output)?;
     let paper = cli::parse_paper(&args.paper).map_err(Usage)?;
-    let model = open_model(&args.mesh.mesh, &args.load.options(), &args.weld.options())?;
+    let model = open_model(
+        &args.mesh.mesh,
+        &args.load.options_for(args.kinds),
+        &args.weld.options(),
+    )?;
     let plan = StepPlan::of(&model.mesh).ok_or_else(|| {
         anyhow::anyhow!(
             "{}: no building steps (its objects name none, as LDraw parts do: `part (step N)`)",

@@ -71,7 +71,7 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
     let options = linework::view::ViewOptions {
         camera,
         lines: args.lines.options(),
-        load: args.load.options(),
+        load: args.load.options_for(args.lines.kinds),
         weld: args.weld.options(),
         render: args.raster.options(&args.tone, &args.lines),
         script: steps,

@@ -5,8 +5,9 @@
 //! colour, turned to +Y up (or as [`LoadOptions::ldraw_up`] says).
 //!
 //! Line types: 1 (a subfile, placed by its 4×3 transform, recursively), 3 and 4 (a
-//! triangle, a quad as two triangles); 2 and 5 (edge and conditional lines) are not
-//! faces and are left out. Meta commands: `0 FILE`/`0 NOFILE` (sections), `0 STEP`,
+//! triangle, a quad as two triangles); 2 (an edge line the part's author drew) where
+//! [`LoadOptions::authored_lines`] asks, into [`Mesh::authored_lines`]; 5 (conditional
+//! lines) is left out. Meta commands: `0 FILE`/`0 NOFILE` (sections), `0 STEP`,
 //! `0 !COLOUR` (the colour table; the standard colours are built in) and `0 BFC`
 //! (`CERTIFY CCW|CW`, `CCW`/`CW`, `INVERTNEXT`; a mirroring transform flips the
 //! winding). Faces of BFC-certified files are written counter-clockwise; the weld
@@ -56,6 +57,8 @@ enum Line {
         corners: Vec<DVec3>,
         ccw: Option<bool>,
     },
+    /// An edge line's two ends (type 2).
+    Edge { ends: [DVec3; 2] },
     /// `0 STEP`.
     Step,
 }
@@ -75,13 +78,15 @@ struct Document {
     main: usize,
     by_name: HashMap<String, usize>,
     colours: HashMap<u32, (String, [f32; 3])>,
+    /// Keep the edge lines (type 2).
+    authored: bool,
 }
 
 /// Reads an LDraw document (see the module's notes).
 pub fn parse_ldraw_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Mesh> {
     // (Older files may be Latin-1: their comments are all that could be non-ASCII.)
     let text = String::from_utf8_lossy(bytes);
-    let mut doc = Document::parse(path, &text)?;
+    let mut doc = Document::parse(path, &text, options.authored_lines)?;
     let mut warnings = Vec::new();
     let links = doc.resolve(path, options.ldraw_library.as_deref(), &mut warnings)?;
     let total = doc.count_triangles(path, &links)?;
@@ -125,15 +130,20 @@ fn key(name: &str) -> String {
 impl Document {
     /// The sections of `text`: the lines before the first `0 FILE` (the main model, where
     /// it has any), then one per `0 FILE`.
-    fn parse(path: &Path, text: &str) -> Result<Document> {
+    fn parse(path: &Path, text: &str, authored: bool) -> Result<Document> {
         let mut doc = Document {
             sections: Vec::new(),
             main: 0,
             by_name: HashMap::new(),
             colours: standard_colours(),
+            authored,
         };
         doc.add_text(path, text, main_name(path))?;
-        let drawn = |s: &Section| s.lines.iter().any(|l| !matches!(l, Line::Step));
+        let drawn = |s: &Section| {
+            s.lines
+                .iter()
+                .any(|l| matches!(l, Line::Face { .. } | Line::Ref { .. }))
+        };
         if !drawn(&doc.sections[0]) && doc.sections.len() > 1 {
             doc.main = 1;
         }
@@ -173,7 +183,13 @@ impl Document {
                     let face = parse_face(path, n, &fields, count, bfc.ccw())?;
                     self.sections[current].lines.push(face);
                 }
-                // Edge and conditional lines, and whatever else: not faces.
+                Some("2") if self.authored => {
+                    if let Line::Face { corners, .. } = parse_face(path, n, &fields, 2, None)? {
+                        let ends = [corners[0], corners[1]];
+                        self.sections[current].lines.push(Line::Edge { ends });
+                    }
+                }
+                // Conditional lines, and whatever else: not faces.
                 _ => {}
             }
         }
@@ -599,6 +615,7 @@ impl Expansion<'_> {
             match line {
                 Line::Step if s == doc.main => self.step += 1,
                 Line::Step => {}
+                Line::Edge { ends } => self.edge(&at, ends),
                 Line::Face {
                     colour,
                     corners,
@@ -654,6 +671,20 @@ impl Expansion<'_> {
         let o = self.mesh.objects.len() as u32 - 1;
         self.model_objects.insert(s, o);
         o
+    }
+
+    /// One edge line, placed by `at` (at most [`MAX_EXPANDED`] of them).
+    fn edge(&mut self, at: &Placement, ends: &[DVec3; 2]) {
+        if self.mesh.authored_lines.len() as u64 >= MAX_EXPANDED {
+            return;
+        }
+        let base = self.mesh.positions.len() as u32;
+        for &e in ends {
+            self.mesh
+                .positions
+                .push(self.up.turn(at.rot * e + at.offset));
+        }
+        self.mesh.authored_lines.push([base, base + 1]);
     }
 
     /// One triangle or quad of `object`, placed by `at`, its winding made

@@ -25,6 +25,10 @@ pub struct LoadOptions {
     /// Which way an LDraw model is turned (LDraw's own axes have −Y up). Default:
     /// [`LdrawUp::Y`], as the other formats come.
     pub ldraw_up: LdrawUp,
+    /// Read the lines a model's authors drew (LDraw's type 2 edge lines) into
+    /// [`Mesh::authored_lines`](crate::Mesh), for the `authored` kind and `inspect`'s
+    /// coverage. Default: false (they cost memory and welding time).
+    pub authored_lines: bool,
 }
 
 /// Where an LDraw model's up (LDraw's −Y) goes.

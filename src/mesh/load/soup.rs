@@ -24,6 +24,9 @@ pub struct Mesh {
     pub materials: Vec<String>,
     /// Per material: its diffuse colour (OBJ `Kd`, glTF base colour), where it has one.
     pub material_colors: Vec<Option<[f32; 3]>>,
+    /// Lines the file's authors drew (LDraw's type 2 edge lines, read where
+    /// [`LoadOptions::authored_lines`](crate::LoadOptions) asks), as pairs of `positions`.
+    pub authored_lines: Vec<[u32; 2]>,
     /// Zero-area triangles that were dropped while loading.
     pub degenerate_triangles: usize,
     /// What was wrong but not fatal (a missing material library), one line each, naming
