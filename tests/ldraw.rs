@@ -487,3 +487,107 @@ fn authored_lines_are_read_drawn_and_counted() {
         "{text}"
     );
 }
+
+/// A small LDraw expander of its own, for the test below: the sections of a packed
+/// document by `0 FILE`, the main model (the lines before the first `0 FILE` where it has
+/// any faces or references, else the first file), references found by name without
+/// regard to case or slashes, as given or under `parts/`, `p/` and `models/`, and each
+/// type 3 line one triangle, each type 4 line two. Returns the triangles and the bounds
+/// of every corner, turned +Y up.
+fn expand_independently(text: &str) -> (usize, glam::DVec3, glam::DVec3) {
+    use std::collections::HashMap;
+    let mut sections: Vec<(String, Vec<Vec<String>>)> = vec![(String::new(), Vec::new())];
+    for line in text.lines() {
+        let f: Vec<String> = line.split_whitespace().map(str::to_owned).collect();
+        if f.len() >= 3 && f[0] == "0" && f[1] == "FILE" {
+            sections.push((
+                f[2..].join(" ").to_ascii_lowercase().replace('\\', "/"),
+                Vec::new(),
+            ));
+        } else if matches!(f.first().map(String::as_str), Some("1" | "3" | "4")) {
+            sections.last_mut().unwrap().1.push(f);
+        }
+    }
+    let by_name: HashMap<&str, usize> = sections
+        .iter()
+        .enumerate()
+        .rev()
+        .map(|(i, s)| (s.0.as_str(), i))
+        .collect();
+    let find = |name: &str| {
+        let n = name.to_ascii_lowercase().replace('\\', "/");
+        ["", "parts/", "p/", "models/"]
+            .iter()
+            .find_map(|p| by_name.get(format!("{p}{n}").as_str()).copied())
+    };
+    let main = if sections[0].1.is_empty() { 1 } else { 0 };
+    let num = |s: &str| s.parse::<f64>().unwrap();
+    let mut triangles = 0;
+    let (mut lo, mut hi) = (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY);
+    // (section, rotation, offset)
+    let mut stack = vec![(main, glam::DMat3::IDENTITY, glam::DVec3::ZERO)];
+    while let Some((s, rot, off)) = stack.pop() {
+        for f in &sections[s].1 {
+            let v: Vec<f64> = f[2..].iter().take(12).map(|x| num(x)).collect();
+            match f[0].as_str() {
+                "1" => {
+                    let Some(t) = find(&f[14..].join(" ")) else {
+                        continue;
+                    };
+                    let m = glam::DMat3::from_cols_array(&[
+                        v[3], v[6], v[9], v[4], v[7], v[10], v[5], v[8], v[11],
+                    ]);
+                    stack.push((t, rot * m, rot * glam::DVec3::new(v[0], v[1], v[2]) + off));
+                }
+                kind => {
+                    let corners = if kind == "3" { 3 } else { 4 };
+                    triangles += corners - 2;
+                    for c in v[..3 * corners].chunks(3) {
+                        let p = rot * glam::DVec3::new(c[0], c[1], c[2]) + off;
+                        let p = glam::DVec3::new(p.x, -p.y, -p.z);
+                        (lo, hi) = (lo.min(p), hi.max(p));
+                    }
+                }
+            }
+        }
+    }
+    (triangles, lo, hi)
+}
+
+/// Every packed model of `../shared/ldraw` loads, with the triangles (kept and zero-area
+/// ones) and the bounds that the independent expander above finds; the four with OBJ
+/// conversions have those conversions' triangle counts.
+#[test]
+fn every_packed_model_expands_as_an_independent_reading() {
+    let dir = shared_ldraw("car.mpd").parent().unwrap().to_owned();
+    let mut models: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mpd"))
+        .collect();
+    models.sort();
+    assert_eq!(models.len(), 13);
+    for path in models {
+        let mesh = linework::load_mesh(&path).unwrap();
+        let (triangles, lo, hi) = expand_independently(&std::fs::read_to_string(&path).unwrap());
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert_eq!(
+            mesh.triangles.len() + mesh.degenerate_triangles,
+            triangles,
+            "{name}"
+        );
+        let (mlo, mhi) = mesh.bounds().unwrap();
+        assert!(
+            mlo.distance(lo) < 1e-9 && mhi.distance(hi) < 1e-9,
+            "{name}: {mlo}..{mhi} != {lo}..{hi}"
+        );
+        let want = match name.as_str() {
+            "car.mpd" => 25_677,
+            "6965-1-tieintercep_4h4mxk5.mpd" => 10_410,
+            "30051-1-x-wingfighter-mini.mpd" => 20_458,
+            "10174-1-imperialat-st-ucs.mpd" => 1_030_054,
+            _ => continue,
+        };
+        assert_eq!(triangles, want, "{name}");
+    }
+}
