@@ -30,13 +30,35 @@ fn lengths(d: &Drawing) -> Vec<(LineKind, bool, f64)> {
     out
 }
 
-/// The car draws the same lines from `car.mpd` as from the OBJ made of it (turned to +Y
-/// up, one object per brick, coordinates written exactly): the same welded triangles, the
-/// same lengths of every kind, seen and hidden, from three views.
+/// `path` read as LDraw with the file's BFC certification forgotten: the triangles an
+/// OBJ conversion holds, every winding left to repair.
+fn uncertified(path: &std::path::Path) -> Model {
+    let mut mesh = linework::load_mesh(path).unwrap();
+    assert!(mesh.certified.iter().any(|&c| c), "{}", path.display());
+    mesh.certified.clear();
+    Model::new(&mesh, &WeldOptions::default()).unwrap()
+}
+
+/// The car draws the same lines from `car.mpd`, its BFC certification forgotten, as from
+/// the OBJ made of it (turned to +Y up, one object per brick, coordinates written
+/// exactly): the same welded triangles, the same lengths of every kind, seen and hidden,
+/// from three views. Read with it, 7 edges where two bricks meet, wound alike, are
+/// inconsistent instead of manifold (and no triangle is turned over, where repair turned
+/// 278).
 #[test]
 fn the_car_draws_as_its_obj_conversion() {
-    let ldraw = Model::open(&shared_ldraw("car.mpd"), &WeldOptions::default()).unwrap();
+    let certified = Model::open(&shared_ldraw("car.mpd"), &WeldOptions::default()).unwrap();
+    let ldraw = uncertified(&shared_ldraw("car.mpd"));
     let conv = Model::open(&shared_mesh("ldraw-car.obj"), &WeldOptions::default()).unwrap();
+    let [b, i, x, n] = conv.topology.edge_counts();
+    assert_eq!(certified.topology.edge_counts(), [b, i - 7, x + 7, n]);
+    assert_eq!(
+        (
+            certified.stats.reoriented_triangles,
+            conv.stats.reoriented_triangles
+        ),
+        (0, 278)
+    );
     assert_eq!(
         ldraw.topology.triangles.len(),
         conv.topology.triangles.len()
@@ -71,8 +93,9 @@ fn the_car_draws_as_its_obj_conversion() {
 }
 
 /// The TIE interceptor and the X-wing mini (whose OBJ conversions round coordinates to
-/// 1e-3) and the AT-ST (1M triangles) read as their conversions do: the same triangles,
-/// welded vertices and edge topology.
+/// 1e-3) and the AT-ST (1M triangles), their certification forgotten, read as their
+/// conversions do: the same triangles, welded vertices and edge topology; with it, only
+/// manifold edges become inconsistent ones.
 #[test]
 fn packed_models_have_the_topology_of_their_obj_conversions() {
     for (mpd, obj) in [
@@ -86,8 +109,12 @@ fn packed_models_have_the_topology_of_their_obj_conversions() {
         ),
         ("10174-1-imperialat-st-ucs.mpd", "ldraw-10174-at-st.obj"),
     ] {
-        let ldraw = Model::open(&shared_ldraw(mpd), &WeldOptions::default()).unwrap();
+        let certified = Model::open(&shared_ldraw(mpd), &WeldOptions::default()).unwrap();
+        let ldraw = uncertified(&shared_ldraw(mpd));
         let conv = Model::open(&shared_mesh(obj), &WeldOptions::default()).unwrap();
+        let [b, i, x, n] = conv.topology.edge_counts();
+        let [cb, ci, cx, cn] = certified.topology.edge_counts();
+        assert_eq!((cb, ci + cx, cn), (b, i + x, n), "{mpd}");
         assert_eq!(
             ldraw.topology.triangles.len(),
             conv.topology.triangles.len(),
@@ -589,5 +616,38 @@ fn every_packed_model_expands_as_an_independent_reading() {
             _ => continue,
         };
         assert_eq!(triangles, want, "{name}");
+    }
+}
+
+/// Winding repair and certification, on a tetrahedron with one face wound the wrong way:
+/// uncertified, that face is turned (1 triangle); every face certified, nothing is
+/// turned and its 3 edges are inconsistent; only the others certified, it is turned to
+/// agree with them and every edge is manifold.
+#[test]
+fn certified_faces_keep_their_winding_and_the_rest_is_repaired() {
+    use glam::DVec3;
+    let positions = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+    // Outward but the last, which is reversed.
+    let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 3, 2]];
+    for (certified, reoriented, inconsistent) in [
+        ([false; 4], 1, 0),
+        ([true; 4], 0, 3),
+        ([true, true, true, false], 1, 0),
+    ] {
+        let mut mesh = linework::Mesh {
+            positions: positions.clone(),
+            objects: vec!["tetra".into()],
+            ..Default::default()
+        };
+        for (t, c) in faces.iter().zip(certified) {
+            mesh.push_certified_triangle(*t, 0, linework::mesh::load::NO_MATERIAL, c);
+        }
+        let model = Model::new(&mesh, &WeldOptions::default()).unwrap();
+        let [_, _, x, _] = model.topology.edge_counts();
+        assert_eq!(
+            (model.stats.reoriented_triangles, x),
+            (reoriented, inconsistent),
+            "{certified:?}"
+        );
     }
 }

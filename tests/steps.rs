@@ -24,7 +24,8 @@ fn car() -> std::path::PathBuf {
 const CORNER: &str = "corner";
 
 /// The triangles of `model`'s objects that `keep` marks, as the model welded them (with
-/// their repaired winding; every object kept in the list, so that the names stay), and a
+/// their repaired winding and their certification; every object kept in the list, so
+/// that the names stay), and a
 /// speck of a triangle (object [`CORNER`]) at two opposite corners of `bounds`, the
 /// file's: welded no further, the model of it is centred and sized as `model`, so its
 /// coordinates are the same `f32`s. (Else triangles that touch, bricks stacked on
@@ -48,7 +49,8 @@ fn welded_objects(model: &Model, keep: &[bool], bounds: (DVec3, DVec3)) -> Mesh 
     for (t, tri) in model.topology.triangles.iter().enumerate() {
         let o = m.triangle_objects[t];
         if keep[o as usize] {
-            out.push_triangle(*tri, o, m.triangle_materials[t]);
+            let certified = m.certified.get(t).copied().unwrap_or(false);
+            out.push_certified_triangle(*tri, o, m.triangle_materials[t], certified);
         }
     }
     let e = (hi - lo).length() * 1e-4;
@@ -88,9 +90,9 @@ fn fixed_camera(target: DVec3, dir: DVec3) -> CameraOptions {
 /// alone has: the same length of every kind, seen and hidden, from two directions, to
 /// 1e-6 of the total (the rays and the splits are the same, but for the pieces that
 /// faces out of play split off). Returns how many steps were compared: a step is left
-/// out where the model of its parts alone repairs their winding (two parts that meet
-/// along an edge, their faces wound alike there, one turned to agree with the other),
-/// so that it no longer holds the same triangles.
+/// out where the model of its parts alone repairs their winding (uncertified parts that
+/// meet along an edge, their faces wound alike there, one turned to agree with the
+/// other), so that it no longer holds the same triangles.
 fn steps_match_their_parts_alone(path: &std::path::Path) -> usize {
     let mesh = linework::load_mesh(path).unwrap();
     let bounds = mesh
@@ -143,11 +145,13 @@ fn steps_match_their_parts_alone(path: &std::path::Path) -> usize {
     compared
 }
 
-/// [`steps_match_their_parts_alone`] on the car (five of its eight steps: in the others
-/// its parts alone are rewound) and on every step of the mini construction set.
+/// [`steps_match_their_parts_alone`] on every step of the car and of the mini
+/// construction set. (Before BFC-certified faces kept their winding, three of the car's
+/// steps could not be compared: prepared alone, a brick was turned over to agree with
+/// the one it touches.)
 #[test]
 fn a_step_draws_as_a_model_of_its_parts_alone() {
-    assert_eq!(steps_match_their_parts_alone(&car()), 5);
+    assert_eq!(steps_match_their_parts_alone(&car()), 8);
     let set = car().with_file_name("4915-1-miniconstruction.mpd");
     assert_eq!(steps_match_their_parts_alone(&set), 12);
 }

@@ -6,7 +6,10 @@
 //! *boundary*, with two faces *manifold*, with more *non-manifold* (kept, and drawn like a
 //! boundary). Winding is then made consistent per connected component by a breadth-first
 //! walk across manifold edges; closed components are turned outward (positive volume),
-//! open ones keep the orientation most of their triangles already had.
+//! open ones keep the orientation most of their triangles already had. Faces whose file
+//! certifies their winding ([`WeldedMesh::certified`], LDraw's BFC) stay as written: a
+//! component holding some is turned as most of them are, and two of them wound alike
+//! along an edge are not joined there (the edge is inconsistent).
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -143,7 +146,7 @@ impl Topology {
             unorientable_components: 0,
             nonmanifold_faces,
         };
-        topo.orient(&mesh.positions, &same_winding);
+        topo.orient(&mesh.positions, &same_winding, &mesh.certified);
         topo.normals = topo
             .triangles
             .par_iter()
@@ -261,9 +264,16 @@ impl Topology {
         (0..3).any(|i| t[i] == a && t[(i + 1) % 3] == b)
     }
 
-    /// Makes the winding consistent per component (see the module docs).
-    fn orient(&mut self, positions: &[Vec3], same_winding: &[bool]) {
-        let (mut parent, conflicting) = self.join_faces(same_winding);
+    /// Makes the winding consistent per component (see the module docs). Two `certified`
+    /// faces wound alike along an edge are not joined (two parts meeting there, each
+    /// right as the file says): the edge is inconsistent; and a component with certified
+    /// faces is turned as most of them are written.
+    fn orient(&mut self, positions: &[Vec3], same_winding: &[bool], certified: &[bool]) {
+        let (mut parent, conflicting, certified_conflicts) =
+            self.join_faces(same_winding, certified);
+        for &e in &certified_conflicts {
+            self.edges[e as usize].topology = EdgeTopology::Inconsistent;
+        }
         let (mut flip, component, mut closed) = self.label_components(&mut parent);
         drop(parent);
         // A component with a winding conflict (a Möbius strip, faces glued the wrong
@@ -280,7 +290,7 @@ impl Topology {
             &mut flip,
             &mut closed,
         );
-        let turn = self.turns(positions, &component, &closed, &flip);
+        let turn = self.turns(positions, &component, &closed, &flip, certified);
         for (f, fl) in flip.iter_mut().enumerate() {
             *fl ^= turn[component[f] as usize];
         }
@@ -299,19 +309,30 @@ impl Topology {
     /// parent's (the top bit, [`FLIP`]). The root of a component is its smallest face,
     /// the seed a walk from face 0 up would start it from. Also a face of each manifold
     /// edge whose two faces' windings, already related, disagree with it.
-    fn join_faces(&self, same_winding: &[bool]) -> (Vec<u32>, Vec<u32>) {
+    /// And the manifold edges between two certified faces wound alike, left unjoined.
+    fn join_faces(
+        &self,
+        same_winding: &[bool],
+        certified: &[bool],
+    ) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
         let nt = self.triangles.len();
         let mut parent: Vec<u32> = (0..nt as u32).collect();
         let mut conflicting = Vec::new();
+        let mut certified_conflicts = Vec::new();
+        let fixed = |f: u32| certified.get(f as usize).copied().unwrap_or(false);
         for (e, edge) in self.edges.iter().enumerate() {
             if edge.topology != EdgeTopology::Manifold {
                 continue;
             }
             let [f, g] = edge.faces;
-            let ((rf, pf), (rg, pg)) = (find(&mut parent, f), find(&mut parent, g));
             // g's winding differs from f's (in the file) unless they run the edge the
             // same way: the flip g needs relative to f.
             let want = same_winding[e];
+            if want && fixed(f) && fixed(g) {
+                certified_conflicts.push(e as u32);
+                continue;
+            }
+            let ((rf, pf), (rg, pg)) = (find(&mut parent, f), find(&mut parent, g));
             if rf == rg {
                 if pf ^ pg != want {
                     conflicting.push(f);
@@ -321,7 +342,7 @@ impl Topology {
                 parent[hi as usize] = lo | if pf ^ pg ^ want { FLIP } else { 0 };
             }
         }
-        (parent, conflicting)
+        (parent, conflicting, certified_conflicts)
     }
 
     /// Per face, from the union–find `parent`: whether its winding differs from its
@@ -413,15 +434,22 @@ impl Topology {
         component: &[u32],
         closed: &[bool],
         flip: &[bool],
+        certified: &[bool],
     ) -> Vec<bool> {
         let nt = self.triangles.len();
         let mut volume = vec![0.0f64; closed.len()];
         let mut flipped = vec![0usize; closed.len()];
         let mut size = vec![0usize; closed.len()];
+        // Per component: its certified faces, and how many of them the walk flipped.
+        let mut fixed = vec![(0usize, 0usize); closed.len()];
         for f in 0..nt {
             let c = component[f] as usize;
             size[c] += 1;
             flipped[c] += flip[f] as usize;
+            if certified.get(f).copied().unwrap_or(false) {
+                fixed[c].0 += 1;
+                fixed[c].1 += flip[f] as usize;
+            }
             if closed[c] {
                 let [a, b, d] = self.triangles[f].map(|i| positions[i as usize].as_dvec3());
                 let v = a.dot(b.cross(d));
@@ -430,7 +458,9 @@ impl Topology {
         }
         (0..closed.len())
             .map(|c| {
-                if closed[c] {
+                if fixed[c].0 > 0 {
+                    fixed[c].1 * 2 > fixed[c].0
+                } else if closed[c] {
                     volume[c] < 0.0
                 } else {
                     flipped[c] * 2 > size[c]

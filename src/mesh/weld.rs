@@ -57,6 +57,9 @@ pub struct WeldedMesh {
     pub collapsed_triangles: usize,
     /// Triangles dropped as copies of another over the same three welded vertices.
     pub duplicate_triangles: usize,
+    /// Per triangle, whether its winding is certified ([`Mesh::certified`]); empty where
+    /// none is.
+    pub certified: Vec<bool>,
     /// The lines the file's authors drew ([`Mesh::authored_lines`]) between welded
     /// vertices, each as its two vertices, smaller first, sorted, without repeats; a line
     /// whose end lies on no triangle's corner, or whose ends weld together, is left out.
@@ -155,6 +158,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         collapsed_triangles: 0,
         duplicate_triangles: 0,
         cross_object_welds: 0,
+        certified: Vec::new(),
         authored: Vec::new(),
         objects: mesh.objects.clone(),
         materials: mesh.materials.clone(),
@@ -184,6 +188,10 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
         out.triangles.push(w);
         out.triangle_objects.push(object);
         out.triangle_materials.push(mesh.triangle_materials[t]);
+        if !mesh.certified.is_empty() {
+            out.certified
+                .push(mesh.certified.get(t).copied().unwrap_or(false));
+        }
     }
     out.cross_object_welds = cross.iter().filter(|&&c| c).count();
     drop_duplicate_triangles(&mut out);
@@ -335,6 +343,9 @@ fn drop_duplicate_triangles(mesh: &mut WeldedMesh) {
     }
     mesh.triangle_objects = take(&mesh.triangle_objects, &order);
     mesh.triangle_materials = take(&mesh.triangle_materials, &order);
+    if !mesh.certified.is_empty() {
+        mesh.certified = take(&mesh.certified, &order);
+    }
     mesh.triangles = take(&mesh.triangles, &order);
     mesh.duplicate_triangles = copies.len();
 }

@@ -10,8 +10,8 @@
 //! lines) is left out. Meta commands: `0 FILE`/`0 NOFILE` (sections), `0 STEP`,
 //! `0 !COLOUR` (the colour table; the standard colours are built in) and `0 BFC`
 //! (`CERTIFY CCW|CW`, `CCW`/`CW`, `INVERTNEXT`; a mirroring transform flips the
-//! winding). Faces of BFC-certified files are written counter-clockwise; the weld
-//! stage's winding repair sees to the rest.
+//! winding). Faces of BFC-certified files are written counter-clockwise and marked
+//! [`Mesh::certified`], so that winding repair leaves them so; it sees to the rest.
 //!
 //! Subfiles are found inside the document, by name without regard to case or slashes,
 //! as given and under `parts/`, `p/` and `models/`; then, where
@@ -715,7 +715,8 @@ impl Expansion<'_> {
             if flip {
                 t.swap(1, 2);
             }
-            self.mesh.push_triangle(t, object, material);
+            self.mesh
+                .push_certified_triangle(t, object, material, ccw.is_some());
         }
     }
 

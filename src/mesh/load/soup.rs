@@ -24,6 +24,10 @@ pub struct Mesh {
     pub materials: Vec<String>,
     /// Per material: its diffuse colour (OBJ `Kd`, glTF base colour), where it has one.
     pub material_colors: Vec<Option<[f32; 3]>>,
+    /// Per triangle, where the file says which side is the front (LDraw's BFC-certified
+    /// faces, written counter-clockwise): winding repair leaves it as it is. Empty: no
+    /// triangle is certified.
+    pub certified: Vec<bool>,
     /// Lines the file's authors drew (LDraw's type 2 edge lines, read where
     /// [`LoadOptions::authored_lines`](crate::LoadOptions) asks), as pairs of `positions`.
     pub authored_lines: Vec<[u32; 2]>,
@@ -59,6 +63,23 @@ impl Mesh {
         self.triangles.push(t);
         self.triangle_objects.push(object);
         self.triangle_materials.push(material);
+    }
+
+    /// [`Mesh::push_triangle`], with whether its winding is certified (see
+    /// [`Mesh::certified`]).
+    pub fn push_certified_triangle(
+        &mut self,
+        t: [u32; 3],
+        object: u32,
+        material: u32,
+        certified: bool,
+    ) {
+        let n = self.triangles.len();
+        self.push_triangle(t, object, material);
+        if self.triangles.len() > n && (certified || !self.certified.is_empty()) {
+            self.certified.resize(n, false);
+            self.certified.push(certified);
+        }
     }
 
     /// Axis-aligned bounds of the vertices that triangles use, or `None` for no triangles.
