@@ -23,6 +23,8 @@ pub fn run(bytes: &[u8]) {
     // A budget, so that a few nested LDraw lines cannot ask for billions of triangles.
     let options = linework::LoadOptions {
         max_triangles: Some(1 << 16),
+        // (LDraw's edge lines read too, so that their parsing is fuzzed.)
+        authored_lines: true,
         ..Default::default()
     };
     let mesh =

@@ -651,3 +651,31 @@ fn certified_faces_keep_their_winding_and_the_rest_is_repaired() {
         );
     }
 }
+
+/// A document of nested edge lines and one triangle keeps at most twice its triangles
+/// and 1024 of them, with one warning, however many it expands to.
+#[test]
+fn nested_edge_lines_are_bounded() {
+    let mut bomb = String::from("3 7 0 0 0 1 0 0 0 1 0\n");
+    for k in 0..6 {
+        bomb += &format!("1 7 0 0 0 1 0 0 0 1 0 0 0 1 l{k}.ldr\n");
+    }
+    for k in 0..6 {
+        bomb += &format!("0 FILE l{k}.ldr\n");
+        for j in 0..10 {
+            bomb += &format!("1 7 {j} 0 0 1 0 0 0 1 0 0 0 1 l{}.ldr\n", k + 1);
+        }
+    }
+    bomb += "0 FILE l6.ldr\n2 24 0 0 0 1 0 0\n";
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("lines.ldr");
+    std::fs::write(&path, bomb).unwrap();
+    let options = linework::LoadOptions {
+        authored_lines: true,
+        ..Default::default()
+    };
+    let mesh = linework::load::load_mesh_with(&path, &options, &Default::default()).unwrap();
+    assert_eq!(mesh.authored_lines.len(), 2 + 1024);
+    assert_eq!(mesh.warnings.len(), 1, "{:?}", mesh.warnings);
+    assert!(mesh.warnings[0].contains("edge lines"));
+}

@@ -109,6 +109,10 @@ pub fn parse_ldraw_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Res
         model_objects: HashMap::new(),
         step: 0,
         up: options.ldraw_up,
+        // Edge lines are no triangles: bounded by the triangles, so that a document of
+        // nested edge lines alone cannot ask for billions.
+        line_cap: 2 * total + 1024,
+        lines_left_out: false,
     };
     out.model(doc.main, Placement::identity());
     Ok(out.mesh)
@@ -605,6 +609,10 @@ struct Expansion<'a> {
     step: u32,
     /// Where LDraw's up goes.
     up: super::options::LdrawUp,
+    /// The most edge lines kept.
+    line_cap: u64,
+    /// Whether some were left out (and warned of).
+    lines_left_out: bool,
 }
 
 impl Expansion<'_> {
@@ -673,9 +681,17 @@ impl Expansion<'_> {
         o
     }
 
-    /// One edge line, placed by `at` (at most [`MAX_EXPANDED`] of them).
+    /// One edge line, placed by `at` (at most twice as many as the document's triangles,
+    /// and 1024; the rest are left out, with one warning).
     fn edge(&mut self, at: &Placement, ends: &[DVec3; 2]) {
-        if self.mesh.authored_lines.len() as u64 >= MAX_EXPANDED {
+        if self.mesh.authored_lines.len() as u64 >= self.line_cap {
+            if !self.lines_left_out {
+                self.lines_left_out = true;
+                self.mesh.warnings.push(format!(
+                    "{}: over {} edge lines (twice the triangles): the rest are left out",
+                    self.doc.sections[self.doc.main].name, self.line_cap
+                ));
+            }
             return;
         }
         let base = self.mesh.positions.len() as u32;
