@@ -26,18 +26,24 @@ fn main() {
     };
     time("whole model, first view", &|| model.draw_with(&cam, &lines));
     time("whole model", &|| model.draw_with(&cam, &lines));
-    let last = plan.steps.last().unwrap().number;
+    let main: Vec<&linework::instructions::Step> =
+        plan.steps.iter().filter(|s| s.id.sub.is_none()).collect();
+    let last = main.last().unwrap().id.number;
     let steps: Vec<u32> = match args.len() {
         2 => vec![1, last / 2, last],
         _ => args[2..].iter().map(|s| s.parse().unwrap()).collect(),
     };
     for k in steps {
-        let built = plan.built_by(k);
+        let id = linework::instructions::StepId {
+            number: k,
+            sub: None,
+        };
+        let built = plan.built_by(&id);
         time(&format!("built by step {k}"), &|| {
             model.draw_objects(&cam, &lines, &built)
         });
     }
     let mut one = vec![false; model.mesh.objects.len()];
-    one[plan.steps[0].objects[0] as usize] = true;
+    one[main[0].objects[0] as usize] = true;
     time("one part", &|| model.draw_objects(&cam, &lines, &one));
 }

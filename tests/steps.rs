@@ -113,8 +113,8 @@ fn steps_match_their_parts_alone(path: &std::path::Path) -> usize {
         relative_tolerance: None,
     };
     let mut compared = 0;
-    for k in plan.steps.iter().map(|s| s.number) {
-        let built = plan.built_by(k);
+    for step in plan.steps.iter() {
+        let (k, built) = (step.label.clone(), plan.built_by(&step.id));
         let alone = Model::new(&welded_objects(&whole, &built, bounds), &unwelded).unwrap();
         assert_eq!(alone.mesh.center, whole.mesh.center);
         if alone.stats.reoriented_triangles > 0 {
@@ -145,15 +145,15 @@ fn steps_match_their_parts_alone(path: &std::path::Path) -> usize {
     compared
 }
 
-/// [`steps_match_their_parts_alone`] on every step of the car and of the mini
-/// construction set. (Before BFC-certified faces kept their winding, three of the car's
+/// [`steps_match_their_parts_alone`] on every step of the car (8) and of the mini
+/// construction set (29: its submodels' steps, built alone, among them). (Before BFC-certified faces kept their winding, three of the car's
 /// steps could not be compared: prepared alone, a brick was turned over to agree with
 /// the one it touches.)
 #[test]
 fn a_step_draws_as_a_model_of_its_parts_alone() {
     assert_eq!(steps_match_their_parts_alone(&car()), 8);
     let set = car().with_file_name("4915-1-miniconstruction.mpd");
-    assert_eq!(steps_match_their_parts_alone(&set), 12);
+    assert_eq!(steps_match_their_parts_alone(&set), 29);
 }
 
 /// With every object in play the view is the model's own view, and every shortcut it
@@ -210,7 +210,7 @@ fn parts_not_yet_built_hide_nothing() {
         group_by_object: true,
         ..LineOptions::default()
     };
-    let step1 = model.draw_objects(&cam, &lines, &plan.built_by(1));
+    let step1 = model.draw_objects(&cam, &lines, &plan.built_by(&plan.steps[0].id));
     assert_close(
         total3d(&step1, None, true),
         9.0,
@@ -221,7 +221,7 @@ fn parts_not_yet_built_hide_nothing() {
         .polylines
         .iter()
         .all(|p| p.object.as_deref() == Some("back (step 1)")));
-    let step2 = model.draw_objects(&cam, &lines, &plan.built_by(2));
+    let step2 = model.draw_objects(&cam, &lines, &plan.built_by(&plan.steps[1].id));
     assert_close(
         total3d(&step2, None, true),
         45.0,
@@ -232,6 +232,82 @@ fn parts_not_yet_built_hide_nothing() {
         .polylines
         .iter()
         .all(|p| p.object.as_deref() == Some("front (step 2)")));
+}
+
+/// The type 1 lines of section `name` of a packed document (`""`: the lines before the
+/// first `0 FILE`), split at its `0 STEP`s, each as the file it places; empty steps left
+/// out. Read here on its own, apart from the reader.
+fn file_steps(text: &str, name: &str) -> Vec<Vec<String>> {
+    let mut section = String::new();
+    let mut out: Vec<Vec<String>> = vec![Vec::new()];
+    for line in text.lines().map(str::trim) {
+        if let Some(file) = line.strip_prefix("0 FILE ") {
+            section = file.trim().to_ascii_lowercase();
+        } else if section != name {
+            continue;
+        } else if line == "0 STEP" {
+            out.push(Vec::new());
+        } else if let Some(rest) = line.strip_prefix("1 ") {
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            let placed = f[13..].join(" ").to_ascii_lowercase().replace('\\', "/");
+            out.last_mut().unwrap().push(placed);
+        }
+    }
+    out.retain(|s| !s.is_empty());
+    out
+}
+
+/// The parts (and submodels) step `step` counts, each as often as it counts it, sorted.
+fn counted(step: &linework::instructions::Step) -> Vec<String> {
+    let mut got: Vec<String> = step
+        .parts
+        .iter()
+        .flat_map(|p| std::iter::repeat_n(p.part.clone(), p.count))
+        .collect();
+    got.sort();
+    got
+}
+
+/// That page `page` of step `step` has a callout per counted part, each drawing only its
+/// part's lines, and heavy lines all of the step's new parts.
+fn assert_page_shows_its_step(
+    page: &linework::instructions::layout::InstructionPage,
+    step: &linework::instructions::Step,
+) {
+    let id = page.step.clone().unwrap();
+    assert_eq!(id, step.id);
+    assert_eq!(page.callouts.len(), step.parts.len());
+    for (c, p) in page.callouts.iter().zip(&step.parts) {
+        assert!(c.label.text.starts_with(&format!("{}x ", p.count)));
+        assert!(
+            !c.placed.drawing.polylines.is_empty(),
+            "{}: {}",
+            page.label,
+            p.part
+        );
+        for l in &c.placed.drawing.polylines {
+            let name = l.object.as_deref().unwrap();
+            let sub = linework::instructions::named_step(name).and_then(|s| s.sub);
+            let part = sub.map_or(part_of_name(name).to_owned(), |(m, _, _)| m);
+            assert!(
+                part == p.part || part_of_name(name) == p.part,
+                "{}: {name}",
+                page.label
+            );
+        }
+    }
+    let heavy: Vec<_> = page
+        .main
+        .drawing
+        .polylines
+        .iter()
+        .filter(|l| page.is_new(l.object.as_deref()))
+        .collect();
+    assert!(!heavy.is_empty(), "{}", page.label);
+    for l in heavy {
+        let s = linework::instructions::named_step(l.object.as_deref().unwrap()).unwrap();
+        assert!(linework::instructions::is_new_in(&s, &id), "{}", page.label);
+    }
 }
 
 /// The car's pages: a cover and one per step, each step's callouts counting the parts
@@ -245,55 +321,78 @@ fn the_callouts_count_the_files_own_steps() {
     let laid = pages(&model, &plan, &PageOptions::default()).unwrap();
     assert_eq!(laid.len(), 9);
     assert_eq!(laid[0].step, None);
-    let text = std::fs::read_to_string(car()).unwrap();
-    let main = text.split("\n0 FILE").next().unwrap();
-    let mut want: Vec<Vec<String>> = vec![Vec::new()];
-    for line in main.lines().map(str::trim) {
-        if line == "0 STEP" {
-            want.push(Vec::new());
-        } else if let Some(rest) = line.strip_prefix("1 ") {
-            let f: Vec<&str> = rest.split_whitespace().collect();
-            let name = f[13..].join(" ").to_ascii_lowercase().replace('\\', "/");
-            want.last_mut().unwrap().push(name);
-        }
-    }
-    want.retain(|s| !s.is_empty());
+    let want = file_steps(&std::fs::read_to_string(car()).unwrap(), "");
     assert_eq!(want.len(), 8);
-    for (page, want) in laid[1..].iter().zip(&want) {
-        let k = page.step.unwrap();
-        let step = &plan.steps[k as usize - 1];
-        let mut got: Vec<String> = step
-            .parts
-            .iter()
-            .flat_map(|p| std::iter::repeat_n(p.part.clone(), p.count))
-            .collect();
+    for ((page, step), want) in laid[1..].iter().zip(&plan.steps).zip(&want) {
         let mut want = want.clone();
-        got.sort();
         want.sort();
-        assert_eq!(got, want, "step {k}");
-        assert_eq!(page.callouts.len(), step.parts.len());
-        for (c, p) in page.callouts.iter().zip(&step.parts) {
-            assert!(c.label.text.starts_with(&format!("{}x ", p.count)));
-            assert!(
-                !c.placed.drawing.polylines.is_empty(),
-                "step {k}: {}",
-                p.part
-            );
-            for l in &c.placed.drawing.polylines {
-                let name = l.object.as_deref().unwrap();
-                assert_eq!(part_of_name(name), p.part);
-            }
-        }
-        let heavy: Vec<_> = page
+        assert_eq!(counted(step), want, "step {}", page.label);
+        assert_page_shows_its_step(page, step);
+        for l in page
             .main
             .drawing
             .polylines
             .iter()
             .filter(|l| page.is_new(l.object.as_deref()))
-            .collect();
-        assert!(!heavy.is_empty(), "step {k}");
-        for l in heavy {
-            assert_eq!(step_of_name(l.object.as_deref().unwrap()), Some(k));
+        {
+            assert_eq!(
+                step_of_name(l.object.as_deref().unwrap()),
+                Some(step.id.number)
+            );
+        }
+    }
+}
+
+/// The TIE interceptor's main model places a body and two wings, submodels, in its one
+/// step: first come the body's steps and the wing's (its first placement, built alone,
+/// each step counting the parts the submodel's own lines place in it), numbered 1.1 …,
+/// then step 1, whose callouts are the submodels: 1 body, 2 wings.
+#[test]
+fn submodels_are_built_in_their_own_steps_first() {
+    let path = car().with_file_name("6965-1-tieintercep_4h4mxk5.mpd");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let model = Model::open(&path, &WeldOptions::default()).unwrap();
+    let plan = StepPlan::of(&model.mesh).unwrap();
+    let (body, wing) = (
+        file_steps(&text, "6965 - 1.ldr"),
+        file_steps(&text, "6965 - 2.ldr"),
+    );
+    let main = file_steps(&text, "");
+    assert_eq!(main.len(), 1);
+    let subs = body.len() + wing.len();
+    assert_eq!(plan.steps.len(), subs + 1);
+    for (k, (step, want)) in plan.steps.iter().zip(body.iter().chain(&wing)).enumerate() {
+        let model_name = if k < body.len() {
+            "6965 - 1.ldr"
+        } else {
+            "6965 - 2.ldr"
+        };
+        let j = if k < body.len() {
+            k + 1
+        } else {
+            k + 1 - body.len()
+        };
+        assert_eq!(step.id.sub, Some((model_name.to_owned(), j as u32)));
+        assert_eq!(step.label, format!("1.{}", k + 1));
+        let mut want = want.clone();
+        want.sort();
+        assert_eq!(counted(step), want, "step {}", step.label);
+    }
+    let last = plan.steps.last().unwrap();
+    assert_eq!((last.label.as_str(), &last.id.sub), ("1", &None));
+    let mut want = main[0].clone();
+    want.sort();
+    assert_eq!(counted(last), want);
+    let laid = pages(&model, &plan, &PageOptions::default()).unwrap();
+    assert_eq!(laid.len(), plan.steps.len() + 1);
+    for (page, step) in laid[1..].iter().zip(&plan.steps) {
+        assert_page_shows_its_step(page, step);
+        // A submodel's page draws its first placement alone.
+        if let Some((m, _)) = &step.id.sub {
+            for l in &page.main.drawing.polylines {
+                let s = linework::instructions::named_step(l.object.as_deref().unwrap()).unwrap();
+                assert_eq!(s.sub.map(|(mm, k, _)| (mm, k)), Some((m.clone(), 1)));
+            }
         }
     }
 }

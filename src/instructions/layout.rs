@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use glam::Vec3;
 
-use super::{step_of_name, PartCount, StepPlan};
+use super::{is_new_in, named_step, PartCount, StepId, StepPlan};
 use crate::camera::{Camera, CameraOptions, Fit, PointBounds};
 use crate::drawing::Drawing;
 use crate::error::{Error, Result};
@@ -85,7 +85,9 @@ pub struct InstructionPage {
     /// Width and height (px).
     pub size: [f64; 2],
     /// The step shown; `None` for the cover.
-    pub step: Option<u32>,
+    pub step: Option<StepId>,
+    /// Its number on the page (see [`super::Step::label`]); empty for the cover.
+    pub label: String,
     /// The model (built so far).
     pub main: Placed,
     /// The box around the callouts: x, y, width, height (px); `None` on the cover.
@@ -97,9 +99,12 @@ pub struct InstructionPage {
 }
 
 impl InstructionPage {
-    /// Whether polyline object `name` is new on this page (its step is the page's).
+    /// Whether polyline object `name` is new on this page (added by the page's step).
     pub fn is_new(&self, name: Option<&str>) -> bool {
-        self.step.is_some() && name.and_then(step_of_name) == self.step
+        match (&self.step, name.and_then(named_step)) {
+            (Some(id), Some(s)) => is_new_in(&s, id),
+            _ => false,
+        }
     }
 }
 
@@ -138,7 +143,7 @@ pub fn pages(
     let steps: Vec<_> = plan
         .steps
         .iter()
-        .filter(|s| (first..=last).contains(&s.number))
+        .filter(|s| (first..=last).contains(&s.id.number))
         .collect();
     if steps.is_empty() {
         return Err(Error::Option(format!(
@@ -146,36 +151,84 @@ pub fn pages(
             step_range(plan)
         )));
     }
+    // A submodel's steps are seen by a camera that fits the submodel.
+    let mut cameras: HashMap<String, Camera> = HashMap::new();
     for step in steps {
-        let drawing = model.draw_objects(&main_cam, &lines, &plan.built_by(step.number));
+        let cam = match &step.id.sub {
+            None => main_cam,
+            Some((name, _)) => match cameras.get(name) {
+                Some(c) => *c,
+                None => {
+                    let c = camera_of(
+                        model,
+                        &framed(&options.camera, main_box),
+                        &plan.finished(&step.id),
+                    )?;
+                    cameras.insert(name.clone(), c);
+                    c
+                }
+            },
+        };
+        let drawing = model.draw_objects(&cam, &lines, &plan.built_by(&step.id));
         let band_box = [m, m, w - 2.0 * m, band];
-        let number = Label {
+        let mut labels = vec![Label {
             at: [m + PAD * 2.0, m + band * 0.5 + band * 0.12],
             size: band * 0.32,
             bold: true,
-            text: step.number.to_string(),
-        };
-        let left = m + PAD * 4.0 + digits_width(&number.text) * number.size;
+            text: step.label.clone(),
+        }];
+        let left = m + PAD * 4.0 + digits_width(&labels[0].text) * labels[0].size;
+        if let Some((name, _)) = &step.id.sub {
+            labels.push(Label {
+                at: [m + PAD * 2.0, m + band - PAD * 2.0],
+                size: LABEL_PX,
+                bold: false,
+                text: format!("{name}, for step {}", step.id.number),
+            });
+        }
         let row = [left, m + PAD, w - m - PAD - left, band - 2.0 * PAD];
         out.push(InstructionPage {
             size: [w, h],
-            step: Some(step.number),
+            step: Some(step.id.clone()),
+            label: step.label.clone(),
             main: Placed {
                 origin: [main_box[0], main_box[1]],
                 drawing,
             },
             callout_box: Some(band_box),
             callouts: callouts.lay_out(&step.parts, row)?,
-            labels: vec![number],
+            labels,
         });
     }
     Ok(out)
 }
 
+/// The camera of `options` framing only the objects `objects` marks.
+fn camera_of(model: &Model, options: &CameraOptions, objects: &[bool]) -> Result<Camera> {
+    let mesh = &model.mesh;
+    let points = object_points(model, objects);
+    let (lo, hi) = points
+        .iter()
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &q| {
+            (lo.min(q), hi.max(q))
+        });
+    let options = CameraOptions {
+        target: Some(mesh.center + ((lo + hi) * 0.5).as_dvec3()),
+        ..options.clone()
+    };
+    Camera::with_bounds(
+        &options,
+        &points,
+        &PointBounds::new(&points),
+        mesh.center,
+        mesh.diagonal,
+    )
+}
+
 /// The steps `plan` has, as `1..8`.
 fn step_range(plan: &StepPlan) -> String {
     match (plan.steps.first(), plan.steps.last()) {
-        (Some(a), Some(b)) => format!("{}..{}", a.number, b.number),
+        (Some(a), Some(b)) => format!("{}..{}", a.id.number, b.id.number),
         _ => "none".to_owned(),
     }
 }
@@ -208,6 +261,7 @@ fn cover(
     Ok(InstructionPage {
         size: [w, h],
         step: None,
+        label: String::new(),
         main: Placed {
             origin: [area[0], area[1]],
             drawing: model.draw_with(&cam, lines),
@@ -248,8 +302,6 @@ struct CalloutCache<'a> {
     model: &'a Model,
     main: &'a Camera,
     lines: &'a LineOptions,
-    /// Per object: its extent across and up the view (model units).
-    extents: Vec<[f64; 2]>,
     /// The document's scale (px per model unit).
     scale: f64,
     /// The tallest a drawing of a part may be (px).
@@ -268,7 +320,6 @@ impl<'a> CalloutCache<'a> {
             model,
             main,
             lines,
-            extents,
             scale: 0.5 * (max_h - 2.0 * PAD) / typical.max(1e-30),
             max_h,
             drawn: HashMap::new(),
@@ -282,12 +333,23 @@ impl<'a> CalloutCache<'a> {
         if let Some(d) = self.drawn.get(&key) {
             return Ok(d.clone());
         }
-        let height = self.extents[p.example as usize][1];
-        let scale = self.scale.min((self.max_h - 2.0 * PAD) / height.max(1e-30));
         let model = self.model;
         let mut only = vec![false; model.mesh.objects.len()];
-        only[p.example as usize] = true;
-        let points = object_points(model, p.example);
+        for &o in &p.shown {
+            only[o as usize] = true;
+        }
+        let points = object_points(model, &only);
+        let height = points
+            .iter()
+            .map(|q| q.dot(self.main.true_up))
+            .fold(f32::NEG_INFINITY, f32::max)
+            - points
+                .iter()
+                .map(|q| q.dot(self.main.true_up))
+                .fold(f32::INFINITY, f32::min);
+        let scale = self
+            .scale
+            .min((self.max_h - 2.0 * PAD) / (height as f64).max(1e-30));
         let (lo, hi) = points
             .iter()
             .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &q| {
@@ -361,7 +423,10 @@ fn place(parts: &[PartCount], drawings: Vec<Drawing>, area: [f64; 4]) -> Option<
     let label_h = LABEL_PX * 1.6;
     let labels: Vec<String> = parts
         .iter()
-        .map(|p| format!("{}x {}", p.count, p.colour.replace('_', " ")))
+        .map(|p| match p.colour.is_empty() {
+            true => format!("{}x {}", p.count, p.part),
+            false => format!("{}x {}", p.count, p.colour.replace('_', " ")),
+        })
         .collect();
     let widths: Vec<f64> = (0..parts.len())
         .map(|k| drawings[k].size[0].max(LABEL_PX * 1.5 + text_width(&labels[k]) * LABEL_PX))
@@ -418,13 +483,13 @@ fn place(parts: &[PartCount], drawings: Vec<Drawing>, area: [f64; 4]) -> Option<
     Some(out)
 }
 
-/// The corners of `object`'s triangles (centred frame).
-fn object_points(model: &Model, object: u32) -> Vec<Vec3> {
+/// The corners of the triangles of the objects `objects` marks (centred frame).
+fn object_points(model: &Model, objects: &[bool]) -> Vec<Vec3> {
     let mesh = &model.mesh;
     mesh.triangles
         .iter()
         .zip(&mesh.triangle_objects)
-        .filter(|&(_, &o)| o == object)
+        .filter(|&(_, &o)| objects[o as usize])
         .flat_map(|(t, _)| t.map(|v| mesh.positions[v as usize]))
         .collect()
 }

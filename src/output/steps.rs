@@ -62,7 +62,7 @@ fn layers<'a>(page: &'a InstructionPage, style: &StepStyle) -> Vec<Layer<'a>> {
     let (new, built): (Vec<_>, Vec<_>) =
         visible(&page.main).partition(|(l, _)| page.is_new(l.object.as_deref()));
     let black = [0.0; 3];
-    let (built_width, built_color) = match page.step {
+    let (built_width, built_color) = match &page.step {
         Some(_) => (style.built_width, style.built_color),
         None => (style.part_width, black),
     };
@@ -109,7 +109,8 @@ pub fn page_to_svg(page: &InstructionPage, style: &StepStyle, title: &str) -> St
     let _ = writeln!(s, "<title>{}</title>", escape(title));
     let what = page
         .step
-        .map_or("cover".to_owned(), |k| format!("step {k}"));
+        .as_ref()
+        .map_or("cover".to_owned(), |_| format!("step {}", page.label));
     let _ = writeln!(s, "<desc>linework building instructions, {what}</desc>");
     for layer in layers(page, style) {
         let _ = writeln!(

@@ -137,8 +137,12 @@ pub fn run(args: StepsArgs) -> anyhow::Result<()> {
         write_output(&args.output, &pages_to_pdf(&laid, &style, &title))?;
     } else {
         for page in &laid {
-            let n = page.step.unwrap_or(0).to_string();
-            let path = PathBuf::from(args.output.to_string_lossy().replace("{n}", &n));
+            let n = if page.label.is_empty() {
+                "0"
+            } else {
+                &page.label
+            };
+            let path = PathBuf::from(args.output.to_string_lossy().replace("{n}", n));
             write_output(&path, page_to_svg(page, &style, &title).as_bytes())?;
         }
     }

@@ -108,6 +108,7 @@ pub fn parse_ldraw_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Res
         materials: HashMap::new(),
         model_objects: HashMap::new(),
         step: 0,
+        submodels: Vec::new(),
         up: options.ldraw_up,
         // Edge lines are no triangles: bounded by the triangles, so that a document of
         // nested edge lines alone cannot ask for billions.
@@ -583,6 +584,9 @@ struct Placement {
     invert: bool,
     /// The object the section's faces belong to, once inside a part.
     object: Option<u32>,
+    /// The submodel placement (index into [`Expansion::submodels`]) the section is
+    /// inside, where the main model placed one.
+    sub: Option<usize>,
 }
 
 impl Placement {
@@ -593,8 +597,18 @@ impl Placement {
             colour: 7,
             invert: false,
             object: None,
+            sub: None,
         }
     }
+}
+
+/// A submodel placed by the main model: its name, which placement of it this is (from
+/// 1), the section, and its own step so far.
+struct SubPlacement {
+    name: String,
+    number: usize,
+    section: usize,
+    step: u32,
 }
 
 /// The mesh being made from the document.
@@ -607,6 +621,8 @@ struct Expansion<'a> {
     model_objects: HashMap<usize, u32>,
     /// The main model's step so far.
     step: u32,
+    /// The submodels the main model placed, in order.
+    submodels: Vec<SubPlacement>,
     /// Where LDraw's up goes.
     up: super::options::LdrawUp,
     /// The most edge lines kept.
@@ -622,7 +638,11 @@ impl Expansion<'_> {
         for (line, link) in doc.sections[s].lines.iter().zip(&links[s]) {
             match line {
                 Line::Step if s == doc.main => self.step += 1,
-                Line::Step => {}
+                Line::Step => {
+                    if let Some(i) = at.sub.filter(|&i| self.submodels[i].section == s) {
+                        self.submodels[i].step += 1;
+                    }
+                }
                 Line::Edge { ends } => self.edge(&at, ends),
                 Line::Face {
                     colour,
@@ -645,8 +665,12 @@ impl Expansion<'_> {
                     let Some(t) = *link else { continue };
                     let object = match at.object {
                         Some(o) => Some(o),
-                        None if doc.sections[t].is_part => Some(self.new_object(name)),
+                        None if doc.sections[t].is_part => Some(self.new_object(name, at.sub)),
                         None => None,
+                    };
+                    let sub = match at.sub {
+                        None if s == doc.main && object.is_none() => Some(self.place_submodel(t)),
+                        sub => sub,
                     };
                     let placed = Placement {
                         rot: at.rot * *rot,
@@ -654,6 +678,7 @@ impl Expansion<'_> {
                         colour: resolve_colour(*colour, at.colour),
                         invert: at.invert ^ *invert,
                         object,
+                        sub,
                     };
                     self.model(t, placed);
                 }
@@ -662,11 +687,35 @@ impl Expansion<'_> {
     }
 
     /// A new object for part `part`, named after it and the main model's step.
-    fn new_object(&mut self, part: &str) -> u32 {
-        self.mesh
-            .objects
-            .push(format!("{} (step {})", key(part), self.step + 1));
+    /// Inside a submodel the main model placed, the name also gives that placement and
+    /// the submodel's own step: `parts/3001.dat (step 4, leg.ldr#2 step 3)`.
+    fn new_object(&mut self, part: &str, sub: Option<usize>) -> u32 {
+        let name = match sub.map(|i| &self.submodels[i]) {
+            Some(p) => format!(
+                "{} (step {}, {}#{} step {})",
+                key(part),
+                self.step + 1,
+                p.name,
+                p.number,
+                p.step + 1
+            ),
+            None => format!("{} (step {})", key(part), self.step + 1),
+        };
+        self.mesh.objects.push(name);
         self.mesh.objects.len() as u32 - 1
+    }
+
+    /// A new placement of submodel section `t` by the main model.
+    fn place_submodel(&mut self, t: usize) -> usize {
+        let name = key(&self.doc.sections[t].name);
+        let number = 1 + self.submodels.iter().filter(|p| p.section == t).count();
+        self.submodels.push(SubPlacement {
+            name,
+            number,
+            section: t,
+            step: 0,
+        });
+        self.submodels.len() - 1
     }
 
     /// The object of the faces written straight into model section `s`.
