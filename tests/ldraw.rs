@@ -679,3 +679,46 @@ fn nested_edge_lines_are_bounded() {
     assert_eq!(mesh.warnings.len(), 1, "{:?}", mesh.warnings);
     assert!(mesh.warnings[0].contains("edge lines"));
 }
+
+/// Colours from a parts library's `LDConfig.ldr` (at its root, whatever its case): they
+/// name and colour the codes the document leaves to it, override the built-in table, and
+/// yield to the document's own `0 !COLOUR` lines.
+#[test]
+fn colours_come_from_the_librarys_ldconfig() {
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("ldraw");
+    std::fs::create_dir_all(lib.join("parts")).unwrap();
+    std::fs::write(
+        lib.join("LDCONFIG.LDR"),
+        "0 !COLOUR Library_Red CODE 4 VALUE #102030 EDGE #000000\n0 !COLOUR Library_Blue CODE 1 VALUE #405060 EDGE #000000\n",
+    )
+    .unwrap();
+    std::fs::write(lib.join("parts/tri.dat"), "3 16 0 0 0 20 0 0 0 0 20\n").unwrap();
+    let model = dir.path().join("model.ldr");
+    std::fs::write(
+        &model,
+        "0 !COLOUR Own_Blue CODE 1 VALUE #0000FF EDGE #000000\n1 4 0 0 0 1 0 0 0 1 0 0 0 1 tri.dat\n1 1 50 0 0 1 0 0 0 1 0 0 0 1 tri.dat\n1 14 99 0 0 1 0 0 0 1 0 0 0 1 tri.dat\n",
+    )
+    .unwrap();
+    let options = linework::LoadOptions {
+        ldraw_library: Some(lib.clone()),
+        ..Default::default()
+    };
+    let mesh = linework::load::load_mesh_with(&model, &options, &Default::default()).unwrap();
+    assert!(mesh.warnings.is_empty(), "{:?}", mesh.warnings);
+    let colour = |t: usize| {
+        let m = mesh.triangle_materials[t] as usize;
+        (mesh.materials[m].as_str(), mesh.material_colors[m].unwrap())
+    };
+    let rgb = |h: u32| {
+        [
+            (h >> 16) as f32 / 255.0,
+            ((h >> 8) & 255) as f32 / 255.0,
+            (h & 255) as f32 / 255.0,
+        ]
+    };
+    assert_eq!(colour(0), ("Library_Red", rgb(0x102030)));
+    assert_eq!(colour(1), ("Own_Blue", rgb(0x0000FF)));
+    // Yellow (14) from the built-in table.
+    assert_eq!(colour(2).0, "Yellow");
+}

@@ -624,3 +624,76 @@ fn each_material_colours_its_faces_by_the_gooch_formula() {
         }
     }
 }
+
+/// The LDraw car rendered in its LDraw colours: at sample faces, each the surface seen at
+/// its centroid's pixel and wide enough there (4 px from its sides), the pixel is the
+/// Gooch tone of the brick's colour for that face's normal (turned toward the eye), within
+/// 2/255 a channel; the samples (99 faces at 480 px) cover at least 4 of its colours.
+#[test]
+fn ldraw_bricks_are_toned_in_their_colours() {
+    let Some(gpu) = gpu("ldraw_bricks_are_toned_in_their_colours") else {
+        return;
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ldraw/car.mpd");
+    let m = linework::Model::open(&path, &Default::default()).unwrap();
+    let cam = m
+        .camera(&CameraOptions {
+            size: (480, 480),
+            ..Default::default()
+        })
+        .unwrap();
+    let tone = ToneOptions {
+        material_colors: true,
+        ..ToneOptions::default()
+    };
+    let options = RenderOptions {
+        tone,
+        lines: false,
+        msaa: 1,
+        ..Default::default()
+    };
+    let img = gpu.render(&m, &cam, None, &options).unwrap().0;
+    let (mut sampled, mut colours) = (0, Vec::new());
+    for (f, tri) in m.topology.triangles.iter().enumerate() {
+        let corners = tri.map(|v| m.mesh.positions[v as usize]);
+        let px = corners.map(|p| cam.project(p).0);
+        // The inscribed circle's radius of the image triangle.
+        let area = ((px[1] - px[0]).perp_dot(px[2] - px[0]) * 0.5).abs();
+        let perimeter: f32 = (0..3).map(|k| px[k].distance(px[(k + 1) % 3])).sum();
+        if area / (perimeter * 0.5) < 4.0 {
+            continue;
+        }
+        let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
+        if !m.is_visible(&cam, centroid, &[f as u32]) {
+            continue;
+        }
+        let Some(kd) = m.mesh.material_colors[m.mesh.triangle_materials[f] as usize] else {
+            continue;
+        };
+        let mut n = m.topology.normals[f];
+        if !cam.is_front_facing(n, centroid) {
+            n = -n;
+        }
+        let (cool, warm) = tone.cool_warm_for(kd);
+        let t = (1.0 + cam.right.dot(n)) * 0.5;
+        let c = (px[0] + px[1] + px[2]) / 3.0;
+        let got = img.pixel(c.x as u32, c.y as u32);
+        for k in 0..3 {
+            let want = (t * warm[k] + (1.0 - t) * cool[k]).clamp(0.0, 1.0) * 255.0;
+            assert!(
+                (got[k] as f32 - want).abs() <= 2.0,
+                "face {f} of {}: {got:?}, want {want} in channel {k}",
+                m.mesh.objects[m.mesh.triangle_objects[f] as usize]
+            );
+        }
+        sampled += 1;
+        if !colours.contains(&kd.map(f32::to_bits)) {
+            colours.push(kd.map(f32::to_bits));
+        }
+    }
+    assert!(
+        sampled >= 20 && colours.len() >= 4,
+        "{sampled} faces, {} colours",
+        colours.len()
+    );
+}

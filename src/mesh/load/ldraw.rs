@@ -8,7 +8,8 @@
 //! triangle, a quad as two triangles); 2 (an edge line the part's author drew) where
 //! [`LoadOptions::authored_lines`] asks, into [`Mesh::authored_lines`]; 5 (conditional
 //! lines) is left out. Meta commands: `0 FILE`/`0 NOFILE` (sections), `0 STEP`,
-//! `0 !COLOUR` (the colour table; the standard colours are built in) and `0 BFC`
+//! `0 !COLOUR` (the colour table: the document's, then the parts library's `LDConfig.ldr`,
+//! then the standard colours built in) and `0 BFC`
 //! (`CERTIFY CCW|CW`, `CCW`/`CW`, `INVERTNEXT`; a mirroring transform flips the
 //! winding). Faces of BFC-certified files are written counter-clockwise and marked
 //! [`Mesh::certified`], so that winding repair leaves them so; it sees to the rest.
@@ -78,6 +79,9 @@ struct Document {
     main: usize,
     by_name: HashMap<String, usize>,
     colours: HashMap<u32, (String, [f32; 3])>,
+    /// The colour codes the document's own `0 !COLOUR` lines define (a library's
+    /// `LDConfig.ldr` does not override them).
+    own_colours: std::collections::HashSet<u32>,
     /// Keep the edge lines (type 2).
     authored: bool,
 }
@@ -141,6 +145,7 @@ impl Document {
             main: 0,
             by_name: HashMap::new(),
             colours: standard_colours(),
+            own_colours: Default::default(),
             authored,
         };
         doc.add_text(path, text, main_name(path))?;
@@ -174,6 +179,7 @@ impl Document {
                     Meta::Part => self.sections[current].is_part = true,
                     Meta::Colour(code, name, rgb) => {
                         self.colours.insert(code, (name, rgb));
+                        self.own_colours.insert(code);
                     }
                     Meta::Bfc(words) => bfc.apply(&words),
                     Meta::Other => {}
@@ -212,6 +218,42 @@ impl Document {
         });
     }
 
+    /// The colours of the library's `LDConfig.ldr` (at its root, whatever its case), but
+    /// for those the document defines itself; a warning where it cannot be read.
+    fn add_library_colours(
+        &mut self,
+        library: &mut Library,
+        path: &Path,
+        warnings: &mut Vec<String>,
+    ) {
+        let root = library.root.clone();
+        let Some(file) = library.child(&root, "ldconfig.ldr") else {
+            return;
+        };
+        let text = match std::fs::read(&file) {
+            Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+            Err(e) => {
+                warnings.push(format!(
+                    "{}: cannot read {}: {e}",
+                    path.display(),
+                    file.display()
+                ));
+                return;
+            }
+        };
+        for line in text.lines() {
+            let fields: Vec<&str> = line.split_whitespace().collect();
+            if fields.first() != Some(&"0") {
+                continue;
+            }
+            if let Meta::Colour(code, name, rgb) = Meta::of(&fields[1..]) {
+                if !self.own_colours.contains(&code) {
+                    self.colours.insert(code, (name, rgb));
+                }
+            }
+        }
+    }
+
     /// Reads from `library` every subfile the sections name and the document lacks (and
     /// what those name in turn); then per section and line, the section a reference
     /// names. A warning for each name found nowhere, or unreadable.
@@ -222,6 +264,9 @@ impl Document {
         warnings: &mut Vec<String>,
     ) -> Result<Vec<Vec<Option<usize>>>> {
         let mut library = library.map(Library::new);
+        if let Some(lib) = library.as_mut() {
+            self.add_library_colours(lib, path, warnings);
+        }
         let mut missing: Vec<String> = Vec::new();
         let mut s = 0;
         while s < self.sections.len() {
