@@ -135,6 +135,8 @@ class Model:
         allow_outside_refs: bool = False,
         max_triangles: Optional[int] = None,
         ldraw_library: Optional[Union[str, "os.PathLike[str]"]] = None,
+        authored_lines: bool = False,
+        ldraw_up: str = "y",
     ) -> "Model":
         """Loads and prepares an OBJ, STL, PLY, glTF or LDraw file.
 
@@ -149,11 +151,15 @@ class Model:
         :class:`LineworkError`) as soon as its header or first pass shows the count.
         ``ldraw_library``: an LDraw parts library (the folder with ``parts/`` and ``p/``)
         where an LDraw model's subfiles that it does not carry are looked for.
+        ``authored_lines=True`` reads an LDraw model's hand-drawn edge lines, for the
+        ``authored`` kind of :meth:`draw`. ``ldraw_up``: ``"y"`` (+Y up, the default),
+        ``"z"`` (+Z up) or ``"native"`` (LDraw's own axes, −Y up).
         """
         library = None if ldraw_library is None else str(ldraw_library)
         return Model(
             _linework.Model.open(
-                str(path), weld_tolerance, weld, allow_outside_refs, max_triangles, library
+                str(path), weld_tolerance, weld, allow_outside_refs, max_triangles, library,
+                authored_lines, ldraw_up,
             )
         )
 
@@ -245,7 +251,8 @@ class Model:
         ``view``: iso, front, back, left, right, top or bottom (orthographic unless
         ``perspective``); ``eye``/``target``/``up`` override it. ``size`` is (width,
         height), default 1024 × 1024 px. ``hidden``: hide, dashed or show. ``kinds``: any
-        of silhouette, crease, boundary, intersection, border (default all but border).
+        of silhouette, crease, boundary, intersection, border, authored (default all but
+        border and authored; authored needs ``Model.open(..., authored_lines=True)``).
         ``units`` (px, mm, in), ``scale`` (drawing units per model unit) and ``paper``
         (``"A4"``, ``"letter,landscape"``) draw at true size. ``stroke_width`` maps a kind
         (or ``hidden``) to a width; ``line_color`` is one ``#RRGGBB`` for every kind or a

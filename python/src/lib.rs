@@ -248,10 +248,12 @@ struct Model {
 
 #[pymethods]
 impl Model {
-    /// Loads and prepares `path` (OBJ, STL, PLY, glTF), its references only beside it
-    /// unless `allow_outside_refs`, refused over `max_triangles`.
+    /// Loads and prepares `path` (OBJ, STL, PLY, glTF, LDraw), its references only
+    /// beside it unless `allow_outside_refs`, refused over `max_triangles`.
     #[staticmethod]
-    #[pyo3(signature = (path, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None, ldraw_library=None))]
+    #[pyo3(signature = (path, weld_tolerance=None, weld=true, allow_outside_refs=false, max_triangles=None, ldraw_library=None, authored_lines=false, ldraw_up="y"))]
+    // (Its arguments are the Python function's.)
+    #[allow(clippy::too_many_arguments)]
     fn open(
         py: Python<'_>,
         path: PathBuf,
@@ -260,13 +262,25 @@ impl Model {
         allow_outside_refs: bool,
         max_triangles: Option<u64>,
         ldraw_library: Option<PathBuf>,
+        authored_lines: bool,
+        ldraw_up: &str,
     ) -> PyResult<Model> {
         let options = weld_options(weld_tolerance, weld)?;
         let load = linework::LoadOptions {
             allow_outside_refs,
             max_triangles,
             ldraw_library,
-            ..Default::default()
+            authored_lines,
+            ldraw_up: match ldraw_up {
+                "y" => linework::mesh::load::LdrawUp::Y,
+                "z" => linework::mesh::load::LdrawUp::Z,
+                "native" => linework::mesh::load::LdrawUp::Native,
+                other => {
+                    return Err(error(format!(
+                        "ldraw_up `{other}` is not y, z or native"
+                    )))
+                }
+            },
         };
         let p = path.clone();
         let model = py

@@ -327,3 +327,18 @@ def test_ldraw_models_and_a_parts_library(cli, tmp_path):
     m = linework.Model.open(doc, ldraw_library=lib)
     assert m.stats["triangles"] == 1
     assert linework.inspect(doc, ldraw_library=lib)["objects"] == 1
+
+
+def test_ldraw_authored_lines_and_axes():
+    """``authored_lines=True`` reads the car's hand-drawn edges for the ``authored`` kind
+    (without it there are none to draw); ``ldraw_up`` turns the model, and a bad value is
+    a LineworkError."""
+    car = SHARED.parent / "ldraw" / "car.mpd"
+    authored = linework.Model.open(car, authored_lines=True).draw(kinds=["authored"])
+    assert authored.polylines and all(p.kind == "authored" for p in authored.polylines)
+    assert not linework.Model.open(car).draw(kinds=["authored"]).polylines
+    native = linework.Model.open(car, ldraw_up="native").draw(view="front")
+    turned = linework.Model.open(car).draw(view="front")
+    assert native.json() != turned.json()
+    with pytest.raises(linework.LineworkError, match="ldraw_up"):
+        linework.Model.open(car, ldraw_up="x")
