@@ -697,3 +697,50 @@ fn ldraw_bricks_are_toned_in_their_colours() {
         colours.len()
     );
 }
+
+/// `steps --tone`: a fill beneath each SVG page's model, of the parts built by its step
+/// only, so that it covers more of the page as the model grows (the pixels the fill
+/// changes, against the same page without it: more at the car's last step than at its
+/// first, and some at each); with a PDF it is a usage error.
+#[test]
+fn steps_tone_fills_the_parts_built_so_far() {
+    if gpu("steps_tone_fills_the_parts_built_so_far").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let car = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ldraw/car.mpd");
+    let car = car.to_str().unwrap();
+    let raster = |name: &str| {
+        let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
+        let tree = usvg::Tree::from_str(&text, &usvg::Options::default()).unwrap();
+        let size = tree.size().to_int_size();
+        let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).unwrap();
+        resvg::render(&tree, Default::default(), &mut pixmap.as_mut());
+        (text, pixmap)
+    };
+    for (tone, pattern) in [(true, "t-{n}.svg"), (false, "p-{n}.svg")] {
+        let out = dir.path().join(pattern);
+        let mut args = vec!["steps", car, "-o", out.to_str().unwrap(), "--no-cover"];
+        if tone {
+            args.push("--tone");
+        }
+        let o = linework(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let mut changed = Vec::new();
+    for k in [1, 8] {
+        let (text, with) = raster(&format!("t-{k}.svg"));
+        assert!(text.find(r#"<g id="tone""#) < text.find(r#"<g id="built""#));
+        let (_, without) = raster(&format!("p-{k}.svg"));
+        changed.push(pixels_differing(&with, &without, 8));
+    }
+    assert!(
+        changed[0] > 1000 && changed[1] > 2 * changed[0],
+        "{changed:?}"
+    );
+    let pdf = dir.path().join("t.pdf");
+    let o = linework(&["steps", car, "-o", pdf.to_str().unwrap(), "--tone"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--tone draws SVG pages"));
+    assert!(!pdf.exists());
+}

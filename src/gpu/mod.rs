@@ -20,13 +20,15 @@
 //!   the lines, without a depth test — their visibility is already exact, so there is no
 //!   z-fighting and no offset;
 //! * `image`: the frame read back (rows padded to 256 bytes) and written as PNG;
-//! * `render`: the whole of `linework render`, options to image.
+//! * `render`: the whole of `linework render`, options to image;
+//! * `objects`: the fill of some objects only, some emphasised (building instructions).
 
 mod cache;
 mod device;
 mod fill;
 mod frame;
 mod image;
+mod objects;
 mod pipelines;
 mod render;
 mod stroke;

@@ -90,6 +90,8 @@ pub struct InstructionPage {
     pub label: String,
     /// The model (built so far).
     pub main: Placed,
+    /// The camera it is seen with (for a tone fill beneath it).
+    pub camera: Camera,
     /// The box around the callouts: x, y, width, height (px); `None` on the cover.
     pub callout_box: Option<[f64; 4]>,
     /// The new parts.
@@ -191,6 +193,7 @@ pub fn pages(
             size: [w, h],
             step: Some(step.id.clone()),
             label: step.label.clone(),
+            camera: cam,
             main: Placed {
                 origin: [main_box[0], main_box[1]],
                 drawing,
@@ -262,6 +265,7 @@ fn cover(
         size: [w, h],
         step: None,
         label: String::new(),
+        camera: cam,
         main: Placed {
             origin: [area[0], area[1]],
             drawing: model.draw_with(&cam, lines),

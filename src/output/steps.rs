@@ -1,7 +1,7 @@
 //! Building instructions as SVG pages or one PDF (`linework steps`).
 //!
 //! In: the [`InstructionPage`]s of [`crate::instructions::layout`]. Out: per page an SVG
-//! with the layers `built` (the model so far, light), `new` (the step's new parts,
+//! with the layers `tone` (where a fill is given), `built` (the model so far, light), `new` (the step's new parts,
 //! heavy), `callouts` (each new part alone), `frame` (the callout box and colour
 //! swatches) and `text`; or one PDF with a page each, the same strokes and texts.
 //! Everything is in px (1/96 in); the PDF's pages are the paper's size (0.75 pt per px).
@@ -92,15 +92,21 @@ fn layers<'a>(page: &'a InstructionPage, style: &StepStyle) -> Vec<Layer<'a>> {
     ]
 }
 
-/// One page as an SVG document.
-pub fn page_to_svg(page: &InstructionPage, style: &StepStyle, title: &str) -> String {
+/// One page as an SVG document, with a raster `tone` beneath the model where given (a
+/// `data:` URL of a PNG of the main drawing's size).
+pub fn page_to_svg(
+    page: &InstructionPage,
+    style: &StepStyle,
+    title: &str,
+    tone: Option<&str>,
+) -> String {
     let n = |x: f64| fmt_num(x, 3);
     let [w, h] = page.size;
     let mut s = String::new();
     let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" width="{}" height="{}" viewBox="0 0 {} {}">"#,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" width="{}" height="{}" viewBox="0 0 {} {}">"#,
         n(w),
         n(h),
         n(w),
@@ -112,6 +118,18 @@ pub fn page_to_svg(page: &InstructionPage, style: &StepStyle, title: &str) -> St
         .as_ref()
         .map_or("cover".to_owned(), |_| format!("step {}", page.label));
     let _ = writeln!(s, "<desc>linework building instructions, {what}</desc>");
+    if let Some(url) = tone {
+        let [x, y] = page.main.origin;
+        let [dw, dh] = page.main.drawing.size;
+        let _ = writeln!(
+            s,
+            r#"<g id="tone" inkscape:groupmode="layer" inkscape:label="tone"><image x="{}" y="{}" width="{}" height="{}" preserveAspectRatio="none" href="{url}" xlink:href="{url}"/></g>"#,
+            n(x),
+            n(y),
+            n(dw),
+            n(dh)
+        );
+    }
     for layer in layers(page, style) {
         let _ = writeln!(
             s,

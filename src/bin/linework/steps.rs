@@ -33,6 +33,11 @@ pub struct StepsArgs {
     /// Leave out the cover page (the finished model).
     #[arg(long)]
     no_cover: bool,
+    /// A GPU tone fill beneath each page's model (SVG pages): the step's new parts in
+    /// their colours, the model built so far paler (feature gpu).
+    #[cfg(feature = "gpu")]
+    #[arg(long)]
+    tone: bool,
     /// Paper A0..A5, letter or legal [,landscape].
     #[arg(long, value_name = "NAME[,landscape]", default_value = "A4,landscape")]
     paper: String,
@@ -95,6 +100,12 @@ fn parse_steps(s: &str) -> Result<(u32, u32), String> {
 pub fn run(args: StepsArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let pdf = plan_output(&args.output)?;
+    #[cfg(feature = "gpu")]
+    if pdf && args.tone {
+        return Err(
+            Usage("--tone draws SVG pages: name them with {n}, e.g. step-{n}.svg".into()).into(),
+        );
+    }
     let paper = cli::parse_paper(&args.paper).map_err(Usage)?;
     let model = open_model(
         &args.mesh.mesh,
@@ -136,6 +147,8 @@ pub fn run(args: StepsArgs) -> anyhow::Result<()> {
     if pdf {
         write_output(&args.output, &pages_to_pdf(&laid, &style, &title))?;
     } else {
+        #[cfg(feature = "gpu")]
+        let tone = args.tone.then(|| Tone::open(&model, &plan)).transpose()?;
         for page in &laid {
             let n = if page.label.is_empty() {
                 "0"
@@ -143,7 +156,14 @@ pub fn run(args: StepsArgs) -> anyhow::Result<()> {
                 &page.label
             };
             let path = PathBuf::from(args.output.to_string_lossy().replace("{n}", n));
-            write_output(&path, page_to_svg(page, &style, &title).as_bytes())?;
+            #[cfg(feature = "gpu")]
+            let url = tone.as_ref().map(|t| t.under(page)).transpose()?;
+            #[cfg(not(feature = "gpu"))]
+            let url: Option<String> = None;
+            write_output(
+                &path,
+                page_to_svg(page, &style, &title, url.as_deref()).as_bytes(),
+            )?;
         }
     }
     if args.timings {
@@ -155,6 +175,53 @@ pub fn run(args: StepsArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The tone fill beneath the pages (`--tone`).
+#[cfg(feature = "gpu")]
+struct Tone<'a> {
+    gpu: linework::gpu::Gpu,
+    model: &'a linework::Model,
+    plan: &'a StepPlan,
+}
+
+#[cfg(feature = "gpu")]
+impl<'a> Tone<'a> {
+    fn open(model: &'a linework::Model, plan: &'a StepPlan) -> anyhow::Result<Tone<'a>> {
+        Ok(Tone {
+            gpu: linework::gpu::Gpu::new()?,
+            model,
+            plan,
+        })
+    }
+
+    /// The fill beneath `page`'s model as a `data:` URL: the parts built by its step (the
+    /// cover: all), those it adds in their colours.
+    fn under(
+        &self,
+        page: &linework::instructions::layout::InstructionPage,
+    ) -> anyhow::Result<String> {
+        let all = vec![true; self.model.mesh.objects.len()];
+        let (drawn, new) = match &page.step {
+            Some(id) => (
+                self.plan.built_by(id),
+                (0..all.len()).map(|o| self.plan.is_new(o, id)).collect(),
+            ),
+            None => (all.clone(), all),
+        };
+        let options = linework::gpu::RenderOptions {
+            tone: linework::gpu::ToneOptions {
+                material_colors: true,
+                ..Default::default()
+            },
+            background: None,
+            ..Default::default()
+        };
+        let image = self
+            .gpu
+            .render_objects(self.model, &page.camera, &drawn, &new, &options)?;
+        Ok(linework::output::png_data_url(&image.to_png()))
+    }
 }
 
 /// Whether the output is one PDF (else SVG pages named with `{n}`); a usage error for
