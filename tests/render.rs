@@ -701,7 +701,8 @@ fn ldraw_bricks_are_toned_in_their_colours() {
 /// `steps --tone`: a fill beneath each SVG page's model, of the parts built by its step
 /// only, so that it covers more of the page as the model grows (the pixels the fill
 /// changes, against the same page without it: more at the car's last step than at its
-/// first, and some at each); with a PDF it is a usage error.
+/// first, and some at each); in a PDF an image beneath each page, with its alpha as a
+/// soft mask.
 #[test]
 fn steps_tone_fills_the_parts_built_so_far() {
     if gpu("steps_tone_fills_the_parts_built_so_far").is_none() {
@@ -738,9 +739,50 @@ fn steps_tone_fills_the_parts_built_so_far() {
         changed[0] > 1000 && changed[1] > 2 * changed[0],
         "{changed:?}"
     );
-    let pdf = dir.path().join("t.pdf");
-    let o = linework(&["steps", car, "-o", pdf.to_str().unwrap(), "--tone"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--tone draws SVG pages"));
-    assert!(!pdf.exists());
+    // The PDF: each page's tone an image with its alpha as a soft mask; rasterised, the
+    // last step's page changes as the SVG's does.
+    let (tone_pdf, plain_pdf) = (dir.path().join("t.pdf"), dir.path().join("p.pdf"));
+    for (pdf, tone) in [(&tone_pdf, true), (&plain_pdf, false)] {
+        let mut args = vec!["steps", car, "-o", pdf.to_str().unwrap()];
+        if tone {
+            args.push("--tone");
+        }
+        let o = linework(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let text = String::from_utf8_lossy(&std::fs::read(&tone_pdf).unwrap()).into_owned();
+    assert_eq!(
+        text.matches("/Subtype /Image").count(),
+        2 * 9,
+        "a cover and 8 steps"
+    );
+    assert_eq!(text.matches("/SMask").count(), 9);
+    if !crate::util::require_program(
+        "steps_tone_fills_the_parts_built_so_far",
+        "pdftoppm",
+        "poppler-utils",
+    ) {
+        return;
+    }
+    let page = |pdf: &std::path::Path, stem: &str| {
+        let out = dir.path().join(stem);
+        let o = std::process::Command::new("pdftoppm")
+            .args(["-png", "-r", "48", "-f", "9", "-l", "9"])
+            .arg(pdf)
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        let name = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| {
+                p.file_name().unwrap().to_string_lossy().starts_with(stem)
+                    && p.extension().is_some_and(|e| e == "png")
+            })
+            .unwrap();
+        crate::util::decode_png(&name)
+    };
+    let (with, without) = (page(&tone_pdf, "tone-page"), page(&plain_pdf, "plain-page"));
+    assert!(pixels_differing(&with, &without, 8) > 1000);
 }

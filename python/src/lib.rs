@@ -275,11 +275,7 @@ impl Model {
                 "y" => linework::mesh::load::LdrawUp::Y,
                 "z" => linework::mesh::load::LdrawUp::Z,
                 "native" => linework::mesh::load::LdrawUp::Native,
-                other => {
-                    return Err(error(format!(
-                        "ldraw_up `{other}` is not y, z or native"
-                    )))
-                }
+                other => return Err(error(format!("ldraw_up `{other}` is not y, z or native"))),
             },
         };
         let p = path.clone();

@@ -3,13 +3,14 @@
 //! In: the [`InstructionPage`]s of [`crate::instructions::layout`]. Out: per page an SVG
 //! with the layers `tone` (where a fill is given), `built` (the model so far, light), `new` (the step's new parts,
 //! heavy), `callouts` (each new part alone), `frame` (the callout box and colour
-//! swatches) and `text`; or one PDF with a page each, the same strokes and texts.
+//! swatches) and `text`; or one PDF with a page each, the same strokes and texts (and the
+//! tone as an image beneath).
 //! Everything is in px (1/96 in); the PDF's pages are the paper's size (0.75 pt per px).
 
 use std::fmt::Write as _;
 
 use pdf_writer::types::{LineCapStyle, LineJoinStyle};
-use pdf_writer::{Content, Name, Pdf, Rect, Ref, Str, TextStr};
+use pdf_writer::{Content, Filter, Finish, Name, Pdf, Rect, Ref, Str, TextStr};
 
 use crate::drawing::Polyline;
 use crate::instructions::layout::{InstructionPage, Label, Placed};
@@ -215,8 +216,25 @@ fn path_data(p: &Polyline, origin: [f64; 2]) -> String {
     d
 }
 
-/// Every page in one PDF document, a page each.
-pub fn pages_to_pdf(pages: &[InstructionPage], style: &StepStyle, title: &str) -> Vec<u8> {
+/// A raster tone beneath a page's model: `width × height` RGBA8 pixels, the main
+/// drawing's size.
+pub struct ToneImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height × 4` bytes, not premultiplied.
+    pub rgba: Vec<u8>,
+}
+
+/// Every page in one PDF document, a page each; `tones[k]`, where given, beneath page
+/// `k`'s model (an image with its alpha as a soft mask).
+pub fn pages_to_pdf(
+    pages: &[InstructionPage],
+    style: &StepStyle,
+    title: &str,
+    tones: &[Option<ToneImage>],
+) -> Vec<u8> {
     let mut pdf = Pdf::new();
     let (catalog, tree, info, regular, bold) = (
         Ref::new(1),
@@ -225,8 +243,11 @@ pub fn pages_to_pdf(pages: &[InstructionPage], style: &StepStyle, title: &str) -
         Ref::new(4),
         Ref::new(5),
     );
-    let page_ref = |k: usize| Ref::new(6 + 2 * k as i32);
-    let content_ref = |k: usize| Ref::new(7 + 2 * k as i32);
+    // Per page: the page, its content, its tone image and the image's mask.
+    let page_ref = |k: usize| Ref::new(6 + 4 * k as i32);
+    let content_ref = |k: usize| Ref::new(7 + 4 * k as i32);
+    let image_ref = |k: usize| Ref::new(8 + 4 * k as i32);
+    let mask_ref = |k: usize| Ref::new(9 + 4 * k as i32);
     pdf.catalog(catalog).pages(tree);
     pdf.pages(tree)
         .kids((0..pages.len()).map(page_ref))
@@ -238,26 +259,65 @@ pub fn pages_to_pdf(pages: &[InstructionPage], style: &StepStyle, title: &str) -
         .creator(TextStr("linework"));
     for (k, page) in pages.iter().enumerate() {
         let [w, h] = page.size.map(|x| x as f32);
+        let tone = tones.get(k).and_then(Option::as_ref);
         {
             let mut p = pdf.page(page_ref(k));
             p.media_box(Rect::new(0.0, 0.0, w * PT_PER_PX, h * PT_PER_PX));
             p.parent(tree);
             p.contents(content_ref(k));
             let mut res = p.resources();
+            if tone.is_some() {
+                res.x_objects().pair(Name(b"Im1"), image_ref(k));
+            }
             let mut fonts = res.fonts();
             fonts.pair(Name(b"F1"), regular);
             fonts.pair(Name(b"F2"), bold);
         }
-        pdf.stream(content_ref(k), &page_content(page, style));
+        if let Some(t) = tone {
+            write_tone(&mut pdf, t, image_ref(k), mask_ref(k));
+        }
+        pdf.stream(content_ref(k), &page_content(page, style, tone.is_some()));
     }
     pdf.finish()
 }
 
-/// The content stream of one page.
-fn page_content(page: &InstructionPage, style: &StepStyle) -> Vec<u8> {
+/// The tone image `t` as an RGB image XObject with its alpha as a soft mask, both
+/// deflated.
+fn write_tone(pdf: &mut Pdf, t: &ToneImage, image: Ref, mask: Ref) {
+    let rgb: Vec<u8> = t.rgba.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    let alpha: Vec<u8> = t.rgba.chunks(4).map(|p| p[3]).collect();
+    let deflate = |data: &[u8]| miniz_oxide::deflate::compress_to_vec_zlib(data, 6);
+    let (rgb, alpha) = (deflate(&rgb), deflate(&alpha));
+    let mut x = pdf.image_xobject(image, &rgb);
+    x.filter(Filter::FlateDecode);
+    x.width(t.width as i32);
+    x.height(t.height as i32);
+    x.color_space().device_rgb();
+    x.bits_per_component(8);
+    x.s_mask(mask);
+    x.finish();
+    let mut m = pdf.image_xobject(mask, &alpha);
+    m.filter(Filter::FlateDecode);
+    m.width(t.width as i32);
+    m.height(t.height as i32);
+    m.color_space().device_gray();
+    m.bits_per_component(8);
+    m.finish();
+}
+
+/// The content stream of one page (`tone`: its image `Im1` beneath the model).
+fn page_content(page: &InstructionPage, style: &StepStyle, tone: bool) -> Vec<u8> {
     let h = page.size[1] as f32;
     let mut c = Content::new();
     c.transform([PT_PER_PX, 0.0, 0.0, -PT_PER_PX, 0.0, h * PT_PER_PX]);
+    if tone {
+        // The image's unit square, its top row at the drawing's top (y down here).
+        let ([x, y], [dw, dh]) = (page.main.origin, page.main.drawing.size);
+        c.save_state();
+        c.transform([dw as f32, 0.0, 0.0, -dh as f32, x as f32, (y + dh) as f32]);
+        c.x_object(Name(b"Im1"));
+        c.restore_state();
+    }
     c.set_line_cap(LineCapStyle::RoundCap);
     c.set_line_join(LineJoinStyle::RoundJoin);
     for layer in layers(page, style) {

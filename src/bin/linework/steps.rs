@@ -33,8 +33,8 @@ pub struct StepsArgs {
     /// Leave out the cover page (the finished model).
     #[arg(long)]
     no_cover: bool,
-    /// A GPU tone fill beneath each page's model (SVG pages): the step's new parts in
-    /// their colours, the model built so far paler (feature gpu).
+    /// A GPU tone fill beneath each page's model: the step's new parts in their colours,
+    /// the model built so far paler (feature gpu).
     #[cfg(feature = "gpu")]
     #[arg(long)]
     tone: bool,
@@ -100,12 +100,6 @@ fn parse_steps(s: &str) -> Result<(u32, u32), String> {
 pub fn run(args: StepsArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let pdf = plan_output(&args.output)?;
-    #[cfg(feature = "gpu")]
-    if pdf && args.tone {
-        return Err(
-            Usage("--tone draws SVG pages: name them with {n}, e.g. step-{n}.svg".into()).into(),
-        );
-    }
     let paper = cli::parse_paper(&args.paper).map_err(Usage)?;
     let model = open_model(
         &args.mesh.mesh,
@@ -144,11 +138,21 @@ pub fn run(args: StepsArgs) -> anyhow::Result<()> {
     };
     let laid = pages(&model, &plan, &options)?;
     let style = StepStyle::default();
+    #[cfg(feature = "gpu")]
+    let tone = args.tone.then(|| Tone::open(&model, &plan)).transpose()?;
     if pdf {
-        write_output(&args.output, &pages_to_pdf(&laid, &style, &title))?;
-    } else {
         #[cfg(feature = "gpu")]
-        let tone = args.tone.then(|| Tone::open(&model, &plan)).transpose()?;
+        let tones = match &tone {
+            Some(t) => laid
+                .iter()
+                .map(|p| t.image(p).map(Some))
+                .collect::<anyhow::Result<Vec<_>>>()?,
+            None => Vec::new(),
+        };
+        #[cfg(not(feature = "gpu"))]
+        let tones = Vec::new();
+        write_output(&args.output, &pages_to_pdf(&laid, &style, &title, &tones))?;
+    } else {
         for page in &laid {
             let n = if page.label.is_empty() {
                 "0"
@@ -195,12 +199,26 @@ impl<'a> Tone<'a> {
         })
     }
 
-    /// The fill beneath `page`'s model as a `data:` URL: the parts built by its step (the
-    /// cover: all), those it adds in their colours.
+    /// [`Tone::image`] as a `data:` URL of a PNG.
     fn under(
         &self,
         page: &linework::instructions::layout::InstructionPage,
     ) -> anyhow::Result<String> {
+        let t = self.image(page)?;
+        let image = linework::gpu::Image {
+            width: t.width,
+            height: t.height,
+            rgba: t.rgba,
+        };
+        Ok(linework::output::png_data_url(&image.to_png()))
+    }
+
+    /// The fill beneath `page`'s model: the parts built by its step (the cover: all),
+    /// those it adds in their colours.
+    fn image(
+        &self,
+        page: &linework::instructions::layout::InstructionPage,
+    ) -> anyhow::Result<linework::output::steps::ToneImage> {
         let all = vec![true; self.model.mesh.objects.len()];
         let (drawn, new) = match &page.step {
             Some(id) => (
@@ -220,7 +238,11 @@ impl<'a> Tone<'a> {
         let image = self
             .gpu
             .render_objects(self.model, &page.camera, &drawn, &new, &options)?;
-        Ok(linework::output::png_data_url(&image.to_png()))
+        Ok(linework::output::steps::ToneImage {
+            width: image.width,
+            height: image.height,
+            rgba: image.rgba,
+        })
     }
 }
 
