@@ -722,3 +722,56 @@ fn colours_come_from_the_librarys_ldconfig() {
     // Yellow (14) from the built-in table.
     assert_eq!(colour(2).0, "Yellow");
 }
+
+/// The TIE interceptor and the X-wing mini draw as their OBJ conversions do, line for
+/// line, once read as the conversions were written: certification forgotten, coordinates
+/// rounded to 1e-4 (as the OBJ files print them). Every kind's length, seen and hidden,
+/// agrees to 1e-6 of it from the iso and top views. (From the front, an axis-aligned
+/// view, one 8-unit crease of the X-wing lies along an outline in front and is seen in
+/// one and not the other: the grazing the README's limitations describe.)
+#[test]
+fn packed_models_draw_as_their_obj_conversions() {
+    for (mpd, obj) in [
+        (
+            "6965-1-tieintercep_4h4mxk5.mpd",
+            "ldraw-6965-tie-interceptor.obj",
+        ),
+        (
+            "30051-1-x-wingfighter-mini.mpd",
+            "ldraw-30051-x-wing-mini.obj",
+        ),
+    ] {
+        let mut mesh = linework::load_mesh(&shared_ldraw(mpd)).unwrap();
+        mesh.certified.clear();
+        for p in &mut mesh.positions {
+            *p = (*p * 1e4).round() / 1e4 + 0.0;
+        }
+        let ldraw = Model::new(&mesh, &WeldOptions::default()).unwrap();
+        let conv = Model::open(&shared_mesh(obj), &WeldOptions::default()).unwrap();
+        let lines = LineOptions {
+            kinds: linework::KindSet::NONE
+                .with(LineKind::Silhouette)
+                .with(LineKind::Crease)
+                .with(LineKind::Boundary),
+            ..with_hidden()
+        };
+        for view in [ViewPreset::Iso, ViewPreset::Top] {
+            let camera = CameraOptions {
+                view,
+                ..Default::default()
+            };
+            let (a, b) = (
+                ldraw.draw(&camera, &lines).unwrap(),
+                conv.draw(&camera, &lines).unwrap(),
+            );
+            for ((kind, visible, la), (_, _, lb)) in lengths(&a).into_iter().zip(lengths(&b)) {
+                assert_close(
+                    la,
+                    lb,
+                    1e-6 * lb.max(1.0),
+                    &format!("{mpd} {view:?} {kind:?} visible {visible}"),
+                );
+            }
+        }
+    }
+}
