@@ -775,3 +775,25 @@ fn packed_models_draw_as_their_obj_conversions() {
         }
     }
 }
+
+/// Colour 24 is the edge colour of the colour a line is placed in: a face in 24 inside a
+/// part placed in red takes red's `EDGE` value; in a colour whose table gives no edge
+/// (the built-in light grey), LDraw's usual #333333.
+#[test]
+fn colour_24_is_the_edge_colour() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("edge.ldr");
+    std::fs::write(
+        &model,
+        "0 !COLOUR Red CODE 4 VALUE #C91A09 EDGE #800000\n1 4 0 0 0 1 0 0 0 1 0 0 0 1 tri.dat\n3 24 0 0 50 20 0 50 0 0 70\n0 FILE tri.dat\n3 24 0 0 0 20 0 0 0 0 20\n",
+    )
+    .unwrap();
+    let mesh = linework::load_mesh(&model).unwrap();
+    let colour = |t: usize| {
+        let m = mesh.triangle_materials[t] as usize;
+        (mesh.materials[m].as_str(), mesh.material_colors[m].unwrap())
+    };
+    // (In the file's order: the part's face, then the main model's own.)
+    assert_eq!(colour(0), ("Red edge", [128.0 / 255.0, 0.0, 0.0]));
+    assert_eq!(colour(1), ("Light_Grey edge", [0.2; 3]));
+}

@@ -82,6 +82,8 @@ struct Document {
     /// The colour codes the document's own `0 !COLOUR` lines define (a library's
     /// `LDConfig.ldr` does not override them).
     own_colours: std::collections::HashSet<u32>,
+    /// Per colour code, its edge colour (`EDGE #RRGGBB`), where given.
+    edges: HashMap<u32, [f32; 3]>,
     /// Keep the edge lines (type 2).
     authored: bool,
 }
@@ -146,6 +148,7 @@ impl Document {
             by_name: HashMap::new(),
             colours: standard_colours(),
             own_colours: Default::default(),
+            edges: HashMap::new(),
             authored,
         };
         doc.add_text(path, text, main_name(path))?;
@@ -177,9 +180,12 @@ impl Document {
                     }
                     Meta::Step => self.sections[current].lines.push(Line::Step),
                     Meta::Part => self.sections[current].is_part = true,
-                    Meta::Colour(code, name, rgb) => {
+                    Meta::Colour(code, name, rgb, edge) => {
                         self.colours.insert(code, (name, rgb));
                         self.own_colours.insert(code);
+                        if let Some(e) = edge {
+                            self.edges.insert(code, e);
+                        }
                     }
                     Meta::Bfc(words) => bfc.apply(&words),
                     Meta::Other => {}
@@ -246,9 +252,12 @@ impl Document {
             if fields.first() != Some(&"0") {
                 continue;
             }
-            if let Meta::Colour(code, name, rgb) = Meta::of(&fields[1..]) {
+            if let Meta::Colour(code, name, rgb, edge) = Meta::of(&fields[1..]) {
                 if !self.own_colours.contains(&code) {
                     self.colours.insert(code, (name, rgb));
+                    if let Some(e) = edge {
+                        self.edges.insert(code, e);
+                    }
                 }
             }
         }
@@ -467,7 +476,8 @@ enum Meta {
     File(String),
     Step,
     Part,
-    Colour(u32, String, [f32; 3]),
+    /// A code, its name, its value and its edge colour (where given as `#RRGGBB`).
+    Colour(u32, String, [f32; 3], Option<[f32; 3]>),
     Bfc(Vec<String>),
     Other,
 }
@@ -499,7 +509,10 @@ fn colour_line(words: &[&str]) -> Option<Meta> {
     };
     let code: u32 = at("CODE")?.parse().ok()?;
     let rgb = hex_rgb(at("VALUE")?.trim_start_matches('#'))?;
-    Some(Meta::Colour(code, name, rgb))
+    let edge = at("EDGE")
+        .filter(|e| e.starts_with('#'))
+        .and_then(|e| hex_rgb(e.trim_start_matches('#')));
+    Some(Meta::Colour(code, name, rgb, edge))
 }
 
 fn hex_rgb(hex: &str) -> Option<[f32; 3]> {
@@ -835,6 +848,16 @@ impl Expansion<'_> {
             return m;
         }
         let (name, rgb) = match self.doc.colours.get(&code) {
+            _ if code & EDGE_OF != 0 => {
+                let parent = code & !EDGE_OF;
+                let name = self
+                    .doc
+                    .colours
+                    .get(&parent)
+                    .map_or_else(|| format!("colour {parent}"), |(n, _)| n.clone());
+                let rgb = self.doc.edges.get(&parent).copied().unwrap_or(DEFAULT_EDGE);
+                (format!("{name} edge"), Some(rgb))
+            }
             Some((name, rgb)) => (name.clone(), Some(*rgb)),
             None if code >= 0x0200_0000 => (
                 format!("#{:06X}", code & 0xFF_FFFF),
@@ -850,10 +873,19 @@ impl Expansion<'_> {
     }
 }
 
-/// A line's colour placed in a part of colour `parent`.
+/// Marks a colour code as the edge colour of the code in its other bits (code 24 placed
+/// in that colour); above LDraw's codes and its direct colours (`0x2RRGGBB`).
+const EDGE_OF: u32 = 1 << 30;
+/// The edge colour of a colour whose table gives none (LDraw's usual `#333333`).
+const DEFAULT_EDGE: [f32; 3] = [0.2; 3];
+
+/// A line's colour placed in a part of colour `parent`: 16 is the parent's, 24 its edge
+/// colour.
 fn resolve_colour(code: u32, parent: u32) -> u32 {
     match code {
-        INHERIT | EDGE => parent,
+        INHERIT => parent,
+        EDGE if parent & EDGE_OF != 0 => parent,
+        EDGE => parent | EDGE_OF,
         c => c,
     }
 }
