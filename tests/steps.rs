@@ -496,3 +496,136 @@ fn the_steps_command_writes_pages() {
         "{err}"
     );
 }
+
+/// The car's pages against the model: each step's new parts are the set difference of the
+/// parts built by it and by the step before, and its heavy lines are theirs; the last
+/// step's drawing is the whole model's view from its camera (every kind's length, to
+/// 1e-6); the PDF parses back (lopdf) with a page each, A4 landscape; and rasterised, a
+/// page differs from the same page with every line drawn light only within 3 px of the
+/// new parts' lines.
+#[test]
+fn step_pages_show_the_new_parts_heavy() {
+    let model = Model::open(&car(), &WeldOptions::default()).unwrap();
+    let plan = StepPlan::of(&model.mesh).unwrap();
+    let laid = pages(&model, &plan, &PageOptions::default()).unwrap();
+    let mut before = vec![false; model.mesh.objects.len()];
+    for (page, step) in laid[1..].iter().zip(&plan.steps) {
+        let built = plan.built_by(&step.id);
+        let new: Vec<u32> = (0..built.len() as u32)
+            .filter(|&o| built[o as usize] && !before[o as usize])
+            .collect();
+        assert_eq!(new, step.objects, "step {}", page.label);
+        for l in page
+            .main
+            .drawing
+            .polylines
+            .iter()
+            .filter(|l| page.is_new(l.object.as_deref()))
+        {
+            let name = l.object.as_deref().unwrap();
+            assert!(step
+                .objects
+                .iter()
+                .any(|&o| model.mesh.objects[o as usize] == name));
+        }
+        before = built;
+    }
+    let last = laid.last().unwrap();
+    let lines = LineOptions {
+        group_by_object: true,
+        ..LineOptions::default()
+    };
+    let whole = model.draw_with(&last.camera, &lines);
+    let total = total3d(&whole, None, true);
+    for kind in LineKind::DRAW_ORDER {
+        assert_close(
+            total3d(&last.main.drawing, Some(kind), true),
+            total3d(&whole, Some(kind), true),
+            1e-6 * total,
+            &format!("{kind:?}"),
+        );
+    }
+
+    let style = linework::output::steps::StepStyle::default();
+    let pdf = linework::output::steps::pages_to_pdf(&laid, &style, "car.mpd", &[]);
+    let doc = lopdf::Document::load_mem(&pdf).unwrap();
+    let pdf_pages = doc.get_pages();
+    assert_eq!(pdf_pages.len(), 9);
+    for (_, &id) in pdf_pages.iter() {
+        let media = doc
+            .get_dictionary(id)
+            .unwrap()
+            .get(b"MediaBox")
+            .unwrap()
+            .as_array()
+            .unwrap()
+            .clone();
+        let size: Vec<f64> = media
+            .iter()
+            .map(|x| {
+                x.as_float()
+                    .map(f64::from)
+                    .or_else(|_| x.as_i64().map(|i| i as f64))
+                    .unwrap()
+            })
+            .collect();
+        assert_close(size[2], 297.0 * 72.0 / 25.4, 0.01, "width in pt");
+        assert_close(size[3], 210.0 * 72.0 / 25.4, 0.01, "height in pt");
+        assert!(!doc.get_page_content(id).is_empty());
+    }
+
+    let page = &laid[5];
+    let raster = |style: &linework::output::steps::StepStyle| {
+        let svg = linework::output::steps::page_to_svg(page, style, "car", None);
+        let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).unwrap();
+        let size = tree.size().to_int_size();
+        let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).unwrap();
+        pixmap.fill(resvg::tiny_skia::Color::WHITE);
+        resvg::render(&tree, Default::default(), &mut pixmap.as_mut());
+        pixmap
+    };
+    let light = linework::output::steps::StepStyle {
+        new_width: style.built_width,
+        ..style
+    };
+    let (heavy_px, light_px) = (raster(&style), raster(&light));
+    // The new parts' segments, on the page.
+    let [ox, oy] = page.main.origin.map(|o| o as f32);
+    let segments: Vec<([f32; 2], [f32; 2])> = page
+        .main
+        .drawing
+        .polylines
+        .iter()
+        .filter(|l| page.is_new(l.object.as_deref()))
+        .flat_map(|l| {
+            let pts: Vec<[f32; 2]> = l.points.iter().map(|p| [p[0] + ox, p[1] + oy]).collect();
+            let close = l.closed.then(|| (*pts.last().unwrap(), pts[0]));
+            pts.windows(2)
+                .map(|w| (w[0], w[1]))
+                .chain(close)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let near = |x: f32, y: f32| {
+        segments.iter().any(|&(a, b)| {
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let t = (((x - a[0]) * dx + (y - a[1]) * dy) / (dx * dx + dy * dy).max(1e-12))
+                .clamp(0.0, 1.0);
+            let (px, py) = (a[0] + t * dx - x, a[1] + t * dy - y);
+            px * px + py * py <= 9.0
+        })
+    };
+    let w = heavy_px.width();
+    let (mut differ, mut far) = (0, 0);
+    for (i, (p, q)) in heavy_px.pixels().iter().zip(light_px.pixels()).enumerate() {
+        if (p.red() as i32 - q.red() as i32).abs() > 24 {
+            differ += 1;
+            let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
+            far += !near(x, y) as usize;
+        }
+    }
+    assert!(
+        differ > 1000 && far * 100 <= differ,
+        "{differ} pixels differ, {far} far from the new parts"
+    );
+}
