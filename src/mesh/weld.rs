@@ -109,9 +109,14 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     for &i in mesh.triangles.iter().flatten() {
         used[i as usize] = true;
     }
-    // The authored lines' ends weld onto the corners they lie on.
+    // The authored lines' ends weld onto the corners they lie on (an end outside the
+    // triangles' bounds lies on none, and stays out of the spatial hash).
+    let (reach_lo, reach_hi) = (lo - DVec3::splat(tolerance), hi + DVec3::splat(tolerance));
     for &i in mesh.authored_lines.iter().flatten() {
-        used[i as usize] = true;
+        let p = mesh.positions[i as usize];
+        if p.cmpge(reach_lo).all() && p.cmple(reach_hi).all() {
+            used[i as usize] = true;
+        }
     }
     let local: Vec<DVec3> = mesh.positions.par_iter().map(|&p| p - center).collect();
 
@@ -141,7 +146,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Result<WeldedMesh> {
     }
     // An authored line's end is the welded vertex of a corner it welded to, if any.
     for &i in mesh.authored_lines.iter().flatten() {
-        if remap[i as usize] == u32::MAX {
+        if remap[i as usize] == u32::MAX && used[i as usize] {
             remap[i as usize] = root_id[find(&mut parent, i) as usize];
         }
     }
