@@ -288,21 +288,29 @@ fn write_tone(pdf: &mut Pdf, t: &ToneImage, image: Ref, mask: Ref) {
     let alpha: Vec<u8> = t.rgba.chunks(4).map(|p| p[3]).collect();
     let deflate = |data: &[u8]| miniz_oxide::deflate::compress_to_vec_zlib(data, 6);
     let (rgb, alpha) = (deflate(&rgb), deflate(&alpha));
-    let mut x = pdf.image_xobject(image, &rgb);
+    let mut x = deflated_image(pdf, image, t, &rgb);
+    x.color_space().device_rgb();
+    x.s_mask(mask);
+    x.finish();
+    deflated_image(pdf, mask, t, &alpha)
+        .color_space()
+        .device_gray();
+}
+
+/// An 8-bit image XObject `id` of `t`'s size over the deflated `data`; its colour space
+/// is the caller's to set.
+fn deflated_image<'a>(
+    pdf: &'a mut Pdf,
+    id: Ref,
+    t: &ToneImage,
+    data: &'a [u8],
+) -> pdf_writer::writers::ImageXObject<'a> {
+    let mut x = pdf.image_xobject(id, data);
     x.filter(Filter::FlateDecode);
     x.width(t.width as i32);
     x.height(t.height as i32);
-    x.color_space().device_rgb();
     x.bits_per_component(8);
-    x.s_mask(mask);
-    x.finish();
-    let mut m = pdf.image_xobject(mask, &alpha);
-    m.filter(Filter::FlateDecode);
-    m.width(t.width as i32);
-    m.height(t.height as i32);
-    m.color_space().device_gray();
-    m.bits_per_component(8);
-    m.finish();
+    x
 }
 
 /// The content stream of one page (`tone`: its image `Im1` beneath the model).
