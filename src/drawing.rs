@@ -27,30 +27,36 @@ pub enum LineKind {
     /// An edge the model's authors drew by hand (LDraw's type 2 lines) that is no line of
     /// another kind drawn. Off by default.
     Authored,
+    /// A suggestive contour (DeCarlo et al. 2003): where the surface, seen from the eye,
+    /// is about to fold away (the radial curvature is zero and growing toward the eye),
+    /// the contours of nearby views; the shape cues of organic surfaces. Off by default.
+    Suggestive,
 }
 
 impl LineKind {
     /// Whether a drawing writes this kind's layer even when it has no line of it (every
-    /// kind but [`LineKind::Authored`], so that drawings of models without authored lines
-    /// stay as they were).
+    /// kind but [`LineKind::Authored`] and [`LineKind::Suggestive`], so that drawings
+    /// without such lines stay as they were).
     pub fn always_layered(self) -> bool {
-        self != LineKind::Authored
+        !matches!(self, LineKind::Authored | LineKind::Suggestive)
     }
 
     /// All kinds, in priority order (an edge that is several is reported as the first).
-    pub const ALL: [LineKind; 6] = [
+    pub const ALL: [LineKind; 7] = [
         LineKind::Silhouette,
         LineKind::Boundary,
         LineKind::Crease,
         LineKind::Border,
         LineKind::Intersection,
         LineKind::Authored,
+        LineKind::Suggestive,
     ];
 
     /// The order layers are drawn in: thin lines first, the outline on top. (The
-    /// `authored` layer is written only where a drawing has such lines.)
-    pub const DRAW_ORDER: [LineKind; 6] = [
+    /// `authored` and `suggestive` layers are written only where a drawing has such lines.)
+    pub const DRAW_ORDER: [LineKind; 7] = [
         LineKind::Authored,
+        LineKind::Suggestive,
         LineKind::Border,
         LineKind::Crease,
         LineKind::Intersection,
@@ -67,6 +73,7 @@ impl LineKind {
             LineKind::Border => "border",
             LineKind::Intersection => "intersection",
             LineKind::Authored => "authored",
+            LineKind::Suggestive => "suggestive",
         }
     }
 
@@ -76,13 +83,14 @@ impl LineKind {
     }
 }
 
-/// A set of line kinds. Default: all but [`LineKind::Border`] and [`LineKind::Authored`].
+/// A set of line kinds. Default: all but [`LineKind::Border`], [`LineKind::Authored`] and
+/// [`LineKind::Suggestive`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct KindSet(u8);
 
 impl KindSet {
     /// Every kind.
-    pub const ALL: KindSet = KindSet(0b111111);
+    pub const ALL: KindSet = KindSet(0b1111111);
     /// No kind.
     pub const NONE: KindSet = KindSet(0);
 
@@ -93,7 +101,7 @@ impl KindSet {
         for name in names.into_iter().map(str::trim).filter(|n| !n.is_empty()) {
             let k = LineKind::from_name(name).ok_or_else(|| {
                 format!(
-                    "unknown kind `{name}` (silhouette, crease, boundary, intersection, border, authored)"
+                    "unknown kind `{name}` (silhouette, crease, boundary, intersection, border, authored, suggestive)"
                 )
             })?;
             set = set.with(k);
@@ -125,6 +133,7 @@ impl Default for KindSet {
         KindSet::ALL
             .toggled(LineKind::Border)
             .toggled(LineKind::Authored)
+            .toggled(LineKind::Suggestive)
     }
 }
 
@@ -259,6 +268,31 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
+/// A view drawn at a feature size ([`LineOptions::feature_size`](crate::LineOptions)):
+/// the smoothed surface it was drawn from, and how far that lies from the mesh.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct FeatureStats {
+    /// The feature size asked for, in model units (pixels converted at the view's scale).
+    pub size: f32,
+    /// The scale σ of the smoothed surface drawn, in model units: the feature size, or
+    /// for one given in pixels the nearest of the steps `2^(k/2)` (so nearby views share
+    /// one surface).
+    pub sigma: f32,
+    /// The largest distance, in pixels, between a vertex's projection on the mesh and on
+    /// the smoothed surface: how far the drawing moved.
+    pub moved_max_px: f32,
+    /// The 95th percentile of the same distances.
+    pub moved_p95_px: f32,
+    /// Edges kept sharp (creases on long runs, boundaries: see [`crate::mesh::smooth`]).
+    pub cut_edges: usize,
+    /// Closed visible loops smaller than the feature size that stood alone, left out
+    /// ([`crate::lines::specks`]).
+    pub specks_dropped: usize,
+    /// Building the smoothed surface (its filter, edge table and BVH), in ms: 0 when an
+    /// earlier view built it.
+    pub build_ms: f64,
+}
+
 /// What building a view's occlusion buffer cost
 /// ([`OcclusionBuffer`](crate::lines::occlusion::OcclusionBuffer)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -323,6 +357,10 @@ pub struct Stats {
     /// What the view's occlusion buffer cost: faces rasterised, cells written (zeros
     /// without a buffer).
     pub occlusion_buffer: BufferWork,
+    /// With a feature size: the smoothed surface the view was drawn from (not written
+    /// to JSON without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feature_size: Option<FeatureStats>,
     /// Per-stage times.
     pub timings_ms: Timings,
 }

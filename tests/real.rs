@@ -150,14 +150,27 @@ fn agreement(
         .iter()
         .map(|t| t.map(|i| mesh.positions[i as usize]))
         .collect();
+    let near_edges = linework::lines::ids::SMOOTH_NEAR_EDGES as f64;
+    agreement_with(&model, &d, &tris, smooth, near_edges, max_samples)
+}
 
+/// [`agreement`] for drawing `d` of `model` against the triangles `tris` (the file's
+/// coordinates), the rays of smooth contour samples ignoring `near_edges` edge lengths.
+pub(crate) fn agreement_with(
+    model: &Model,
+    d: &linework::Drawing,
+    tris: &[[DVec3; 3]],
+    smooth: bool,
+    near_edges: f64,
+    max_samples: usize,
+) -> (usize, usize, usize) {
     let to_eye = (DVec3::from(d.camera.eye) - DVec3::from(d.camera.target)).normalize();
     // The same "on the surface" distance as the library, see RAY_OFFSET_REL.
     let tmin = linework::mesh::bvh::RAY_OFFSET_REL as f64 * model.mesh.diagonal;
     let scale = model.mesh.diagonal;
     let mut samples = Vec::new();
     for visible in [true, false] {
-        for (a, b) in segments(&d, visible) {
+        for (a, b) in segments(d, visible) {
             // Away from the piece ends, where visibility is decided by the neighbours.
             samples.push((a.lerp(b, 0.5), visible));
         }
@@ -170,14 +183,14 @@ fn agreement(
         .map(|&(p, visible)| {
             // A sample on an edge of its triangle is on a mesh silhouette edge (one
             // sharper than the crease angle, drawn as in mesh mode).
-            let home = smooth.then(|| home_triangle(&tris, p)).filter(|t| {
+            let home = smooth.then(|| home_triangle(tris, p)).filter(|t| {
                 (0..3).all(|k| distance_to_segment(p, t[k], t[(k + 1) % 3]) > 1e-6 * scale)
             });
             let near = home.map_or(tmin, |t| {
                 let longest = (0..3)
                     .map(|k| t[k].distance(t[(k + 1) % 3]))
                     .fold(0.0, f64::max);
-                linework::lines::ids::SMOOTH_NEAR_EDGES as f64 * longest
+                near_edges * longest
             });
             let touches_home = |t: &[DVec3; 3]| {
                 home.is_some_and(|h| t.iter().any(|c| h.iter().any(|d| c.distance(*d) < 1e-12)))

@@ -8,6 +8,7 @@ mod architecture;
 mod arrays;
 mod cli;
 mod degenerate;
+mod feature_size;
 mod formats;
 mod fuzz;
 mod inspect;

@@ -245,6 +245,7 @@ class Model:
         stroke_width: Optional[Dict[str, float]] = None,
         line_color: Optional[Union[str, Dict[str, str]]] = None,
         hidden_levels: int = 0,
+        feature_size: Union[float, str, None] = None,
     ) -> Drawing:
         """Draws one view; every option is the CLI's ``draw`` flag of the same name.
 
@@ -258,7 +259,9 @@ class Model:
         (or ``hidden``) to a width; ``line_color`` is one ``#RRGGBB`` for every kind or a
         map from kind to colour. ``hidden_levels`` N (1 … 9) keeps the hidden lines behind
         1 … N front-facing surfaces, each polyline with its level as ``qi``, in layers
-        ``hidden-1`` … ``hidden-N``.
+        ``hidden-1`` … ``hidden-N``. ``feature_size`` (model units, or ``"3px"``) draws
+        the mesh smoothed at that scale, so scan noise below it draws no specks; the
+        drawing's ``stats["feature_size"]`` says how far that moved it.
         """
         widths = list(stroke_width.items()) if stroke_width else None
         colors: Optional[List[Tuple[Optional[str], str]]]
@@ -273,6 +276,7 @@ class Model:
             _pair(size), margin, orbit, fit, zoom, _pair(pan), units, scale, paper,
             crease_angle, hidden, list(kinds) if kinds is not None else None,
             border_by, contours, min_length, group_by, widths, colors, hidden_levels,
+            None if feature_size is None else str(feature_size),
         )
         return Drawing(native)
 

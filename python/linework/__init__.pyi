@@ -96,6 +96,7 @@ class Model:
         stroke_width: Optional[Dict[str, float]] = None,
         line_color: Optional[Union[str, Dict[str, str]]] = None,
         hidden_levels: int = 0,
+        feature_size: Union[float, str, None] = None,
     ) -> Drawing: ...
     def render(
         self,

@@ -220,6 +220,8 @@ fn draw_args(
             "boundary" => svg.boundary_width = w,
             "intersection" => svg.intersection_width = w,
             "border" => svg.border_width = w,
+            "authored" => svg.authored_width = w,
+            "suggestive" => svg.suggestive_width = w,
             "hidden" => svg.hidden_width = w,
             k => return Err(error(format!("unknown kind `{k}` in stroke_width"))),
         }
@@ -354,7 +356,7 @@ impl Model {
         size=None, margin=None, orbit=0.0, fit="bounds", zoom=1.0, pan=(0.0, 0.0), units=None,
         scale=None, paper=None, crease_angle=40.0, hidden="hide", kinds=None, border_by="object",
         contours="mesh", min_length=0.0, group_by="none", stroke_width=None, line_color=None,
-        hidden_levels=0))]
+        hidden_levels=0, feature_size=None))]
     #[allow(clippy::too_many_arguments)]
     fn draw(
         &self,
@@ -384,6 +386,7 @@ impl Model {
         stroke_width: Option<Vec<(String, f32)>>,
         line_color: Option<Vec<(Option<String>, String)>>,
         hidden_levels: u32,
+        feature_size: Option<String>,
     ) -> PyResult<Drawing> {
         let args = draw_args(
             view,
@@ -415,6 +418,12 @@ impl Model {
         let camera = args.camera.clone();
         let lines = LineOptions {
             hidden_levels: checked_levels(hidden_levels)?,
+            feature_size: match feature_size {
+                Some(f) => f
+                    .parse()
+                    .map_err(|e: String| error(format!("feature_size: {e}")))?,
+                None => Default::default(),
+            },
             ..args.lines
         };
         let drawing = py

@@ -144,6 +144,10 @@ pub struct Report {
     /// The lines the model's authors drew (LDraw type 2) against the creases; `None`
     /// where it has none.
     pub authored: Option<super::authored::AuthoredCoverage>,
+    /// The mesh's noise and the feature size suggested for it, in the report's view
+    /// ([`Report::with_noise`]); `None` where not measured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<super::noise::Noise>,
 }
 
 /// Counts of the view-independent lines.
@@ -279,6 +283,22 @@ impl Report {
             suggestion_reason: reason,
             lines: LineCounts::new(model),
             authored: super::authored::AuthoredCoverage::new(model, crease_angle_deg),
+            noise: None,
+        }
+    }
+
+    /// The report with `model`'s noise measured for the view from `cam`, and the view
+    /// drawn at feature size `size` where one is given ([`super::noise::Noise`]).
+    pub fn with_noise(
+        self,
+        model: &Model,
+        cam: &crate::camera::Camera,
+        size: crate::model::FeatureSize,
+    ) -> Report {
+        let noise = super::noise::Noise::new(model, cam, self.crease_angle_deg, size);
+        Report {
+            noise: Some(noise),
+            ..self
         }
     }
 

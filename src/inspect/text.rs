@@ -176,6 +176,9 @@ impl Report {
             "  intersections  {} segments where {} triangles pass through others",
             l.intersection_segments, l.intersecting_triangles
         );
+        if let Some(n) = &self.noise {
+            super::noise::write_text(n, s);
+        }
         if let Some(a) = &self.authored {
             let pct = |n: usize| 100.0 * n as f64 / a.along_edges.max(1) as f64;
             let _ = writeln!(

@@ -37,6 +37,12 @@ pub enum Own {
 /// it within about an edge length on a smooth surface (two on the noisy ones).
 pub const SMOOTH_NEAR_EDGES: f32 = 4.0;
 
+/// [`SMOOTH_NEAR_EDGES`] for a surface smoothed at a feature size of at least half its
+/// median edge ([`crate::mesh::smooth`]): there the interpolated normals agree with the faces' up
+/// to the chord error, so the curve leaves the surface it was interpolated from within
+/// an edge.
+pub const SMOOTHED_NEAR_EDGES: f32 = 1.0;
+
 /// Where a line of a view comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LineSource {
@@ -61,6 +67,9 @@ pub struct Lines<'a> {
     line_base: [u32; 2],
     /// First intersection and first smooth point id.
     point_base: [u32; 2],
+    /// How many edge lengths of surface around a smooth contour segment its rays
+    /// ignore.
+    near_edges: f32,
 }
 
 impl<'a> Lines<'a> {
@@ -84,6 +93,16 @@ impl<'a> Lines<'a> {
             smooth,
             line_base: [ne, ne + ni],
             point_base: [nv, nv + nip],
+            near_edges: SMOOTH_NEAR_EDGES,
+        }
+    }
+
+    /// The same lines, the rays of smooth contour segments ignoring the surface within
+    /// `edges` edge lengths instead of [`SMOOTH_NEAR_EDGES`].
+    pub fn with_near_edges(self, edges: f32) -> Lines<'a> {
+        Lines {
+            near_edges: edges,
+            ..self
         }
     }
 
@@ -252,8 +271,8 @@ impl<'a> Lines<'a> {
     /// What the rays from line `id` ignore: the faces the line lies on — an edge's
     /// faces, an intersection segment's two triangles — and for a smooth contour segment
     /// every face touching the face it crosses and the surface within
-    /// [`SMOOTH_NEAR_EDGES`] edge lengths (the surface the curve was interpolated across
-    /// must not hide it).
+    /// [`SMOOTH_NEAR_EDGES`] edge lengths, or as [`Lines::with_near_edges`] says (the
+    /// surface the curve was interpolated across must not hide it).
     pub fn own(&self, id: u32) -> Own {
         let topo = &self.scene.topology;
         match self.source(id) {
@@ -272,7 +291,7 @@ impl<'a> Lines<'a> {
                 let longest = a.distance(b).max(b.distance(c)).max(c.distance(a));
                 Own::Ring {
                     vertices,
-                    near: SMOOTH_NEAR_EDGES * longest,
+                    near: self.near_edges * longest,
                 }
             }
         }

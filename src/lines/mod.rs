@@ -11,7 +11,8 @@
 //! 3. [`visibility`]: every candidate line split where its visibility can change, then
 //!    decided by BVH rays — or sooner by the [`occlusion`] buffer and the shortcuts that
 //!    carry answers and counts from piece to piece;
-//! 4. [`chain`]: pieces of one kind and visibility joined into long polylines.
+//! 4. [`chain`]: pieces of one kind and visibility joined into long polylines; at a
+//!    feature size, [`specks`] then leaves out the tiny loops that stand alone.
 //!
 //! The candidates of a view (mesh edges, intersection segments, smooth contour segments)
 //! share one id space ([`ids`]); what a view asks of the mesh about them (rays, where an
@@ -24,5 +25,7 @@ pub mod contour;
 pub mod ids;
 pub mod occlusion;
 pub mod scene;
+pub mod specks;
 pub mod subset;
+pub mod suggestive;
 pub mod visibility;

@@ -147,27 +147,40 @@ impl Topology {
             nonmanifold_faces,
         };
         topo.orient(&mesh.positions, &same_winding, &mesh.certified);
-        topo.normals = topo
+        topo.measure(&mesh.positions);
+        topo
+    }
+
+    /// The same connectivity and winding over moved vertices (a smoothed copy of the
+    /// mesh): face normals and dihedral angles measured again.
+    pub fn moved(&self, positions: &[Vec3]) -> Topology {
+        let mut topo = self.clone();
+        topo.measure(positions);
+        topo
+    }
+
+    /// Face normals and dihedral angles of the (oriented) triangles over `positions`.
+    fn measure(&mut self, positions: &[Vec3]) {
+        self.normals = self
             .triangles
             .par_iter()
             .map(|t| {
-                let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+                let [a, b, c] = t.map(|i| positions[i as usize]);
                 (b - a).cross(c - a).normalize_or_zero()
             })
             .collect();
-        topo.dihedral_deg = topo
+        let normals = &self.normals;
+        self.dihedral_deg = self
             .edges
             .par_iter()
             .map(|e| match e.topology {
                 EdgeTopology::Manifold => {
-                    let d =
-                        topo.normals[e.faces[0] as usize].dot(topo.normals[e.faces[1] as usize]);
+                    let d = normals[e.faces[0] as usize].dot(normals[e.faces[1] as usize]);
                     d.clamp(-1.0, 1.0).acos().to_degrees()
                 }
                 _ => f32::NAN,
             })
             .collect();
-        topo
     }
 
     /// The ids of the edges between the vertex pairs `pairs` (each smaller first, sorted),

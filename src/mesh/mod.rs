@@ -20,7 +20,9 @@
 
 pub mod adjacency;
 pub mod bvh;
+pub mod curvature;
 pub mod intersect;
 pub mod load;
 pub mod shapes;
+pub mod smooth;
 pub mod weld;

@@ -4,8 +4,8 @@
 use crate::camera::Unit;
 use crate::drawing::{HiddenLines, LineKind};
 
-/// SVG styling. Defaults: silhouette 2.0, boundary 1.5, intersection 1.25, crease 1.0,
-/// border 0.75, hidden 0.75 px.
+/// SVG styling. Defaults: silhouette 2.0, boundary 1.5, intersection 1.25, crease,
+/// authored and suggestive 1.0, border 0.75, hidden 0.75 px.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SvgOptions {
     /// Stroke width of silhouette lines. Default: 2.0.
@@ -20,11 +20,13 @@ pub struct SvgOptions {
     pub intersection_width: f32,
     /// Stroke width of authored lines (LDraw's type 2). Default: 1.0.
     pub authored_width: f32,
+    /// Stroke width of suggestive contours. Default: 1.0.
+    pub suggestive_width: f32,
     /// Stroke width of hidden lines. Default: 0.75.
     pub hidden_width: f32,
     /// Stroke colour per kind (indexed by `LineKind as usize`), 0–1 per channel.
     /// Default: black.
-    pub colors: [[f32; 3]; 6],
+    pub colors: [[f32; 3]; 7],
     /// Stroke colour of dashed hidden lines (shown ones are grey). Default: black.
     pub hidden_color: [f32; 3],
     /// Hidden-line style (only matters when the drawing holds hidden lines).
@@ -42,8 +44,9 @@ impl Default for SvgOptions {
             border_width: 0.75,
             intersection_width: 1.25,
             authored_width: 1.0,
+            suggestive_width: 1.0,
             hidden_width: 0.75,
-            colors: [[0.0; 3]; 6],
+            colors: [[0.0; 3]; 7],
             hidden_color: [0.0; 3],
             hidden: HiddenLines::Dashed,
             title: String::new(),
@@ -67,6 +70,7 @@ impl SvgOptions {
             intersection_width: 0.5 * mm,
             crease_width: 0.35 * mm,
             authored_width: 0.35 * mm,
+            suggestive_width: 0.35 * mm,
             border_width: 0.25 * mm,
             hidden_width: 0.25 * mm,
             ..SvgOptions::default()
@@ -82,6 +86,7 @@ impl SvgOptions {
             LineKind::Border => self.border_width,
             LineKind::Intersection => self.intersection_width,
             LineKind::Authored => self.authored_width,
+            LineKind::Suggestive => self.suggestive_width,
         }
     }
 
@@ -92,7 +97,7 @@ impl SvgOptions {
 
     /// Every kind's colour, and the hidden lines', set to `c`.
     pub fn set_all_colors(&mut self, c: [f32; 3]) {
-        self.colors = [c; 6];
+        self.colors = [c; 7];
         self.hidden_color = c;
     }
 }

@@ -197,6 +197,8 @@ impl Flags<'_> {
             ("crease", w.crease_width, dw.crease_width),
             ("intersection", w.intersection_width, dw.intersection_width),
             ("border", w.border_width, dw.border_width),
+            ("authored", w.authored_width, dw.authored_width),
+            ("suggestive", w.suggestive_width, dw.suggestive_width),
             ("hidden", w.hidden_width, dw.hidden_width),
         ] {
             if a != b {

@@ -301,6 +301,7 @@ fn side_panel(
         (&mut svg.crease_width, "crease"),
         (&mut svg.intersection_width, "intersection"),
         (&mut svg.border_width, "border"),
+        (&mut svg.suggestive_width, "suggestive"),
         (&mut svg.hidden_width, "hidden"),
     ] {
         ui.add(egui::Slider::new(w, 0.1..=6.0).text(format!("{name} px")));

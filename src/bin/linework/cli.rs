@@ -15,7 +15,7 @@ use linework::lines::classify::BorderBy;
 use linework::lines::contour::Contours;
 use linework::mesh::load::LoadOptions;
 use linework::mesh::weld::WeldOptions;
-use linework::model::LineOptions;
+use linework::model::{FeatureSize, LineOptions};
 use linework::output::page::{Page, Paper};
 use linework::output::SvgOptions;
 
@@ -391,7 +391,9 @@ pub struct LineArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=linework::drawing::MAX_HIDDEN_LEVELS as i64), help_heading = "Lines")]
     pub hidden_levels: Option<u32>,
     /// Kinds of lines to draw, comma separated: silhouette, crease, boundary,
-    /// intersection (where parts pass through each other), border (between parts).
+    /// intersection (where parts pass through each other), border (between parts),
+    /// authored (LDraw's edge lines), suggestive (suggestive contours: where the surface
+    /// is about to turn away; best with --feature-size on scans).
     #[arg(long, default_value = "silhouette,crease,boundary,intersection", value_parser = parse_kinds, help_heading = "Lines")]
     pub kinds: KindSet,
     /// What border lines separate: objects (OBJ `o`/`g`, LDraw parts, glTF primitives) or
@@ -406,6 +408,11 @@ pub struct LineArgs {
     /// name in each SVG layer, and names it on each JSON polyline.
     #[arg(long, value_enum, default_value = "none", help_heading = "Lines")]
     pub group_by: GroupByArg,
+    /// Draw the mesh smoothed at this scale, in model units (0.5) or pixels (3px): scan
+    /// noise below it draws no specks or dashes, creases and boundaries stay sharp, and
+    /// visibility stays exact (on the smoothed surface). 0: the mesh as it is.
+    #[arg(long, value_name = "F", default_value = "0", value_parser = parse_feature_size, help_heading = "Lines")]
+    pub feature_size: FeatureSize,
     /// Leave out polylines shorter than PX in the image (specks from scan noise).
     #[arg(long, value_name = "PX", default_value_t = 0.0, value_parser = parse_length, help_heading = "Lines")]
     pub min_length: f32,
@@ -438,6 +445,7 @@ impl LineArgs {
             },
             group_by_object: self.group_by == GroupByArg::Object,
             hidden_levels: self.hidden_levels.unwrap_or(0),
+            feature_size: self.feature_size,
             ..LineOptions::default()
         }
     }
@@ -471,6 +479,8 @@ impl LineArgs {
                 "boundary" => o.boundary_width = *w,
                 "intersection" => o.intersection_width = *w,
                 "border" => o.border_width = *w,
+                "authored" => o.authored_width = *w,
+                "suggestive" => o.suggestive_width = *w,
                 _ => o.hidden_width = *w,
             }
         }
@@ -658,6 +668,10 @@ fn parse_angle(s: &str) -> Result<f32, String> {
     }
 }
 
+pub fn parse_feature_size(s: &str) -> Result<FeatureSize, String> {
+    s.parse()
+}
+
 fn parse_length(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(l) if l >= 0.0 && l.is_finite() => Ok(l),
@@ -670,12 +684,14 @@ pub fn parse_kinds(s: &str) -> Result<KindSet, String> {
 }
 
 /// The kinds `--stroke-width` and `--line-color` name: the line kinds, and `hidden`.
-const STYLED: [&str; 6] = [
+const STYLED: [&str; 8] = [
     "silhouette",
     "crease",
     "boundary",
     "intersection",
     "border",
+    "authored",
+    "suggestive",
     "hidden",
 ];
 

@@ -41,6 +41,10 @@ pub struct InspectArgs {
     png: Option<PathBuf>,
     #[command(flatten)]
     camera: CameraArgs,
+    /// Also report the view drawn at this feature size (model units, or pixels: 3px):
+    /// σ, and how far it moves the drawing.
+    #[arg(long, value_name = "F", default_value = "0", value_parser = crate::cli::parse_feature_size)]
+    feature_size: linework::model::FeatureSize,
     /// Print per-stage times on stderr.
     #[arg(long)]
     timings: bool,
@@ -70,12 +74,9 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     let t = Instant::now();
     let pictures = args.svg.is_some() || args.png.is_some();
     let (model, report) = Report::analyze(path, &mesh, &weld, crease)?;
-    let picture = if pictures {
-        let camera = model.camera(&camera_options)?;
-        Some(linework::inspect::picture_svg(&model, &camera, &report))
-    } else {
-        None
-    };
+    let camera = model.camera(&camera_options)?;
+    let report = report.with_noise(&model, &camera, args.feature_size);
+    let picture = pictures.then(|| linework::inspect::picture_svg(&model, &camera, &report));
     let analyze_ms = elapsed_ms(t);
     let t = Instant::now();
     let text = if args.json {

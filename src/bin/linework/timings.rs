@@ -45,11 +45,21 @@ pub fn print_view_timings(
             s.proven_hidden,
             s.entered_hidden
         );
-        if let Some(line) = buffer_work(s) {
+        for line in [buffer_work(s), feature_line(s)].into_iter().flatten() {
             eprintln!("  {:<14}{line}", "");
         }
     }
     eprintln!("  {:<14}{:>8.1} ms", "total", elapsed_ms(started));
+}
+
+/// The smoothed surface a view was drawn from, in words; `None` without a feature size.
+fn feature_line(s: &Stats) -> Option<String> {
+    s.feature_size.map(|f| {
+        format!(
+            "feature size {:.4}: drawn from the mesh smoothed at σ = {:.4} ({} edges kept sharp), built in {:.1} ms; it moved the drawing by {:.2} px at most, {:.2} px at the 95th percentile; {} isolated specks left out",
+            f.size, f.sigma, f.cut_edges, f.build_ms, f.moved_max_px, f.moved_p95_px, f.specks_dropped
+        )
+    })
 }
 
 /// What the view's occlusion buffer cost, in words; `None` without a buffer.
@@ -81,7 +91,7 @@ fn print_timings(s: &Stats, polylines: usize, started: Instant) {
         "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
         s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.shared_rays, s.proven_hidden, s.entered_hidden, polylines
     );
-    if let Some(line) = buffer_work(s) {
+    for line in [buffer_work(s), feature_line(s)].into_iter().flatten() {
         eprintln!("  {line}");
     }
     if s.level_walks > 0 {

@@ -10,18 +10,28 @@ use obvhs::triangle::Triangle;
 
 use crate::camera::{Camera, CameraOptions};
 use crate::drawing::{
-    image_length, CameraInfo, Drawing, HiddenLines, KindSet, LineKind, Stats, Timings,
+    image_length, CameraInfo, Drawing, FeatureStats, HiddenLines, KindSet, LineKind, Stats, Timings,
 };
 use crate::error::Result;
 use crate::lines::classify::{classify, BorderBy, Candidate};
-use crate::lines::contour::{smooth_contours, Contours, Wedges};
+use crate::lines::contour::{smooth_contours, Contours, SmoothContours, Wedges};
 use crate::lines::scene::{MeshCaches, Scene};
+use crate::lines::specks::drop_isolated_specks;
+use crate::lines::suggestive::{rtsc_feature_size, suggestive_contours, SuggestiveOptions};
 use crate::lines::visibility::{occlusion_buffer, resolve, Occlusion, VisibilityOptions};
 use crate::mesh::adjacency::{Topology, VertexFaces};
 use crate::mesh::bvh::MeshBvh;
+use crate::mesh::curvature::Curvatures;
 use crate::mesh::load::{load_mesh_with, LoadOptions, Mesh, MeshArrays};
+use crate::mesh::smooth::smooth;
 use crate::mesh::weld::{weld, WeldOptions, WeldedMesh};
 use crate::util::ms;
+
+mod levels;
+pub use levels::{FeatureSize, KEPT_LEVELS};
+
+/// A model smoothed at a scale: what views at a feature size draw from.
+pub type FeatureLevel = levels::FeatureLevel<Model>;
 
 // Where these lived before the view's id space and scene moved to `lines`.
 #[doc(hidden)]
@@ -75,6 +85,13 @@ pub struct LineOptions {
     ///
     /// [`MAX_HIDDEN_LEVELS`]: crate::drawing::MAX_HIDDEN_LEVELS
     pub hidden_levels: u32,
+    /// The smallest feature drawn: every kind is drawn, with exact visibility, from the
+    /// mesh smoothed at this scale (a non-shrinking Gaussian with creases and boundaries
+    /// kept sharp: see [`crate::mesh::smooth`]), so scan noise below it draws no lines.
+    /// [`Stats::feature_size`](crate::Stats) says how far the drawing moved. Views of
+    /// some objects ([`Model::draw_objects`]) draw the mesh as it is. Default:
+    /// [`FeatureSize::Off`].
+    pub feature_size: FeatureSize,
 }
 
 impl Default for LineOptions {
@@ -91,6 +108,7 @@ impl Default for LineOptions {
             shared_rays: true,
             check_shortcuts: false,
             hidden_levels: 0,
+            feature_size: FeatureSize::Off,
         }
     }
 }
@@ -121,8 +139,20 @@ pub struct Model {
     /// The edges whose faces belong to more than one object, for views of some objects
     /// ([`Model::draw_objects`]); found the first time one asks.
     shared_edges: std::sync::OnceLock<Vec<u32>>,
+    /// The curvatures at the vertices, for suggestive contours: found the first time a
+    /// view asks.
+    curvatures: std::sync::OnceLock<Curvatures>,
+    /// The feature size the suggestive contours' thresholds scale with (rtsc's), set
+    /// with the curvatures.
+    suggestive_scale: std::sync::OnceLock<f32>,
     /// Per-corner normals for the last crease angle smooth contours were drawn with.
     wedges: Mutex<Option<Arc<Wedges>>>,
+    /// Smoothed copies of the model, for views at a feature size.
+    levels: levels::Levels<Model>,
+    /// How many edge lengths of surface a smooth contour's rays ignore
+    /// ([`SMOOTH_NEAR_EDGES`], or [`crate::lines::ids::SMOOTHED_NEAR_EDGES`] for a
+    /// smoothed copy).
+    near_edges: f32,
     /// Unique in the process: what caches of this model's data (the GPU's fill
     /// buffers) are keyed by.
     id: u64,
@@ -225,6 +255,20 @@ impl Model {
     /// Edge table and BVH of a welded mesh; `input` is the (vertex, zero-area triangle)
     /// counts of the mesh it was welded from, for the stats.
     fn from_welded(welded: WeldedMesh, input: (usize, usize)) -> Result<Model> {
+        Ok(Model::prepare(welded, input, Topology::new))
+    }
+
+    /// A model of `welded` whose edge table is `topology` (built for the same
+    /// triangles): a smoothed copy of a model.
+    fn from_topology(welded: WeldedMesh, topology: Topology) -> Model {
+        Model::prepare(welded, (0, 0), move |_| topology)
+    }
+
+    fn prepare(
+        welded: WeldedMesh,
+        input: (usize, usize),
+        edge_table: impl FnOnce(&WeldedMesh) -> Topology + Send,
+    ) -> Model {
         let mut timings = Timings::default();
 
         // The BVH only needs the welded triangles (winding does not matter to it), so it
@@ -236,7 +280,7 @@ impl Model {
             rayon::join(
                 || {
                     let t = Instant::now();
-                    let topology = Topology::new(&welded);
+                    let topology = edge_table(&welded);
                     let adjacency_ms = ms(t.elapsed());
                     let facing =
                         crate::lines::classify::FacingBlocks::new(&topology, &welded.positions);
@@ -268,7 +312,7 @@ impl Model {
         };
         let caches = MeshCaches::new(topology.edges.len());
         let authored_edges = topology.edges_between(&welded.authored);
-        Ok(Model {
+        Model {
             authored_edges,
             mesh: welded,
             topology,
@@ -280,12 +324,23 @@ impl Model {
             facing,
             point_bounds,
             wedges: Default::default(),
+            curvatures: Default::default(),
+            suggestive_scale: Default::default(),
+            levels: Default::default(),
+            near_edges: SMOOTH_NEAR_EDGES,
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
                 NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
             },
             stats,
-        })
+        }
+    }
+
+    /// How many edge lengths of surface around a smooth contour its rays ignore:
+    /// [`SMOOTH_NEAR_EDGES`], or for a smoothed copy at half an edge or more
+    /// [`crate::lines::ids::SMOOTHED_NEAR_EDGES`].
+    pub fn near_edges(&self) -> f32 {
+        self.near_edges
     }
 
     /// A number no other model of this process has.
@@ -312,7 +367,7 @@ impl Model {
 
     /// Draws one view with a concrete camera.
     pub fn draw_with(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
-        self.draw_view(cam, lines, false, None)
+        self.draw_view(cam, lines, false, None, 0.0)
     }
 
     /// Draws one view of only the objects `objects` marks (one flag per object of
@@ -334,7 +389,7 @@ impl Model {
             contours: Contours::Mesh,
             ..*lines
         };
-        self.draw_view(cam, &lines, false, Some(&in_play))
+        self.draw_view(cam, &lines, false, Some(&in_play), 0.0)
     }
 
     /// [`Model::draw_with`] for a process that draws this one view of the model: the
@@ -343,7 +398,7 @@ impl Model {
     /// occlusion buffer proves hidden (on an assembly, most of the model), and what it
     /// finds is not kept: a further view pays for the whole walk as usual.
     pub fn draw_single_view(&self, cam: &Camera, lines: &LineOptions) -> Drawing {
-        self.draw_view(cam, lines, true, None)
+        self.draw_view(cam, lines, true, None, 0.0)
     }
 
     /// The edges whose faces belong to more than one object.
@@ -359,7 +414,13 @@ impl Model {
         lines: &LineOptions,
         single: bool,
         in_play: Option<&[bool]>,
+        specks_px: f32,
     ) -> Drawing {
+        if in_play.is_none() {
+            if let Some(sigma) = self.feature_sigma(cam, lines.feature_size) {
+                return self.draw_smoothed(cam, lines, single, sigma);
+            }
+        }
         let mut stats = self.stats;
         let want_intersections = lines.kinds.contains(LineKind::Intersection);
         let t = Instant::now();
@@ -371,6 +432,12 @@ impl Model {
             let wedges = self.wedges(lines.crease_angle_deg);
             smooth_contours(&self.topology, &self.mesh.positions, &wedges, cam)
         });
+        let suggestive = lines
+            .kinds
+            .contains(LineKind::Suggestive)
+            .then(|| self.suggestive(cam));
+        // Smooth contour segments first, then the suggestive ones: one id space.
+        let (contour, first_suggestive) = across_faces(contour, suggestive);
         let classify_ms = ms(t.elapsed());
         // Only a view that draws no hidden lines can leave hidden intersection lines
         // unfound, and only one drawn alone gains by it. Smooth contours need them all:
@@ -417,10 +484,14 @@ impl Model {
             (Some(mask), Some(fans)) => self.scene().with_faces_in_play(mask, fans),
             _ => self.scene(),
         };
-        let view_lines = Lines::new(scene, intersections, contour.as_ref());
+        let view_lines =
+            Lines::new(scene, intersections, contour.as_ref()).with_near_edges(self.near_edges);
+        let smooth_ids = view_lines.smooth_ids();
+        let split = smooth_ids.start + first_suggestive;
         for (ids, kind) in [
             (view_lines.intersection_ids(), LineKind::Intersection),
-            (view_lines.smooth_ids(), LineKind::Silhouette),
+            (smooth_ids.start..split, LineKind::Silhouette),
+            (split..smooth_ids.end, LineKind::Suggestive),
         ] {
             cls.candidates
                 .extend(
@@ -466,6 +537,13 @@ impl Model {
         if lines.min_length_px > 0.0 {
             polylines.retain(|p| image_length(&p.points, p.closed) >= lines.min_length_px);
         }
+        if specks_px > 0.0 {
+            let dropped = drop_isolated_specks(&mut polylines, specks_px);
+            stats.feature_size = Some(FeatureStats {
+                specks_dropped: dropped,
+                ..Default::default()
+            });
+        }
         stats.timings_ms.chain = ms(t.elapsed());
         Drawing {
             width: cam.width,
@@ -477,6 +555,30 @@ impl Model {
             hidden_levels: levels,
             stats,
         }
+    }
+
+    /// [`Model::draw_view`] from the model smoothed at `sigma`.
+    fn draw_smoothed(
+        &self,
+        cam: &Camera,
+        lines: &LineOptions,
+        single: bool,
+        sigma: f32,
+    ) -> Drawing {
+        let (level, build_ms) = self.feature_level(sigma, lines.crease_angle_deg);
+        let plain = LineOptions {
+            feature_size: FeatureSize::Off,
+            ..*lines
+        };
+        let size = self.feature_units(cam, lines.feature_size).unwrap_or(sigma);
+        let size_px = size * self.pixels_per_unit(cam);
+        let mut drawing = level.model.draw_view(cam, &plain, single, None, size_px);
+        let dropped = drawing.stats.feature_size.map_or(0, |f| f.specks_dropped);
+        drawing.stats.feature_size = Some(FeatureStats {
+            specks_dropped: dropped,
+            ..self.feature_stats(cam, size, &level, build_ms)
+        });
+        drawing
     }
 
     /// The view's classification: every edge's kind for `cam`, cut down to the faces
@@ -633,6 +735,32 @@ impl Model {
             .get_or_init(|| IntersectionLines::find(self.scene(), None))
     }
 
+    /// The curvatures and their derivatives at the vertices, found on the first call and
+    /// kept.
+    pub fn curvatures(&self) -> &Curvatures {
+        self.curvatures.get_or_init(|| {
+            let curvatures = Curvatures::new(&self.mesh.positions, &self.topology.triangles);
+            let fs = rtsc_feature_size(&self.mesh.positions, &curvatures);
+            let _ = self.suggestive_scale.set(fs);
+            curvatures
+        })
+    }
+
+    /// The view's suggestive contours, at rtsc's thresholds for the model's feature size
+    /// ([`rtsc_feature_size`]).
+    fn suggestive(&self, cam: &Camera) -> SmoothContours {
+        let curvatures = self.curvatures();
+        let fs = self.suggestive_scale.get().copied().unwrap_or(0.0);
+        let options = SuggestiveOptions::new(fs);
+        suggestive_contours(
+            &self.topology,
+            &self.mesh.positions,
+            curvatures,
+            cam,
+            &options,
+        )
+    }
+
     /// The per-corner normals for `crease_deg` (see [`Wedges`]), built on the first call
     /// for that angle and kept until another angle asks.
     pub fn wedges(&self, crease_deg: f32) -> Arc<Wedges> {
@@ -648,6 +776,107 @@ impl Model {
                 *slot = Some(w.clone());
                 w
             }
+        }
+    }
+}
+
+/// Views at a feature size ([`levels`]).
+impl Model {
+    /// The scale σ (model units) a view at feature size `size` is drawn with, or `None`
+    /// where it draws the mesh as it is.
+    pub fn feature_sigma(&self, cam: &Camera, size: FeatureSize) -> Option<f32> {
+        let units = self.feature_units(cam, size)?;
+        let sigma = match size {
+            FeatureSize::Pixels(_) => levels::sigma_step(units),
+            _ => units,
+        };
+        Some(sigma).filter(|s| s.is_finite() && *s > 0.0)
+    }
+
+    /// A feature size in model units for the view from `cam` (`None` when off).
+    fn feature_units(&self, cam: &Camera, size: FeatureSize) -> Option<f32> {
+        match size {
+            FeatureSize::Off => None,
+            FeatureSize::Units(f) => Some(f),
+            FeatureSize::Pixels(px) => Some(px / self.pixels_per_unit(cam)),
+        }
+    }
+
+    /// Image pixels per model unit at the model's centre.
+    fn pixels_per_unit(&self, cam: &Camera) -> f32 {
+        levels::pixels_per_unit(cam, self.mesh.diagonal)
+    }
+
+    /// The model smoothed at `sigma` with creases of `crease_deg` as cuts (what a view
+    /// at that feature size draws from), built on the first call and kept for later
+    /// ones (the last [`KEPT_LEVELS`]), and how long building it took (0 when kept).
+    pub fn feature_level(&self, sigma: f32, crease_deg: f32) -> (Arc<FeatureLevel>, f64) {
+        self.levels
+            .get_or_build(sigma, crease_deg, || self.build_level(sigma, crease_deg))
+    }
+
+    fn build_level(&self, sigma: f32, crease_deg: f32) -> FeatureLevel {
+        let smoothed = smooth(&self.topology, &self.mesh.positions, sigma, crease_deg);
+        let mut mesh = self.mesh.clone();
+        mesh.positions = smoothed.positions;
+        let topology = self.topology.moved(&mesh.positions);
+        let mut model = Model::from_topology(mesh, topology);
+        model.stats = self.stats;
+        // Smoothed at half an edge or more, the interpolated normals agree with the
+        // faces' (measured on the bunny and the dragon against a brute-force caster).
+        let edge = levels::median_edge(&model.topology, &model.mesh.positions);
+        if sigma as f64 >= 0.5 * edge {
+            model.near_edges = crate::lines::ids::SMOOTHED_NEAR_EDGES;
+        }
+        FeatureLevel {
+            sigma,
+            crease_deg,
+            model,
+            cut_edges: smoothed.cut_edges,
+        }
+    }
+
+    /// What a view from `cam` at a feature size of `size` (model units) drew from
+    /// `level`, which took `build_ms` to build.
+    fn feature_stats(
+        &self,
+        cam: &Camera,
+        size: f32,
+        level: &FeatureLevel,
+        build_ms: f64,
+    ) -> FeatureStats {
+        let (max, p95) = levels::moved_px(cam, &self.mesh.positions, &level.model.mesh.positions);
+        FeatureStats {
+            size,
+            sigma: level.sigma,
+            moved_max_px: max,
+            moved_p95_px: p95,
+            cut_edges: level.cut_edges,
+            specks_dropped: 0,
+            build_ms,
+        }
+    }
+}
+
+/// The segments across faces of a view: the smooth contour's, then the suggestive
+/// contours' (their points after the contour's); and the index of the first suggestive
+/// segment.
+fn across_faces(
+    contour: Option<SmoothContours>,
+    suggestive: Option<SmoothContours>,
+) -> (Option<SmoothContours>, u32) {
+    match (contour, suggestive) {
+        (c, None) => {
+            let n = c.as_ref().map_or(0, |c| c.ends.len() as u32);
+            (c, n)
+        }
+        (None, Some(s)) => (Some(s), 0),
+        (Some(mut c), Some(s)) => {
+            let (first, base) = (c.ends.len() as u32, c.points.len() as u32);
+            c.ends.extend(s.ends.iter().map(|e| e.map(|p| p + base)));
+            c.faces.extend(s.faces);
+            c.points.extend(s.points);
+            (Some(c), first)
         }
     }
 }
