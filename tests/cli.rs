@@ -286,6 +286,14 @@ fn bad_input_is_a_clear_error() {
         2,
     );
     fails(&["draw", s(&cube), "--format", "png"], 2);
+    for bad in [
+        "--feature-size=-1",
+        "--feature-size=3mm",
+        "--feature-size=px",
+    ] {
+        let e = fails(&["draw", s(&cube), bad], 2);
+        assert!(e.contains("feature size"), "{e}");
+    }
     fails(&["draw"], 2);
     let e = fails(&["draw", s(&cube), "--weld-tolerance", "-1"], 1);
     assert!(e.contains("tolerance"), "{e}");

@@ -204,6 +204,65 @@ fn feature_size_zero_is_the_mesh_as_it_is() {
 }
 
 #[test]
+fn the_cli_draws_at_a_feature_size_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let bunny = shared_mesh("stanford-bunny.obj");
+    let out = |name: &str| dir.path().join(name);
+    let run = |extra: &[&str], to: &std::path::Path| {
+        let mut args = vec![
+            "draw",
+            bunny.to_str().unwrap(),
+            "--contours",
+            "smooth",
+            "-o",
+        ];
+        args.push(to.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = linework(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    run(&[], &out("plain.svg"));
+    run(&["--feature-size", "0"], &out("zero.svg"));
+    let plain = std::fs::read(out("plain.svg")).unwrap();
+    assert_eq!(
+        plain,
+        std::fs::read(out("zero.svg")).unwrap(),
+        "0 is the mesh as it is"
+    );
+    let said = run(
+        &["--feature-size", "8px", "--timings"],
+        &out("smoothed.svg"),
+    );
+    assert!(
+        said.contains("σ = ") && said.contains("95th percentile"),
+        "{said}"
+    );
+    let smoothed = std::fs::read_to_string(out("smoothed.svg")).unwrap();
+    assert_ne!(smoothed.as_bytes(), plain.as_slice());
+    assert!(
+        !smoothed.contains("id=\"suggestive\""),
+        "suggestive is off by default"
+    );
+    run(
+        &["--feature-size", "8px", "--kinds", "silhouette,suggestive"],
+        &out("sc.json"),
+    );
+    let json = std::fs::read_to_string(out("sc.json")).unwrap();
+    assert!(
+        json.contains("\"kind\":\"suggestive\"") && json.contains("\"feature_size\":{"),
+        "{}",
+        &json[..200]
+    );
+    let o = linework(&["inspect", bunny.to_str().unwrap(), "--feature-size", "8px"]);
+    let report = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        report.contains("suggested      --feature-size 7.5px") && report.contains("drawn at"),
+        "{report}"
+    );
+}
+
+#[test]
 fn the_dragon_at_3px_loses_its_specks_and_keeps_its_features() {
     let m = dragon();
     for preset in VIEWS {
@@ -313,9 +372,9 @@ fn the_outline_of_the_smoothed_surface_is_drawn_whole() {
                 100.0 * coverage
             );
             assert!(coverage >= 0.995, "{name} {preset:?}: coverage {coverage}");
-            // The bunny's interpolated contour breaks at an ear tip for 2.6 px (iso), where
+            // The bunny's interpolated contour breaks at an ear tip (2.6 px iso, 3.0 front) where
             // the smoothed mesh's outline runs on (σ is under half its edge at 3 px).
-            let most = if name == "bunny" { 3.0 } else { 2.0 };
+            let most = if name == "bunny" { 4.0 } else { 2.0 };
             assert!(gap <= most, "{name} {preset:?}: a gap of {gap} px");
         }
     }

@@ -49,10 +49,16 @@ pub fn run(bytes: &[u8]) {
             perspective_fov_deg: (k == 1).then_some(50.0),
             ..Default::default()
         };
+        // The smooth view also draws at a feature size: the smoothed surface's filter,
+        // edge table and curvatures on arbitrary input.
         let lines = LineOptions {
             hidden: HiddenLines::Dashed,
             kinds: KindSet::ALL,
             contours,
+            feature_size: match contours {
+                Contours::Smooth => linework::model::FeatureSize::Pixels(3.0),
+                Contours::Mesh => linework::model::FeatureSize::Off,
+            },
             ..Default::default()
         };
         if let Ok(d) = model.draw(&camera, &lines) {
@@ -69,9 +75,14 @@ pub fn run(bytes: &[u8]) {
             let _ = linework::pdf::to_pdf(&d, &Default::default());
         }
     }
-    if let Ok((_, report)) =
+    if let Ok((model, report)) =
         linework::inspect::Report::analyze(path, &mesh, &WeldOptions::default(), 40.0)
     {
+        let size = linework::model::FeatureSize::Pixels(3.0);
+        let report = match model.camera(&CameraOptions::default()) {
+            Ok(cam) => report.with_noise(&model, &cam, size),
+            Err(_) => report,
+        };
         let _ = report.to_text();
         let _ = report.to_json();
     }

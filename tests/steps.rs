@@ -105,7 +105,9 @@ fn steps_match_their_parts_alone(path: &std::path::Path) -> usize {
     let plan = StepPlan::of(&whole.mesh).unwrap();
     let lines = LineOptions {
         hidden: HiddenLines::Dashed,
-        kinds: linework::KindSet::ALL,
+        // Every kind a view of some objects draws (suggestive contours read the whole
+        // mesh's curvatures, so such views leave them out).
+        kinds: linework::KindSet::ALL.toggled(linework::LineKind::Suggestive),
         group_by_object: true,
         ..LineOptions::default()
     };

@@ -252,8 +252,9 @@ class Model:
         ``view``: iso, front, back, left, right, top or bottom (orthographic unless
         ``perspective``); ``eye``/``target``/``up`` override it. ``size`` is (width,
         height), default 1024 × 1024 px. ``hidden``: hide, dashed or show. ``kinds``: any
-        of silhouette, crease, boundary, intersection, border, authored (default all but
-        border and authored; authored needs ``Model.open(..., authored_lines=True)``).
+        of silhouette, crease, boundary, intersection, border, authored, suggestive
+        (default all but border, authored and suggestive; authored needs
+        ``Model.open(..., authored_lines=True)``).
         ``units`` (px, mm, in), ``scale`` (drawing units per model unit) and ``paper``
         (``"A4"``, ``"letter,landscape"``) draw at true size. ``stroke_width`` maps a kind
         (or ``hidden``) to a width; ``line_color`` is one ``#RRGGBB`` for every kind or a

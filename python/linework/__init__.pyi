@@ -11,7 +11,7 @@ __version__: str
 Vec3 = Tuple[float, float, float]
 PathLike = Union[str, os.PathLike[str]]
 View = Literal["iso", "front", "back", "left", "right", "top", "bottom"]
-Kind = Literal["silhouette", "crease", "boundary", "intersection", "border"]
+Kind = Literal["silhouette", "crease", "boundary", "intersection", "border", "authored", "suggestive"]
 
 class LineworkError(Exception):
     """A linework failure: a bad file, a bad option, no GPU (the CLI's one-line message)."""

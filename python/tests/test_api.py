@@ -296,6 +296,28 @@ def test_hidden_levels_match_the_cli(cli, models, tmp_path):
         models(CAR).draw(hidden_levels=10)
 
 
+def test_feature_size_matches_the_cli(cli, models, tmp_path):
+    """``feature_size``: the CLI's ``--feature-size`` JSON, in pixels or model units, and
+    suggestive contours among the kinds."""
+    out = tmp_path / "smoothed.json"
+    cli("draw", BUNNY, "-o", out, "--feature-size", "8px", "--contours", "smooth",
+        "--kinds", "silhouette,crease,suggestive")
+    drawing = models(BUNNY).draw(feature_size="8px", contours="smooth",
+                                 kinds=["silhouette", "crease", "suggestive"])
+    got, want = drawing_of(drawing.json()), drawing_of(out.read_text())
+    for d in (got, want):
+        d["stats"]["feature_size"].pop("build_ms")
+    assert got == want
+    stats = drawing.stats["feature_size"]
+    assert stats["sigma"] > 0 and 0 < stats["moved_p95_px"] < stats["moved_max_px"] < 8
+    assert any(p.kind == "suggestive" for p in drawing.polylines)
+    units = models(BUNNY).draw(feature_size=stats["sigma"])
+    assert units.stats["feature_size"]["sigma"] == pytest.approx(stats["sigma"])
+    assert "feature_size" not in models(BUNNY).draw().stats
+    with pytest.raises(linework.LineworkError, match="feature_size"):
+        models(BUNNY).draw(feature_size="3 mm")
+
+
 def test_render_draws_hidden_levels_dashed(models):
     """Hidden-line levels reach the GPU render as dashed lines (as in the SVG)."""
     model = models(BRICKS)

@@ -377,7 +377,8 @@ impl Model {
     /// intersection lines) is the whole model's, shared by every such view. A building
     /// step, a part drawn alone. No crossing of a contour decides a piece (the covering
     /// face it reads from the whole mesh's edge table may be out of play); smooth
-    /// contours are not drawn.
+    /// contours, suggestive contours and feature sizes are not drawn (their curvatures
+    /// and smoothing are the whole mesh's).
     pub fn draw_objects(&self, cam: &Camera, lines: &LineOptions, objects: &[bool]) -> Drawing {
         let in_play: Vec<bool> = self
             .mesh
@@ -385,8 +386,13 @@ impl Model {
             .iter()
             .map(|&o| objects.get(o as usize).copied().unwrap_or(false))
             .collect();
+        let suggestive = lines.kinds.contains(LineKind::Suggestive);
         let lines = LineOptions {
             contours: Contours::Mesh,
+            kinds: match suggestive {
+                true => lines.kinds.toggled(LineKind::Suggestive),
+                false => lines.kinds,
+            },
             ..*lines
         };
         self.draw_view(cam, &lines, false, Some(&in_play), 0.0)

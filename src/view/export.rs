@@ -190,6 +190,15 @@ impl Flags<'_> {
         if l.min_length_px != d.min_length_px {
             let _ = write!(s, " --min-length {}", l.min_length_px);
         }
+        match l.feature_size {
+            crate::model::FeatureSize::Off => {}
+            crate::model::FeatureSize::Pixels(p) => {
+                let _ = write!(s, " --feature-size {p}px");
+            }
+            crate::model::FeatureSize::Units(u) => {
+                let _ = write!(s, " --feature-size {u}");
+            }
+        }
         let (w, dw) = (&self.render.svg, SvgOptions::default());
         for (name, a, b) in [
             ("silhouette", w.silhouette_width, dw.silhouette_width),

@@ -72,6 +72,8 @@ impl App {
             "e" => self.toggle_lines(),
             "h" => self.toggle_kinds(&[LineKind::Crease]),
             "j" => self.toggle_kinds(&[LineKind::Silhouette, LineKind::Boundary]),
+            "k" => self.toggle_kinds(&[LineKind::Suggestive]),
+            "-" | "=" => self.step_feature_size(&key),
             "arrowleft" | "arrowright" | "arrowup" | "arrowdown" => self.nudge_tone(&key),
             // Shift+[ arrives as `{` on most layouts.
             "[" | "]" | "{" | "}" => self.step_crease_angle(&key, shift),
@@ -123,7 +125,25 @@ impl App {
         self.show_lines = !self.show_lines;
     }
 
-    /// H (creases) and J (silhouettes and boundaries): those kinds drawn or not.
+    /// `-` and `=`: the feature size one pixel smaller or larger (0 draws the mesh as it
+    /// is).
+    fn step_feature_size(&mut self, key: &str) {
+        use crate::model::FeatureSize;
+        let lines = &mut self.options.lines;
+        let px = match lines.feature_size {
+            FeatureSize::Pixels(p) => p,
+            _ => 0.0,
+        };
+        let step = if key == "-" { -1.0 } else { 1.0 };
+        let next = (px.round() + step).clamp(0.0, super::panel::MAX_FEATURE_PX);
+        lines.feature_size = match next > 0.0 {
+            true => FeatureSize::Pixels(next),
+            false => FeatureSize::Off,
+        };
+    }
+
+    /// H (creases), J (silhouettes and boundaries), K (suggestive contours): those kinds
+    /// drawn or not.
     fn toggle_kinds(&mut self, kinds: &[LineKind]) {
         for &kind in kinds {
             self.options.lines.kinds = self.options.lines.kinds.toggled(kind);

@@ -8,7 +8,7 @@ use crate::drawing::LineKind;
 use crate::drawing::Stats;
 use crate::gpu::{Fill, Gpu, RenderOptions};
 use crate::lines::contour::Contours;
-use crate::model::LineOptions;
+use crate::model::{FeatureSize, LineOptions};
 
 /// The keys, as the overlay lists them.
 pub const KEYS: &[(&str, &str)] = &[
@@ -24,17 +24,49 @@ pub const KEYS: &[(&str, &str)] = &[
     ("Tab", "FPS mode: W A S D, Space, left Ctrl"),
     ("G F U I N", "fill: Gooch, diffuse, normals, depth, none"),
     ("E", "lines on/off"),
-    ("H / J", "creases / silhouettes and boundaries"),
+    (
+        "H / J / K",
+        "creases / silhouettes and boundaries / suggestive contours",
+    ),
     ("← →  ↑ ↓", "alpha − +, beta + −"),
     ("[ ]  (Shift: 5°)", "crease angle − +"),
     ("D", "hidden: hide, dashed, show"),
     ("L", "hidden-line levels: none, 1, 2, 3"),
     ("C", "silhouettes: mesh edges / smooth contours"),
+    (
+        "- =",
+        "feature size − + (steps of 1 px; 0: the mesh as it is)",
+    ),
     ("Ctrl+S", "export SVG and PNG, print the commands"),
     ("P", "this panel"),
     ("F1 or ?", "these keys"),
     ("Esc or Q", "quit"),
 ];
+
+/// The feature size in pixels (0: the mesh as it is); one given in model units shows as
+/// such until the slider moves.
+fn feature_size_slider(ui: &mut egui::Ui, lines: &mut LineOptions) {
+    let mut px = match lines.feature_size {
+        FeatureSize::Pixels(p) => p,
+        _ => 0.0,
+    };
+    let text = match lines.feature_size {
+        FeatureSize::Units(u) => format!("feature size px (now {u} model units)"),
+        _ => "feature size px (0: the mesh as it is)".to_owned(),
+    };
+    let slider = egui::Slider::new(&mut px, 0.0..=MAX_FEATURE_PX)
+        .step_by(0.5)
+        .text(text);
+    if ui.add(slider).changed() {
+        lines.feature_size = match px > 0.0 {
+            true => FeatureSize::Pixels(px),
+            false => FeatureSize::Off,
+        };
+    }
+}
+
+/// The largest feature size the panel's slider and the keys reach (pixels).
+pub const MAX_FEATURE_PX: f32 = 16.0;
 
 /// What the panel shows besides the options it edits.
 pub struct Numbers {
@@ -287,6 +319,7 @@ fn side_panel(
             ui.radio_value(&mut lines.hidden, h, name);
         }
     });
+    feature_size_slider(ui, lines);
     ui.add(
         egui::Slider::new(
             &mut lines.hidden_levels,
