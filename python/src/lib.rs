@@ -692,7 +692,11 @@ fn inspect_json(
     }
     py.detach(move || -> linework::Result<String> {
         let mesh = linework::mesh::load::load_mesh_with(&path, &load, &Default::default())?;
-        let (_, report) = linework::inspect::Report::analyze(&path, &mesh, &weld, crease_angle)?;
+        let (model, report) =
+            linework::inspect::Report::analyze(&path, &mesh, &weld, crease_angle)?;
+        // The noise in the CLI's default view, as `linework inspect` reports it.
+        let camera = model.camera(&Default::default())?;
+        let report = report.with_noise(&model, &camera, Default::default());
         Ok(report.to_json())
     })
     .map_err(error)
