@@ -786,3 +786,64 @@ fn steps_tone_fills_the_parts_built_so_far() {
     let (with, without) = (page(&tone_pdf, "tone-page"), page(&plain_pdf, "plain-page"));
     assert!(pixels_differing(&with, &without, 8) > 1000);
 }
+
+/// Which pixels of a `w` × `h` image the projected triangles of `m` cover (at their
+/// centres).
+fn covered(m: &linework::Model, cam: &linework::Camera) -> Vec<bool> {
+    let (w, h) = (cam.width as usize, cam.height as usize);
+    let mut inside = vec![false; w * h];
+    for t in &m.topology.triangles {
+        let p = t.map(|v| cam.project(m.mesh.positions[v as usize]).0);
+        let area = (p[1] - p[0]).perp_dot(p[2] - p[0]);
+        if area.abs() < 1e-9 {
+            continue;
+        }
+        let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+        for y in lo.y.max(0.0) as usize..(hi.y.ceil() as usize).min(h) {
+            for x in lo.x.max(0.0) as usize..(hi.x.ceil() as usize).min(w) {
+                let c = glam::Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                let b = [0, 1, 2].map(|k| (p[(k + 1) % 3] - p[k]).perp_dot(c - p[k]) / area);
+                inside[y * w + x] |= b.iter().all(|&b| b >= 0.0);
+            }
+        }
+    }
+    inside
+}
+
+#[test]
+fn at_a_feature_size_the_fill_is_the_smoothed_surface() {
+    let Some(gpu) = gpu("at_a_feature_size_the_fill_is_the_smoothed_surface") else {
+        return;
+    };
+    let m = linework::Model::open(
+        &shared_mesh("stanford-bunny.obj"),
+        &linework::WeldOptions::default(),
+    )
+    .unwrap();
+    let cam = m.camera(&CameraOptions::default()).unwrap();
+    let lines = LineOptions {
+        feature_size: linework::model::FeatureSize::Pixels(16.0),
+        ..Default::default()
+    };
+    let surface = m.feature_surface(&cam, &lines).unwrap();
+    let options = RenderOptions {
+        background: None,
+        lines: false,
+        msaa: 1,
+        ..RenderOptions::default()
+    };
+    // What `render --feature-size` fills: the smoothed surface, pixel for pixel where
+    // its triangles cover the pixel centres, and visibly not the mesh as it is.
+    let img = gpu.render(&surface.model, &cam, None, &options).unwrap().0;
+    let alpha: Vec<bool> = img.rgba.chunks(4).map(|p| p[3] > 127).collect();
+    let differ = |mask: &[bool]| alpha.iter().zip(mask).filter(|(a, b)| a != b).count();
+    let (smoothed, as_is) = (
+        differ(&covered(&surface.model, &cam)),
+        differ(&covered(&m, &cam)),
+    );
+    eprintln!(
+        "fill against the smoothed surface: {smoothed} pixels differ, against the mesh: {as_is}"
+    );
+    assert!(smoothed * 5 < as_is, "{smoothed} against {as_is}");
+    assert!(m.feature_surface(&cam, &LineOptions::default()).is_none());
+}

@@ -290,7 +290,7 @@ class Model:
         ``shading`` (flat, smooth), ``colors`` (material, base), ``lines``, ``msaa`` (1
         or 4) and ``background`` (``#RRGGBB`` or None for transparent). ``scale`` (pixels
         per model unit) draws an orthographic view unfitted, the target at the centre, as
-        ``draw``'s does.
+        ``draw``'s does. At a ``feature_size`` the fill shows the smoothed surface too.
         """
         if not _linework.has_gpu_feature():
             raise LineworkError("this linework was built without the gpu feature")
@@ -302,6 +302,8 @@ class Model:
                 options[key] = _pair(options[key])
         if "kinds" in options and options["kinds"] is not None:
             options["kinds"] = list(options["kinds"])
+        if options.get("feature_size") is not None:
+            options["feature_size"] = str(options["feature_size"])
         if options.get("stroke_width"):
             options["stroke_width"] = list(options["stroke_width"].items())
         color = options.get("line_color")

@@ -135,6 +135,7 @@ class Model:
         msaa: int = 4,
         background: Optional[str] = "#ffffff",
         hidden_levels: int = 0,
+        feature_size: Union[float, str, None] = None,
     ) -> bytes: ...
 
 def inspect(

@@ -93,6 +93,16 @@ struct DrawArgs {
 }
 
 /// `hidden_levels`, checked: 0 (none) to the most a drawing may have.
+/// `feature_size` as given (`"3px"`, `"0.5"`; `None`: off).
+fn parse_feature_size(size: Option<String>) -> PyResult<linework::model::FeatureSize> {
+    match size {
+        Some(f) => f
+            .parse()
+            .map_err(|e: String| error(format!("feature_size: {e}"))),
+        None => Ok(Default::default()),
+    }
+}
+
 fn checked_levels(levels: u32) -> PyResult<u32> {
     let most = linework::drawing::MAX_HIDDEN_LEVELS;
     if levels > most {
@@ -441,7 +451,8 @@ impl Model {
         scale=None, crease_angle=40.0, hidden="hide", kinds=None, border_by="object",
         contours="mesh", min_length=0.0, stroke_width=None, line_color=None, fill="gooch", cool="#000066",
         warm="#666600", alpha=0.2, beta=0.6, base="#ffffff", light=None, shading="flat",
-        colors="material", lines=true, msaa=4, background=Some("#ffffff"), hidden_levels=0))]
+        colors="material", lines=true, msaa=4, background=Some("#ffffff"), hidden_levels=0,
+        feature_size=None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &self,
@@ -480,6 +491,7 @@ impl Model {
         msaa: u32,
         background: Option<&str>,
         hidden_levels: u32,
+        feature_size: Option<String>,
     ) -> PyResult<Bound<'py, PyBytes>> {
         use linework::render::{Fill, Light, RenderOptions, Shading, ToneOptions};
         let args = draw_args(
@@ -553,6 +565,7 @@ impl Model {
         let camera = args.camera;
         let line_options = LineOptions {
             hidden_levels: checked_levels(hidden_levels)?,
+            feature_size: parse_feature_size(feature_size)?,
             ..args.lines
         };
         let png = py
@@ -560,7 +573,10 @@ impl Model {
                 let gpu = gpu()?;
                 let cam = model.camera(&camera)?;
                 let drawing = model.draw_with(&cam, &line_options);
-                let (image, _) = gpu.render(&model, &cam, Some(&drawing), &options)?;
+                // At a feature size the fill shows the smoothed surface.
+                let surface = model.feature_surface(&cam, &line_options);
+                let fill = surface.as_ref().map_or(&*model, |s| &s.model);
+                let (image, _) = gpu.render(fill, &cam, Some(&drawing), &options)?;
                 Ok(image.to_png())
             })
             .map_err(error)?;

@@ -786,7 +786,7 @@ impl Model {
     }
 }
 
-/// Views at a feature size ([`levels`]).
+/// Views at a feature size (the `levels` module).
 impl Model {
     /// The scale σ (model units) a view at feature size `size` is drawn with, or `None`
     /// where it draws the mesh as it is.
@@ -819,6 +819,13 @@ impl Model {
     pub fn feature_level(&self, sigma: f32, crease_deg: f32) -> (Arc<FeatureLevel>, f64) {
         self.levels
             .get_or_build(sigma, crease_deg, || self.build_level(sigma, crease_deg))
+    }
+
+    /// The smoothed copy a view from `cam` with `lines` is drawn from, or `None` where
+    /// it draws the mesh as it is: what a tone fill beneath its lines should show.
+    pub fn feature_surface(&self, cam: &Camera, lines: &LineOptions) -> Option<Arc<FeatureLevel>> {
+        let sigma = self.feature_sigma(cam, lines.feature_size)?;
+        Some(self.feature_level(sigma, lines.crease_angle_deg).0)
     }
 
     fn build_level(&self, sigma: f32, crease_deg: f32) -> FeatureLevel {

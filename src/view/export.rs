@@ -34,7 +34,10 @@ impl App {
             ..render.svg.clone()
         };
         let svg = crate::output::to_svg(&drawing, &svg_options);
-        let (image, _) = screen.gpu.render(model, &camera, Some(&drawing), &render)?;
+        // At a feature size the exported fill shows the smoothed surface the lines are on.
+        let surface = model.feature_surface(&camera, &self.options.lines);
+        let fill = surface.as_ref().map_or(&**model, |s| &s.model);
+        let (image, _) = screen.gpu.render(fill, &camera, Some(&drawing), &render)?;
         crate::output::write_output(&svg_path, svg.as_bytes())?;
         crate::output::write_output(&png_path, &image.to_png())?;
         let flags = Flags {

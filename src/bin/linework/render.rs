@@ -79,7 +79,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             Some(done) => done,
             None => draw(view)?,
         };
-        let (image, rt) = gpu.render(&model, &camera, drawing.as_ref(), &options)?;
+        // At a feature size the fill shows the smoothed surface the lines are drawn from.
+        let surface = model.feature_surface(&camera, &lines);
+        let fill = surface.as_ref().map_or(&model, |s| &s.model);
+        let (image, rt) = gpu.render(fill, &camera, drawing.as_ref(), &options)?;
         let t = Instant::now();
         write_output(out, &image.to_png())?;
         let mut stats = drawing.as_ref().map_or(model.stats, |d| d.stats);
