@@ -364,3 +364,19 @@ def test_ldraw_authored_lines_and_axes():
     assert native.json() != turned.json()
     with pytest.raises(linework.LineworkError, match="ldraw_up"):
         linework.Model.open(car, ldraw_up="x")
+
+
+def test_render_fills_the_smoothed_surface_at_a_feature_size(models):
+    """``render(feature_size=…)``: the fill is the smoothed surface, so its outline moves
+    with the lines drawn from it."""
+    model = models(BUNNY)
+    options = dict(size=(256, 256), msaa=1, lines=False, background=None)
+    try:
+        plain = decode_png(model.render(**options))
+    except linework.LineworkError:
+        if os.environ.get("CI"):
+            raise
+        pytest.skip("needs a GPU adapter (Debian: apt-get install mesa-vulkan-drivers libvulkan1)")
+    smoothed = decode_png(model.render(feature_size="16px", **options))
+    inside = lambda image: image[:, :, 3] > 127  # noqa: E731
+    assert (inside(plain) != inside(smoothed)).sum() > 20
