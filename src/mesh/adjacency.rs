@@ -159,6 +159,23 @@ impl Topology {
         topo
     }
 
+    /// The creases at `crease_deg` made exactly the manifold edges `cuts` marks: a cut's
+    /// dihedral angle counts at least the crease angle, any other edge's just under it.
+    /// For a copy smoothed with those cuts ([`crate::mesh::smooth`]), whose creases are
+    /// the sharp edges kept, not the noise smoothed away or a kept edge that the
+    /// smoothing of its neighbours flattened a little.
+    pub fn keep_creases(&mut self, cuts: &[bool], crease_deg: f32) {
+        let below = crease_deg.next_down().max(0.0);
+        for ((e, a), &cut) in self.edges.iter().zip(&mut self.dihedral_deg).zip(cuts) {
+            if e.topology == EdgeTopology::Manifold {
+                *a = match cut {
+                    true => a.max(crease_deg),
+                    false => a.min(below),
+                };
+            }
+        }
+    }
+
     /// Face normals and dihedral angles of the (oriented) triangles over `positions`.
     fn measure(&mut self, positions: &[Vec3]) {
         self.normals = self

@@ -44,6 +44,8 @@ pub struct Smoothed {
     pub positions: Vec<Vec3>,
     /// The edges kept sharp.
     pub cut_edges: usize,
+    /// Per edge: whether it was kept sharp.
+    pub cuts: Vec<bool>,
     /// The vertices that did not move: where runs of cuts end or branch.
     pub fixed_vertices: usize,
     /// Conjugate-gradient steps, over all solves.
@@ -80,6 +82,7 @@ pub fn smooth(topo: &Topology, positions: &[Vec3], sigma: f32, crease_deg: f32) 
         sigma,
         positions: x.iter().map(|p| p.as_vec3()).collect(),
         cut_edges: cuts.iter().filter(|&&c| c).count(),
+        cuts,
         fixed_vertices: roles.iter().filter(|&&r| r == Role::Fixed).count(),
         steps,
     }

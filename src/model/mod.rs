@@ -832,7 +832,8 @@ impl Model {
         let smoothed = smooth(&self.topology, &self.mesh.positions, sigma, crease_deg);
         let mut mesh = self.mesh.clone();
         mesh.positions = smoothed.positions;
-        let topology = self.topology.moved(&mesh.positions);
+        let mut topology = self.topology.moved(&mesh.positions);
+        topology.keep_creases(&smoothed.cuts, crease_deg);
         let mut model = Model::from_topology(mesh, topology);
         model.stats = self.stats;
         // Smoothed at half an edge or more, the interpolated normals agree with the
