@@ -362,6 +362,21 @@ fn side_panel(
                 ui.monospace(v);
                 ui.end_row();
             }
+            // At a feature size: the smoothed surface, and how far it moved the lines.
+            for (k, v) in s.feature_size.iter().flat_map(|f| {
+                [
+                    ("σ", format!("{:.4}", f.sigma)),
+                    (
+                        "moved",
+                        format!("{:.2} px (95 %: {:.2})", f.moved_max_px, f.moved_p95_px),
+                    ),
+                    ("specks left out", f.specks_dropped.to_string()),
+                ]
+            }) {
+                ui.label(k);
+                ui.monospace(v);
+                ui.end_row();
+            }
         });
     }
 }
