@@ -22,6 +22,7 @@ use rayon::prelude::*;
 
 use crate::camera::Camera;
 use crate::mesh::adjacency::{EdgeTopology, Topology, NO_FACE};
+use crate::util::union_find::{find, union};
 
 /// How silhouettes are drawn.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -59,14 +60,6 @@ impl Wedges {
     pub fn new(topo: &Topology, positions: &[Vec3], crease_deg: f32) -> Wedges {
         let tris = &topo.triangles;
         let mut parent: Vec<u32> = (0..tris.len() as u32 * 3).collect();
-        fn find(parent: &mut [u32], mut x: u32) -> u32 {
-            while parent[x as usize] != x {
-                let up = parent[parent[x as usize] as usize];
-                parent[x as usize] = up;
-                x = up;
-            }
-            x
-        }
         let corner_of = |f: u32, v: u32| {
             let k = tris[f as usize].iter().position(|&u| u == v).unwrap_or(0);
             f * 3 + k as u32
@@ -76,11 +69,11 @@ impl Wedges {
                 continue;
             }
             for v in edge.v {
-                let a = find(&mut parent, corner_of(edge.faces[0], v));
-                let b = find(&mut parent, corner_of(edge.faces[1], v));
-                if a != b {
-                    parent[a.max(b) as usize] = a.min(b);
-                }
+                union(
+                    &mut parent,
+                    corner_of(edge.faces[0], v),
+                    corner_of(edge.faces[1], v),
+                );
             }
         }
         // Roots are the smallest corner of their group, so one pass in corner order
@@ -210,35 +203,59 @@ pub fn smooth_contours(
         })
         .collect();
 
-    // Number the points: by key, then merge equal positions.
-    let mut keys: Vec<(Key, Vec3)> = zeros.iter().flat_map(|z| z.1).collect();
-    keys.par_sort_unstable_by_key(|k| k.0);
-    keys.dedup_by_key(|k| k.0);
-    let mut points = Vec::with_capacity(keys.len());
-    let mut remap = Vec::with_capacity(keys.len());
-    let mut by_position = std::collections::HashMap::with_capacity(keys.len());
-    for &(_, p) in &keys {
-        let id = *by_position
-            .entry(p.to_array().map(f32::to_bits))
-            .or_insert_with(|| {
-                points.push(p);
-                points.len() as u32 - 1
-            });
-        remap.push(id);
-    }
-    let id_of = |k: Key| remap[keys.binary_search_by_key(&k, |x| x.0).unwrap_or(0)];
-    let mut out = SmoothContours {
-        points,
-        ..Default::default()
-    };
+    let numbered = NumberedPoints::new(zeros.iter().flat_map(|z| z.1).collect());
+    let mut out = SmoothContours::default();
     for (f, z) in &zeros {
-        let ends = [id_of(z[0].0), id_of(z[1].0)];
+        let ends = [numbered.id(z[0].0), numbered.id(z[1].0)];
         if ends[0] != ends[1] {
             out.ends.push(ends);
             out.faces.push(*f);
         }
     }
+    out.points = numbered.points;
     out
+}
+
+/// Segment ends numbered: by their names (an edge's zero is named by the edge, so the
+/// faces on either side share it), then ends at one position merged into one point
+/// (a zero at a vertex).
+pub(crate) struct NumberedPoints<K> {
+    /// The names, sorted, without repeats.
+    keys: Vec<K>,
+    /// Per name: its point.
+    remap: Vec<u32>,
+    /// The points' positions.
+    pub points: Vec<Vec3>,
+}
+
+impl<K: Ord + Copy + Send> NumberedPoints<K> {
+    /// Numbers the named positions `named` (a name given twice names one position).
+    pub fn new(mut named: Vec<(K, Vec3)>) -> NumberedPoints<K> {
+        named.par_sort_unstable_by_key(|k| k.0);
+        named.dedup_by_key(|k| k.0);
+        let mut points = Vec::with_capacity(named.len());
+        let mut remap = Vec::with_capacity(named.len());
+        let mut by_position = std::collections::HashMap::with_capacity(named.len());
+        for &(_, p) in &named {
+            let id = *by_position
+                .entry(p.to_array().map(f32::to_bits))
+                .or_insert_with(|| {
+                    points.push(p);
+                    points.len() as u32 - 1
+                });
+            remap.push(id);
+        }
+        NumberedPoints {
+            keys: named.into_iter().map(|k| k.0).collect(),
+            remap,
+            points,
+        }
+    }
+
+    /// The point of name `k` (one of those numbered).
+    pub fn id(&self, k: K) -> u32 {
+        self.remap[self.keys.binary_search(&k).unwrap_or(0)]
+    }
 }
 
 #[cfg(test)]

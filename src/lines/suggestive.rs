@@ -24,9 +24,10 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::lines::contour::SmoothContours;
+use crate::lines::contour::{NumberedPoints, SmoothContours};
 use crate::mesh::adjacency::Topology;
 use crate::mesh::curvature::Curvatures;
+use crate::util::union_find::{find, union};
 
 /// How suggestive contours are selected.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -288,38 +289,23 @@ fn positive_interval(f0: f64, f1: f64) -> Option<(f64, f64)> {
 /// Numbers the pieces' ends (by name, then equal positions merged), keeps the chains
 /// that reach `strong` somewhere, and drops the points they do not use.
 fn number_points(pieces: &[Piece], strong: f64) -> SmoothContours {
-    let mut keys: Vec<(Key, Vec3)> = pieces
-        .iter()
-        .flat_map(|p| p.ends.map(|e| (e.key, e.p.as_vec3())))
-        .collect();
-    keys.par_sort_unstable_by_key(|k| k.0);
-    keys.dedup_by_key(|k| k.0);
-    let mut points = Vec::with_capacity(keys.len());
-    let mut remap = Vec::with_capacity(keys.len());
-    let mut by_position = std::collections::HashMap::with_capacity(keys.len());
-    for &(_, p) in &keys {
-        let id = *by_position
-            .entry(p.to_array().map(f32::to_bits))
-            .or_insert_with(|| {
-                points.push(p);
-                points.len() as u32 - 1
-            });
-        remap.push(id);
-    }
-    let id_of = |k: Key| remap[keys.binary_search_by_key(&k, |x| x.0).unwrap_or(0)];
+    let numbered = NumberedPoints::new(
+        pieces
+            .iter()
+            .flat_map(|p| p.ends.map(|e| (e.key, e.p.as_vec3())))
+            .collect(),
+    );
+    let points = numbered.points.as_slice();
     let segments: Vec<([u32; 2], &Piece)> = pieces
         .iter()
-        .map(|p| (p.ends.map(|e| id_of(e.key)), p))
+        .map(|p| (p.ends.map(|e| numbered.id(e.key)), p))
         .filter(|(ends, _)| ends[0] != ends[1])
         .collect();
 
     // Hysteresis: chains are the components of the points under the segments.
     let mut parent: Vec<u32> = (0..points.len() as u32).collect();
     for (ends, _) in &segments {
-        let (a, b) = (find(&mut parent, ends[0]), find(&mut parent, ends[1]));
-        if a != b {
-            parent[a.max(b) as usize] = a.min(b);
-        }
+        union(&mut parent, ends[0], ends[1]);
     }
     let mut strong_root = vec![false; points.len()];
     for (ends, piece) in &segments {
@@ -344,16 +330,6 @@ fn number_points(pieces: &[Piece], strong: f64) -> SmoothContours {
         out.faces.push(piece.face);
     }
     out
-}
-
-/// The root of `x` in the union-find `parent`, halving the path.
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let up = parent[parent[x as usize] as usize];
-        parent[x as usize] = up;
-        x = up;
-    }
-    x
 }
 
 #[cfg(test)]

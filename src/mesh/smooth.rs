@@ -21,6 +21,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::mesh::adjacency::{EdgeTopology, Topology};
+use crate::util::union_find::{find, union};
 
 /// A run of creases shorter than this many σ is no cut (see the module doc).
 pub const MIN_CREASE_RUN: f64 = 4.0;
@@ -98,17 +99,8 @@ fn cut_edges(topo: &Topology, x: &[DVec3], sigma: f64, crease_deg: f32) -> Vec<b
         .collect();
     // Runs of creases: union-find over their vertices, summing lengths per run.
     let mut parent: Vec<u32> = (0..x.len() as u32).collect();
-    fn find(parent: &mut [u32], mut v: u32) -> u32 {
-        while parent[v as usize] != v {
-            let up = parent[parent[v as usize] as usize];
-            parent[v as usize] = up;
-            v = up;
-        }
-        v
-    }
     for (e, _) in topo.edges.iter().zip(&crease).filter(|c| *c.1) {
-        let (a, b) = (find(&mut parent, e.v[0]), find(&mut parent, e.v[1]));
-        parent[a.max(b) as usize] = a.min(b);
+        union(&mut parent, e.v[0], e.v[1]);
     }
     let mut run_length = vec![0.0f64; x.len()];
     for (e, _) in topo.edges.iter().zip(&crease).filter(|c| *c.1) {

@@ -16,6 +16,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::mesh::load::Mesh;
+use crate::util::union_find::{find, union};
 
 /// How vertices are welded. Default: 1e-5 of the bounding-box diagonal.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -475,25 +476,6 @@ fn close_pairs(points: &[DVec3], used: &[bool], tol: f64) -> Vec<(u32, u32)> {
 /// A cell of the weld grid holding more points than this is checked for points stored
 /// several times at one position.
 const CROWDED_CELL: usize = 16;
-
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let p = parent[x as usize];
-        parent[x as usize] = parent[p as usize];
-        x = p;
-    }
-    x
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    // The smaller index becomes the root, so the result does not depend on pair order.
-    if ra < rb {
-        parent[rb as usize] = ra;
-    } else if rb < ra {
-        parent[ra as usize] = rb;
-    }
-}
 
 /// FxHash (as in rustc): much faster than SipHash for small integer keys.
 #[derive(Default, Clone, Copy)]

@@ -235,18 +235,8 @@ impl Answers {
 impl Groups {
     pub fn new(hidden: Vec<bool>, pairs: Vec<(u32, u32)>) -> Groups {
         let mut root: Vec<u32> = (0..hidden.len() as u32).collect();
-        fn find(root: &mut [u32], mut k: u32) -> u32 {
-            while root[k as usize] != k {
-                let up = root[root[k as usize] as usize];
-                root[k as usize] = up;
-                k = up;
-            }
-            k
-        }
         for (a, b) in pairs {
-            let (ra, rb) = (find(&mut root, a), find(&mut root, b));
-            let (lo, hi) = (ra.min(rb), ra.max(rb));
-            root[hi as usize] = lo;
+            crate::util::union_find::union(&mut root, a, b);
         }
         // Every part's parent is smaller than it: in increasing order, the parent's
         // root is final by the time the part is reached.
