@@ -297,19 +297,32 @@ pub struct FeatureStats {
 /// ([`OcclusionBuffer`](crate::lines::occlusion::OcclusionBuffer)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct BufferWork {
+    /// BVH nodes whose box was tested: against the cells written so far while the
+    /// buffer was rasterised front to back (once per strip of rows walked on its own),
+    /// then against the finished buffer for the faces it hides.
+    pub nodes_tested: u64,
+    /// Of those tested during the raster, the nodes found hidden: their subtrees were
+    /// skipped.
+    pub nodes_culled: u64,
     /// Occluder faces rasterised.
     pub faces_rasterised: u64,
     /// Cells written: per face, the cells of the spans its raster walks, which hold
     /// every cell it covers whole and a few at their ends.
     pub cells_written: u64,
+    /// Candidate edges hidden whole because the finished buffer hides a BVH leaf that
+    /// holds one of their faces: neither split nor tested on their own.
+    pub candidates_culled: u64,
 }
 
 impl BufferWork {
     /// The sum of two counts.
     pub fn plus(&self, o: &BufferWork) -> BufferWork {
         BufferWork {
+            nodes_tested: self.nodes_tested + o.nodes_tested,
+            nodes_culled: self.nodes_culled + o.nodes_culled,
             faces_rasterised: self.faces_rasterised + o.faces_rasterised,
             cells_written: self.cells_written + o.cells_written,
+            candidates_culled: self.candidates_culled + o.candidates_culled,
         }
     }
 }

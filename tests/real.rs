@@ -396,8 +396,9 @@ fn views_around(m: &Model) -> Vec<CameraOptions> {
     CameraOptions::views_around(m.mesh.center, m.mesh.diagonal)
 }
 
-/// The occlusion buffer only saves rays: with it and without it, the same polylines, on
-/// assemblies seen from several views (orthographic and perspective), hidden lines kept.
+/// The occlusion buffer only saves rays: with it and without it, rasterised front to
+/// back (culling) or not, the same polylines, on assemblies seen from several views
+/// (orthographic and perspective), hidden lines kept and left out.
 #[test]
 fn occlusion_buffer_changes_nothing() {
     use linework::Occlusion;
@@ -408,39 +409,52 @@ fn occlusion_buffer_changes_nothing() {
         "fandisk.obj",
     ] {
         let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
-        let mut proven = 0;
+        let (mut proven, mut culled) = (0, 0);
         for (k, view) in views_around(&m).iter().enumerate() {
             for hidden in [HiddenLines::Dashed, HiddenLines::Hide] {
-                let draw = |occlusion| {
+                let draw = |occlusion, cull| {
                     let lines = linework::LineOptions {
                         hidden,
                         occlusion,
+                        cull,
                         ..Default::default()
                     };
                     m.draw(view, &lines).unwrap()
                 };
-                let off = draw(Occlusion::Off);
+                let off = draw(Occlusion::Off, false);
                 assert_eq!(off.stats.proven_hidden, 0);
                 // On: a buffer of one cell per pixel; Auto: as coarse as its budget
                 // needs (or none).
-                for mode in [Occlusion::On, Occlusion::Auto] {
-                    let on = draw(mode);
+                for (mode, cull) in [
+                    (Occlusion::On, false),
+                    (Occlusion::On, true),
+                    (Occlusion::Auto, false),
+                    (Occlusion::Auto, true),
+                ] {
+                    let on = draw(mode, cull);
                     // (Auto without a buffer carries counts instead, whose doubtful
                     // webs may cost a ray more than they save.)
                     if mode == Occlusion::On {
                         assert!(on.stats.rays <= off.stats.rays, "{name}, view {k}");
                     }
                     proven += on.stats.proven_hidden;
+                    culled += on.stats.occlusion_buffer.candidates_culled;
                     assert_same_polylines(
                         &on,
                         &off,
-                        &format!("{name}, view {k}, {hidden:?}, {mode:?}"),
+                        &format!("{name}, view {k}, {hidden:?}, {mode:?}, cull {cull}"),
                     );
                 }
             }
         }
-        eprintln!("{name}: {proven} edges and pieces proven hidden over all views");
+        eprintln!(
+            "{name}: {proven} edges and pieces proven hidden, {culled} culled, over all views"
+        );
         assert!(proven > 100, "{name}: the buffer proves something");
+        // (The fandisk is one part: no leaf of it lies wholly behind another.)
+        if name.starts_with("ldraw") {
+            assert!(culled > 100, "{name}: the walk culls something");
+        }
     }
 }
 

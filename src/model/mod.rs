@@ -54,6 +54,13 @@ pub struct LineOptions {
     /// Prove pieces hidden with an occlusion buffer before casting rays (the same
     /// drawing, sooner). Default: [`Occlusion::Auto`].
     pub occlusion: Occlusion,
+    /// With the occlusion buffer: rasterise it front to back over the BVH, skipping the
+    /// subtrees it already hides, and take the candidate edges of the BVH leaves it
+    /// hides as hidden whole. The same drawing, the same cells, from fewer faces (the
+    /// AT-ST's four views: 1.98M faces rasterised instead of 3.95M, 1.38M candidates
+    /// culled), but on two cores not sooner: the walk's reads across memory cost what
+    /// the faces it skips would have (see `examples/cull_views`). Default: false.
+    pub cull: bool,
     /// What [`LineKind::Border`] lines separate. Default: objects.
     ///
     /// [`LineKind::Border`]: crate::LineKind::Border
@@ -102,6 +109,7 @@ impl Default for LineOptions {
             kinds: KindSet::default(),
             min_length_px: 0.0,
             occlusion: Occlusion::Auto,
+            cull: false,
             border_by: BorderBy::Object,
             contours: Contours::Mesh,
             group_by_object: false,
@@ -469,6 +477,7 @@ impl Model {
                     &cls,
                     candidates,
                     lines.occlusion,
+                    lines.cull,
                 )
             })
             .flatten();
@@ -521,6 +530,7 @@ impl Model {
             },
             shared_rays: lines.shared_rays,
             check: lines.check_shortcuts,
+            cull: lines.cull,
             levels,
             subset: in_play.is_some(),
         };

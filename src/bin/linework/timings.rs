@@ -66,10 +66,17 @@ fn feature_line(s: &Stats) -> Option<String> {
 fn buffer_work(s: &Stats) -> Option<String> {
     let w = &s.occlusion_buffer;
     (w.faces_rasterised > 0).then(|| {
-        format!(
-            "occlusion buffer: {} faces rasterised, {} cells written",
+        let raster = format!(
+            "{} faces rasterised, {} cells written",
             w.faces_rasterised, w.cells_written
-        )
+        );
+        match w.nodes_tested {
+            0 => format!("occlusion buffer: {raster}"),
+            _ => format!(
+                "occlusion buffer, front to back: {} BVH nodes tested, {} culled; {raster}; {} candidates culled",
+                w.nodes_tested, w.nodes_culled, w.candidates_culled
+            ),
+        }
     })
 }
 

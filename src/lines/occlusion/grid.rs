@@ -3,10 +3,11 @@
 //! out, the cells' size, every vertex in cell coordinates with its view depth, and the
 //! buffer's cells with what writing them cost.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::raster::Raster;
+use super::BufferSize;
 use crate::camera::{Camera, NEAR_REL};
 use crate::drawing::BufferWork;
 use crate::mesh::bvh::RAY_OFFSET_REL;
@@ -35,18 +36,21 @@ pub(super) struct Grid {
 }
 
 impl Grid {
-    /// The grid of a buffer for `camera` (see [`OcclusionBuffer::new`] for `max_side`
-    /// and `budget`), and every vertex in its cells with its view depth (NaN: before the
+    /// The grid of a buffer for `camera` (see [`OcclusionBuffer::new`] for its `size`),
+    /// and every vertex in its cells with its view depth (NaN: before the
     /// near plane). `None`: no buffer is worth building.
     pub(super) fn fit(
         positions: &[Vec3],
         triangles: &[[u32; 3]],
         occluder: &(impl Fn(usize) -> bool + Sync),
         camera: &Camera,
-        diagonal: f32,
-        max_side: u32,
-        budget: f64,
+        size: BufferSize,
     ) -> Option<(Grid, Vec<[f32; 3]>)> {
+        let BufferSize {
+            diagonal,
+            max_side,
+            budget,
+        } = size;
         let (w, h) = (camera.width as f32, camera.height as f32);
         let near = NEAR_REL * diagonal;
         let perspective = camera.is_perspective();
@@ -85,6 +89,69 @@ impl Grid {
         };
         Some((grid, projected))
     }
+
+    /// Vertex `p` as the raster reads it: in cells, with its view depth (NaN: before the
+    /// near plane), as [`Grid::fit`] projects every vertex.
+    #[inline]
+    pub(super) fn vertex(&self, camera: &Camera, p: Vec3) -> [f32; 3] {
+        let d = camera.depth(p);
+        if self.perspective && d < self.near {
+            return [f32::NAN; 3];
+        }
+        let q = camera.project(p).0;
+        if self.cells_per_px < 1.0 {
+            [q.x * self.cells_per_px, q.y * self.cells_per_px, d]
+        } else {
+            [q.x, q.y, d]
+        }
+    }
+
+    /// The image of the box `lo`..`hi` (centred frame) seen by `camera`, in cells: its
+    /// corners' bounds padded by [`PAD`], with the box's least view depth less the
+    /// margin, so that a cell nearer than that hides every point of the box there.
+    /// `None` when a corner lies before the near plane (perspective).
+    pub(super) fn box_image(&self, camera: &Camera, lo: Vec3, hi: Vec3) -> Option<BoxImage> {
+        let (a, b, least) = if self.perspective {
+            let mut least = f32::INFINITY;
+            let (mut a, mut b) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
+            for k in 0..8 {
+                let c = Vec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo);
+                let d = camera.depth(c);
+                // (NaN fails here too.)
+                if d.is_nan() || d < self.near {
+                    return None;
+                }
+                least = least.min(d);
+                let q = camera.project(c).0;
+                a = a.min(q);
+                b = b.max(q);
+            }
+            (a, b, least)
+        } else {
+            // An orthographic image of the box: its centre's, give or take the half
+            // extent along each image axis.
+            let (c, h) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+            let q = camera.project(c).0;
+            let r =
+                camera.scale * Vec2::new(camera.right.abs().dot(h), camera.true_up.abs().dot(h));
+            (q - r, q + r, camera.depth(c) - camera.forward.abs().dot(h))
+        };
+        Some(BoxImage {
+            lo: a * self.cells_per_px - PAD,
+            hi: b * self.cells_per_px + PAD,
+            least: least - self.margin,
+        })
+    }
+}
+
+/// A box's image on a [`Grid`] (see [`Grid::box_image`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct BoxImage {
+    /// Its cell-coordinate bounds.
+    pub lo: Vec2,
+    pub hi: Vec2,
+    /// Cells nearer than this hide the box.
+    pub least: f32,
 }
 
 /// The occluders' projected bounding-box area (pixels), each clipped to the `image`:
@@ -139,7 +206,7 @@ pub(super) fn raster_all(
         .enumerate()
         .map(|(k, tris)| {
             let mut depth = vec![f32::INFINITY; nx * ny];
-            let mut raster = Raster::new(nx, ny, grid.perspective);
+            let mut raster = Raster::new(nx, 0..ny, grid.perspective);
             let mut work = BufferWork::default();
             for (i, t) in tris.iter().enumerate() {
                 if occluder(k * chunk + i) {

@@ -18,21 +18,24 @@ use rayon::prelude::*;
 
 use crate::camera::Camera;
 pub use crate::drawing::BufferWork;
+use crate::mesh::bvh::MeshBvh;
 use crate::util::round::index;
-use grid::{raster_all, Grid, PAD};
+use grid::{raster_all, BoxImage, Grid, PAD};
 
+mod cull;
 mod grid;
 mod raster;
 
 /// Cells a side of the blocks of [`OcclusionBuffer::block_max`].
-const BLOCK: usize = 4;
+pub(super) const BLOCK: usize = 4;
 
 /// The buffer of one view.
 pub struct OcclusionBuffer {
+    /// The cells' size and the tolerances (the margin: twice the ray offset, so that the
+    /// ray test would meet the occluder past its starting offset).
+    grid: Grid,
     nx: usize,
     ny: usize,
-    /// Buffer cells per image pixel.
-    cells_per_px: f32,
     /// Per cell (row-major): the least over triangles covering the whole cell of their
     /// largest depth in it; `f32::INFINITY` where no triangle covers it.
     depth: Vec<f32>,
@@ -42,39 +45,69 @@ pub struct OcclusionBuffer {
     block_max: Vec<f32>,
     bx: usize,
     by: usize,
-    /// How much deeper than the buffer a point must be to count as hidden: twice the
-    /// ray offset, so that the ray test would meet the occluder past its starting offset.
-    margin: f32,
-    perspective: bool,
-    /// The near plane's view depth.
-    near: f32,
     work: BufferWork,
+    /// Per face (64 a word), with the BVH: whether it lies in a leaf the buffer hides.
+    hidden_faces: Option<Vec<u64>>,
+}
+
+/// How large a buffer may be (see [`OcclusionBuffer::new`]).
+#[derive(Clone, Copy, Debug)]
+pub struct BufferSize {
+    /// The model's bounding-box diagonal (the margin of the buffer's tests is relative
+    /// to it).
+    pub diagonal: f32,
+    /// Cells along the longer image side, at most.
+    pub max_side: u32,
+    /// Raster work, in cells of projected triangle area.
+    pub budget: f64,
 }
 
 impl OcclusionBuffer {
     /// Rasterises the `triangles` (vertex ids into `positions`, centred frame) for which
-    /// `occluder(index)` holds, as seen by `camera`, every one of them. Leaving
-    /// triangles out only makes the buffer prove less.
+    /// `occluder(index)` holds, as seen by `camera`. Leaving triangles out only makes
+    /// the buffer prove less.
+    ///
+    /// With the triangles' `bvh`, the raster walks it front to back and skips the
+    /// subtrees the cells written so far hide, which changes no cell (see [`cull`]); the
+    /// buffer then also knows which faces lie in a leaf it hides whole
+    /// ([`OcclusionBuffer::hides_face`]). Without, every occluder is rasterised.
     ///
     /// The raster costs about the triangles' projected area in cells, so the cells are
-    /// made as large as needed to keep that area within `budget` (and at least one pixel,
-    /// at most `max_side` along the longer image side): coarser cells prove less, but
-    /// large occluders still cover them. `None` when the budget allows no buffer of
-    /// 128 cells along the longer side: the rays are cheaper then.
+    /// made as large as needed to keep that area within the `size`'s budget (and at
+    /// least one pixel, at most `max_side` along the longer image side): coarser cells
+    /// prove less, but large occluders still cover them. `None` when the budget allows
+    /// no buffer of 128 cells along the longer side: the rays are cheaper then.
     pub fn new(
         positions: &[Vec3],
         triangles: &[[u32; 3]],
         occluder: impl Fn(usize) -> bool + Sync,
+        bvh: Option<&MeshBvh>,
         camera: &Camera,
-        diagonal: f32,
-        max_side: u32,
-        budget: f64,
+        size: BufferSize,
     ) -> Option<OcclusionBuffer> {
-        let (grid, projected) = Grid::fit(
-            positions, triangles, &occluder, camera, diagonal, max_side, budget,
-        )?;
-        let (depth, work) = raster_all(triangles, &projected, &occluder, &grid);
-        Some(OcclusionBuffer::from_cells(grid, depth, work))
+        let (grid, projected) = Grid::fit(positions, triangles, &occluder, camera, size)?;
+        let Some(bvh) = bvh else {
+            let (depth, work) = raster_all(triangles, &projected, &occluder, &grid);
+            return Some(OcclusionBuffer::from_cells(grid, depth, work));
+        };
+        let (depth, work, hidden) = cull::raster_culled(bvh, &occluder, &grid, camera);
+        let mut buffer = OcclusionBuffer::from_cells(grid, depth, work);
+        buffer.hidden_faces = Some(hidden);
+        Some(buffer)
+    }
+
+    /// Whether face `f` lies in a BVH leaf whose box the buffer hides whole: then so is
+    /// every edge of it (`false` without the BVH).
+    #[inline]
+    pub fn hides_face(&self, f: u32) -> bool {
+        self.hidden_faces
+            .as_ref()
+            .is_some_and(|h| h[f as usize / 64] >> (f % 64) & 1 != 0)
+    }
+
+    /// Counts a candidate edge that [`OcclusionBuffer::hides_face`] hid.
+    pub fn count_culled(&mut self, n: u64) {
+        self.work.candidates_culled += n;
     }
 
     /// The buffer of `depth`, its cells on `grid`, with its blocks' largest depths.
@@ -95,17 +128,15 @@ impl OcclusionBuffer {
             })
             .collect();
         OcclusionBuffer {
+            grid,
             nx,
             ny,
-            cells_per_px: grid.cells_per_px,
             depth,
             block_max,
             bx,
             by,
-            margin: grid.margin,
-            perspective: grid.perspective,
-            near: grid.near,
             work,
+            hidden_faces: None,
         }
     }
 
@@ -123,12 +154,12 @@ impl OcclusionBuffer {
     /// hidden. `false` means "not proven", not "visible".
     #[inline]
     pub fn hides_point(&self, px: Vec2, depth: f32) -> bool {
-        let c = px * self.cells_per_px;
+        let c = px * self.grid.cells_per_px;
         if !(c.x >= 0.0 && c.y >= 0.0) {
             return false;
         }
         let (i, j) = (index(c.x), index(c.y));
-        i < self.nx && j < self.ny && self.depth[j * self.nx + i] < depth - self.margin
+        i < self.nx && j < self.ny && self.depth[j * self.nx + i] < depth - self.grid.margin
     }
 
     /// Whether every point of the image segment a→b is certainly hidden, by more than
@@ -136,8 +167,8 @@ impl OcclusionBuffer {
     /// at b. Walks the cells the segment passes through along its major axis, comparing
     /// each with the least depth of the segment's part in that column (or row).
     pub fn hides_segment(&self, a: Vec2, b: Vec2, da: f32, db: f32, slack: f32) -> bool {
-        let margin = self.margin + slack;
-        let (a, b) = (a * self.cells_per_px, b * self.cells_per_px);
+        let margin = self.grid.margin + slack;
+        let (a, b) = (a * self.grid.cells_per_px, b * self.grid.cells_per_px);
         let (nx, ny) = (self.nx as f32, self.ny as f32);
         let inside = |p: Vec2| p.x >= 0.0 && p.y >= 0.0 && p.x < nx && p.y < ny;
         if !(inside(a) && inside(b)) {
@@ -145,7 +176,7 @@ impl OcclusionBuffer {
         }
         // Most edges that are not hidden fail here, before the walk.
         let mid = (a + b) * 0.5;
-        let dm = if self.perspective {
+        let dm = if self.grid.perspective {
             2.0 / (1.0 / da + 1.0 / db)
         } else {
             0.5 * (da + db)
@@ -164,7 +195,7 @@ impl OcclusionBuffer {
         // Depth at image fraction s: linear in orthographic views; in perspective 1/depth
         // is the linear one.
         let depth_at = |s: f32| {
-            if self.perspective {
+            if self.grid.perspective {
                 1.0 / ((1.0 - s) / da + s / db)
             } else {
                 da + (db - da) * s
@@ -205,33 +236,19 @@ impl OcclusionBuffer {
     /// the box's nearest corner by the margin. The box's image must be small (a few
     /// hundred cells) to be walked; a larger one is proven only by the blocks.
     pub fn hides_box(&self, camera: &Camera, lo: Vec3, hi: Vec3) -> bool {
-        let (a, b, least) = if self.perspective {
-            let mut least = f32::INFINITY;
-            let (mut a, mut b) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
-            for k in 0..8 {
-                let c = Vec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo);
-                let d = camera.depth(c);
-                // (NaN fails here too.)
-                if d.is_nan() || d < self.near {
-                    return false;
-                }
-                least = least.min(d);
-                let q = camera.project(c).0;
-                a = a.min(q);
-                b = b.max(q);
-            }
-            (a, b, least)
-        } else {
-            // An orthographic image of the box: its centre's, give or take the half
-            // extent along each image axis.
-            let (c, h) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
-            let q = camera.project(c).0;
-            let r =
-                camera.scale * Vec2::new(camera.right.abs().dot(h), camera.true_up.abs().dot(h));
-            (q - r, q + r, camera.depth(c) - camera.forward.abs().dot(h))
-        };
-        let least = least - self.margin;
-        let (a, b) = (a * self.cells_per_px - PAD, b * self.cells_per_px + PAD);
+        self.grid
+            .box_image(camera, lo, hi)
+            .is_some_and(|image| self.hides_image(image))
+    }
+
+    /// Whether the cells of a box's `image` prove all of it hidden (see
+    /// [`OcclusionBuffer::hides_box`]).
+    fn hides_image(&self, image: BoxImage) -> bool {
+        let BoxImage {
+            lo: a,
+            hi: b,
+            least,
+        } = image;
         if !(a.x >= 0.0 && a.y >= 0.0 && b.x < self.nx as f32 && b.y < self.ny as f32) {
             return false;
         }
@@ -273,6 +290,12 @@ mod tests {
     use crate::camera::{CameraOptions, ViewPreset};
     use glam::DVec3;
 
+    const UNLIMITED: BufferSize = BufferSize {
+        diagonal: 4.0,
+        max_side: 4096,
+        budget: f64::INFINITY,
+    };
+
     /// A unit square at z = `z` (facing +Z), as two triangles.
     fn square(z: f32, base: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let p = vec![
@@ -293,8 +316,7 @@ mod tests {
         let (mut pos, tris) = square(0.0, 0);
         pos.push(Vec3::new(0.0, 0.0, -1.0));
         let cam = camera(&pos, perspective);
-        let buf =
-            OcclusionBuffer::new(&pos, &tris, |_| true, &cam, 4.0, 4096, f64::INFINITY).unwrap();
+        let buf = OcclusionBuffer::new(&pos, &tris, |_| true, None, &cam, UNLIMITED).unwrap();
         (cam, buf)
     }
 
@@ -398,5 +420,95 @@ mod tests {
             }
             assert!(hidden > 100, "{perspective}: {hidden} boxes proven hidden");
         }
+    }
+
+    /// `n` random boxes (12 triangles each) in a cube of side 4 about the origin.
+    fn boxes(n: usize, seed: u64) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let mut lcg = crate::util::test_rng::Lcg(seed);
+        let mut next = |lo: f32, hi: f32| lo + (hi - lo) * lcg.f32();
+        let (mut pos, mut tris) = (Vec::new(), Vec::new());
+        for _ in 0..n {
+            let c = Vec3::new(next(-2.0, 2.0), next(-2.0, 2.0), next(-2.0, 2.0));
+            let h = Vec3::new(next(0.03, 0.3), next(0.03, 0.3), next(0.03, 0.3));
+            let base = pos.len() as u32;
+            for k in 0..8 {
+                let s = Vec3::new((k & 1) as f32, (k >> 1 & 1) as f32, (k >> 2 & 1) as f32);
+                pos.push(c + h * (s * 2.0 - 1.0));
+            }
+            for [a, b, c, d] in [
+                [0, 1, 3, 2],
+                [4, 6, 7, 5],
+                [0, 4, 5, 1],
+                [2, 3, 7, 6],
+                [0, 2, 6, 4],
+                [1, 5, 7, 3],
+            ] {
+                tris.push([base + a, base + b, base + c]);
+                tris.push([base + a, base + c, base + d]);
+            }
+        }
+        (pos, tris)
+    }
+
+    /// Rasterised front to back over the BVH, the buffer is the one of every occluder,
+    /// bit for bit, from fewer faces; and every face it calls hidden has every edge
+    /// hidden by the segment test. Several views of a pile of boxes, in both
+    /// projections, some faces left out as occluders.
+    #[test]
+    fn the_walk_front_to_back_writes_the_cells_of_every_occluder() {
+        let (pos, tris) = boxes(1500, 5);
+        let bvh = MeshBvh::new(&pos, &tris);
+        let occluder = |f: usize| f % 7 != 3;
+        let (mut culled, mut hidden, mut faces) = (0, 0, [0, 0]);
+        for (k, view) in [
+            ViewPreset::Front,
+            ViewPreset::Iso,
+            ViewPreset::Top,
+            ViewPreset::Left,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let perspective = k % 2 == 1;
+            let options = CameraOptions {
+                view,
+                size: (300, 200),
+                perspective_fov_deg: perspective.then_some(50.0),
+                ..Default::default()
+            };
+            let cam = Camera::new(&options, &pos, DVec3::ZERO, 7.0).unwrap();
+            let size = BufferSize {
+                diagonal: 7.0,
+                ..UNLIMITED
+            };
+            let all = OcclusionBuffer::new(&pos, &tris, occluder, None, &cam, size).unwrap();
+            let walk = OcclusionBuffer::new(&pos, &tris, occluder, Some(&bvh), &cam, size).unwrap();
+            assert!(all
+                .cells()
+                .iter()
+                .zip(walk.cells())
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            faces[0] += all.work().faces_rasterised;
+            faces[1] += walk.work().faces_rasterised;
+            culled += walk.work().nodes_culled;
+            for (f, t) in tris.iter().enumerate() {
+                if !walk.hides_face(f as u32) {
+                    continue;
+                }
+                hidden += 1;
+                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    let (p, q) = (pos[a as usize], pos[b as usize]);
+                    let (pa, pb) = (cam.project(p).0, cam.project(q).0);
+                    assert!(
+                        walk.hides_segment(pa, pb, cam.depth(p), cam.depth(q), 0.0),
+                        "{view:?}: face {f}"
+                    );
+                }
+            }
+        }
+        assert!(
+            culled > 100 && hidden > 1000,
+            "{culled} nodes culled, {hidden} faces hidden"
+        );
     }
 }

@@ -3,6 +3,8 @@
 //! In: one triangle's corners in cell coordinates with their view depth; out: the
 //! cells of a buffer lowered where the triangle covers them.
 
+use std::ops::Range;
+
 use glam::Vec2;
 
 use crate::util::round::{ceil_i32, floor_i32, index};
@@ -10,10 +12,12 @@ use crate::util::round::{ceil_i32, floor_i32, index};
 /// Corners closer than this to a triangle's edge (in cells) do not count as inside it.
 const INSIDE_MARGIN: f32 = 1e-3;
 
-/// Scratch space for rasterising triangles into a buffer.
+/// Scratch space for rasterising triangles into a buffer, or into a strip of its rows.
 pub(super) struct Raster {
     nx: usize,
-    ny: usize,
+    /// The rows of cells written (the buffer's, or a strip's): cell row `r` lies at
+    /// `(r − rows.start) · nx` in the slice written.
+    rows: Range<usize>,
     perspective: bool,
     /// Cells written so far: per triangle, the cells of its rows' spans, which hold
     /// every cell it covers whole and, at their ends, a few it does not (written
@@ -21,36 +25,38 @@ pub(super) struct Raster {
     pub(super) cells_written: u64,
     /// Per corner of the current and the previous row: the depth there, or infinity
     /// where the corner is outside the triangle.
-    rows: [Vec<f32>; 2],
+    corners: [Vec<f32>; 2],
 }
 
 impl Raster {
-    /// Scratch space for a buffer of `nx` × `ny` cells.
-    pub(super) fn new(nx: usize, ny: usize, perspective: bool) -> Raster {
+    /// Scratch space for the cell rows `rows` of a buffer `nx` cells wide.
+    pub(super) fn new(nx: usize, rows: Range<usize>, perspective: bool) -> Raster {
         Raster {
             nx,
-            ny,
+            rows,
             perspective,
             cells_written: 0,
-            rows: [Vec::new(), Vec::new()],
+            corners: [Vec::new(), Vec::new()],
         }
     }
 
-    /// Writes one triangle (cell coordinates and depth per vertex) into `depth`.
-    pub(super) fn triangle(&mut self, v: [[f32; 3]; 3], depth: &mut [f32]) {
+    /// Writes one triangle (cell coordinates and depth per vertex) into `depth`, the
+    /// cells of the raster's rows. Returns the cells it may have lowered, columns
+    /// `x0..x1` of rows `y0..y1`, as `[x0, y0, x1, y1]`, where there are any.
+    pub(super) fn triangle(&mut self, v: [[f32; 3]; 3], depth: &mut [f32]) -> Option<[usize; 4]> {
         let [a, mut b, mut c] = v.map(|p| (Vec2::new(p[0], p[1]), p[2]));
         if !(a.0.is_finite() && b.0.is_finite() && c.0.is_finite()) {
-            return;
+            return None;
         }
         let (lo, hi) = (a.0.min(b.0).min(c.0), a.0.max(b.0).max(c.0));
         // Corner indices inside the bounding box, clamped to the buffer.
         let x0 = ceil_i32(lo.x).max(0);
-        let y0 = ceil_i32(lo.y).max(0);
+        let y0 = ceil_i32(lo.y).max(self.rows.start as i32);
         let x1 = floor_i32(hi.x).min(self.nx as i32);
-        let y1 = floor_i32(hi.y).min(self.ny as i32);
+        let y1 = floor_i32(hi.y).min(self.rows.end as i32);
         // A whole cell needs two corner columns and two corner rows.
         if !(x1 > x0 && y1 > y0) {
-            return;
+            return None;
         }
         let mut area = (b.0 - a.0).perp_dot(c.0 - a.0);
         if area < 0.0 {
@@ -58,7 +64,7 @@ impl Raster {
             area = -area;
         }
         if area.is_nan() || area <= 0.0 {
-            return;
+            return None;
         }
         let (x0, y0, x1, y1) = (x0 as usize, y0 as usize, x1 as usize, y1 as usize);
         // Edge functions e(p) = (q − p0) ⟂ (p − p0), ≥ margin × |edge| inside.
@@ -71,7 +77,7 @@ impl Raster {
         let ncols = x1 - x0 + 1;
         // (Rows padded to whole lanes of four corners. Only the corners of a row's span
         // are written and read, so what lies beyond is never cleared.)
-        for r in &mut self.rows {
+        for r in &mut self.corners {
             if r.len() < ncols.next_multiple_of(4) {
                 r.resize(ncols.next_multiple_of(4), f32::INFINITY);
             }
@@ -88,7 +94,7 @@ impl Raster {
             if first < end {
                 // Whole lanes from the one the span starts in.
                 let lanes = first / 4 * 4..end.next_multiple_of(4);
-                let row = &mut self.rows[cur][lanes.clone()];
+                let row = &mut self.corners[cur][lanes.clone()];
                 // (Two calls, so that each is compiled for its projection.)
                 let values = |row: &mut [f32], perspective| {
                     let v = [va, vb, vc];
@@ -112,9 +118,9 @@ impl Raster {
             if lo >= hi {
                 continue;
             }
-            let (prev, now) = (&self.rows[1 - cur], &self.rows[cur]);
+            let (prev, now) = (&self.corners[1 - cur], &self.corners[cur]);
             let m = hi - lo;
-            let cells = &mut depth[(y - 1) * self.nx + x0 + lo..][..m];
+            let cells = &mut depth[(y - 1 - self.rows.start) * self.nx + x0 + lo..][..m];
             self.cells_written += m as u64;
             // (Four slices of one length, so that the loop compiles to vector code.)
             let (p0, p1, n0, n1) = (
@@ -128,6 +134,7 @@ impl Raster {
                 cells[i] = cells[i].min(most);
             }
         }
+        Some([x0, y0, x1, y1])
     }
 }
 
@@ -303,7 +310,7 @@ mod tests {
         let mut next = |scale: f32| lcg.f32() * scale;
         let (nx, ny) = (61, 47);
         for perspective in [false, true] {
-            let mut raster = Raster::new(nx, ny, perspective);
+            let mut raster = Raster::new(nx, 0..ny, perspective);
             let (mut got, mut want) = (vec![f32::INFINITY; nx * ny], vec![f32::INFINITY; nx * ny]);
             for t in 0..3000 {
                 let centre = [next(80.0) - 10.0, next(66.0) - 10.0];

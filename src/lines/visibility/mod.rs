@@ -98,6 +98,16 @@ pub struct Visibility {
     pub level_walks: usize,
 }
 
+/// What the splits of a view's candidates proved without a ray: parts hidden by the
+/// occlusion buffer, parts entered hidden across a contour's covering face, and
+/// candidates hidden whole by a BVH leaf the buffer hides.
+#[derive(Default)]
+struct SplitCounts {
+    proven: usize,
+    entered: usize,
+    culled: usize,
+}
+
 /// Splits and ray-tests every candidate of `cls`, seen through `camera`; `eye_outside`
 /// as for [`occlusion_buffer`]. `prebuilt`: the view's occlusion buffer, where the caller
 /// built it (with [`occlusion_buffer`]); otherwise it is built here as
@@ -116,7 +126,7 @@ pub fn resolve(
 ) -> Visibility {
     let pass = Pass::new(lines, camera, cls, eye_outside, options, prebuilt);
     let contours = Contours::new(&pass);
-    let (splits, proven_hidden, entered_hidden) = pass.split_candidates(&contours);
+    let (splits, counts) = pass.split_candidates(&contours);
     let (nodes, ends) = Nodes::new(&splits);
     let answers = pass.decide(&splits, &nodes, ends);
     let disagreements = if options.check {
@@ -130,14 +140,17 @@ pub fn resolve(
         level_walks,
         rays: answers.rays,
         shared_rays: answers.shared,
-        proven_hidden,
-        entered_hidden,
+        proven_hidden: counts.proven,
+        entered_hidden: counts.entered,
         disagreements,
         buffer: pass
             .occlusion
             .as_ref()
-            .map(|b| b.work())
-            .unwrap_or_default(),
+            .map_or_else(BufferWork::default, |b| {
+                let mut work = b.work();
+                work.candidates_culled = counts.culled as u64;
+                work
+            }),
     }
 }
 
@@ -150,34 +163,38 @@ impl Pass<'_> {
     /// and where hidden pieces are kept, every one with a part (on an assembly most
     /// candidates are neither, and a split per candidate would be most of the view's
     /// memory traffic). In candidate order, a chunk of candidates at a time.
-    fn split_candidates(&self, contours: &Contours) -> (Vec<Split>, usize, usize) {
+    fn split_candidates(&self, contours: &Contours) -> (Vec<Split>, SplitCounts) {
         const CHUNK: usize = 1024;
         let keep_hidden = self.options.keep_hidden;
-        let chunks: Vec<(Vec<Split>, usize, usize)> = self
+        let chunks: Vec<(Vec<Split>, SplitCounts)> = self
             .cls
             .candidates
             .par_chunks(CHUNK)
             .enumerate()
             .map_init(Scratch::default, |scratch: &mut Scratch, (i, chunk)| {
-                let (mut kept, mut proven, mut entered) = (Vec::new(), 0, 0);
+                let (mut kept, mut counts) = (Vec::new(), SplitCounts::default());
                 for (j, cand) in chunk.iter().enumerate() {
                     let mut s = split::split_candidate(self, contours, scratch, cand);
-                    proven += s.proven as usize;
-                    entered += s.entered as usize;
+                    counts.proven += s.proven as usize;
+                    counts.entered += s.entered as usize;
+                    counts.culled += s.culled as usize;
                     if s.open || (keep_hidden && !s.parts().is_empty()) {
                         s.candidate = (i * CHUNK + j) as u32;
                         kept.push(s);
                     }
                 }
-                (kept, proven, entered)
+                (kept, counts)
             })
             .collect();
-        let (proven, entered) = chunks.iter().fold((0, 0), |a, c| (a.0 + c.1, a.1 + c.2));
+        let mut counts = SplitCounts::default();
         let mut splits: Vec<Split> = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
-        for (kept, ..) in chunks {
+        for (kept, c) in chunks {
             splits.extend(kept);
+            counts.proven += c.proven;
+            counts.entered += c.entered;
+            counts.culled += c.culled;
         }
-        (splits, proven, entered)
+        (splits, counts)
     }
 
     /// The answer of every node: its group's, decided by one ray per group that no

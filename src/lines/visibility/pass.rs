@@ -7,7 +7,7 @@ use glam::Vec3;
 use crate::camera::{Camera, NEAR_REL};
 use crate::lines::classify::Classification;
 use crate::lines::ids::Lines;
-use crate::lines::occlusion::OcclusionBuffer;
+use crate::lines::occlusion::{BufferSize, OcclusionBuffer};
 use crate::lines::scene::Scene;
 
 /// Pieces shorter than this in the image (pixels) take their neighbour's visibility
@@ -63,7 +63,8 @@ pub enum Occlusion {
 }
 
 /// How [`resolve`](super::resolve) works a view: which pieces it returns, and which shortcuts it may take.
-/// Default: visible pieces only, [`Occlusion::Auto`], shared rays, no checking.
+/// Default: visible pieces only, [`Occlusion::Auto`], shared rays, no checking, no
+/// culling.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VisibilityOptions {
     /// Also return the hidden pieces (otherwise only visible ones).
@@ -76,6 +77,8 @@ pub struct VisibilityOptions {
     /// Every shortcut's answer also checked against its own ray (see
     /// [`LineOptions::check_shortcuts`](crate::LineOptions)).
     pub check: bool,
+    /// The occlusion buffer culls (see [`LineOptions::cull`](crate::LineOptions)).
+    pub cull: bool,
     /// N > 0: count the front-facing surfaces in front of every hidden piece up to
     /// N + 1 (its [`Piece::level`](super::Piece)), nearest first, along one ray per
     /// hidden part. Needs `keep_hidden` and [`Occlusion::Off`], so that every contour in
@@ -96,6 +99,7 @@ impl Default for VisibilityOptions {
             occlusion: Occlusion::Auto,
             shared_rays: true,
             check: false,
+            cull: false,
             levels: 0,
             subset: false,
         }
@@ -105,7 +109,8 @@ impl Default for VisibilityOptions {
 /// The occlusion buffer [`resolve`](super::resolve) uses for a view classified as `cls` with
 /// `candidates` candidate lines under policy `occlusion` (`None`: no buffer).
 /// `eye_outside`: per component of the mesh, whether the eye is certainly outside it
-/// ([`Model::eye_outside`](crate::Model::eye_outside)).
+/// ([`Model::eye_outside`](crate::Model::eye_outside)). `cull`: the raster walks the BVH
+/// front to back (see [`OcclusionBuffer::new`]); the same cells either way.
 ///
 /// The buffer pays where there are many candidates for the triangles (assemblies, where
 /// most creases are hidden inside the model); on scans its raster costs more than the
@@ -118,6 +123,7 @@ pub fn occlusion_buffer(
     cls: &Classification,
     candidates: usize,
     occlusion: Occlusion,
+    cull: bool,
 ) -> Option<OcclusionBuffer> {
     let topo = scene.topology;
     let budget = match occlusion {
@@ -125,6 +131,11 @@ pub fn occlusion_buffer(
         Occlusion::Auto => candidates as f64 * OCCLUSION_CELLS_PER_CANDIDATE,
         Occlusion::On => f64::INFINITY,
         Occlusion::Off => return None,
+    };
+    let size = BufferSize {
+        diagonal: scene.mesh.diagonal as f32,
+        max_side: OCCLUSION_SIDE,
+        budget,
     };
     OcclusionBuffer::new(
         &scene.mesh.positions,
@@ -136,10 +147,9 @@ pub fn occlusion_buffer(
             scene.in_play(f as u32)
                 && (cls.front[f] || !(topo.component_closed[c] && eye_outside[c]))
         },
+        cull.then_some(scene.bvh),
         camera,
-        scene.mesh.diagonal as f32,
-        OCCLUSION_SIDE,
-        budget,
+        size,
     )
 }
 
@@ -198,6 +208,7 @@ impl<'a> Pass<'a> {
                 cls,
                 candidates,
                 options.occlusion,
+                options.cull,
             )
         });
         Pass {

@@ -17,6 +17,7 @@ use crate::lines::classify::Candidate;
 use crate::lines::ids::LineSource;
 use crate::lines::occlusion::OcclusionBuffer;
 use crate::lines::scene::TOUCH_REL;
+use crate::mesh::adjacency::NO_FACE;
 
 /// A piece before its visibility is known: `hidden` when a shortcut proved it so;
 /// otherwise the ray from its point at `mid` decides, or that of a piece it joins.
@@ -62,6 +63,9 @@ pub(super) struct Split {
     pub open: bool,
     pub proven: u16,
     pub entered: u16,
+    /// Hidden whole because the occlusion buffer hides a BVH leaf holding one of its
+    /// faces.
+    pub culled: bool,
 }
 
 impl Split {
@@ -173,6 +177,17 @@ pub(super) fn split_candidate(
     };
     if cand.self_hidden {
         return Split::hidden_whole(tl, th, false);
+    }
+    // In a BVH leaf the buffer hides whole, so hidden along its whole image: what the
+    // segment test below would find, without the edge's image.
+    if let (Some(o), LineSource::Edge(e)) = (occlusion, source) {
+        let [f0, f1] = lines.scene.topology.edges[e as usize].faces;
+        if o.hides_face(f0) || (f1 != NO_FACE && o.hides_face(f1)) {
+            return Split {
+                culled: true,
+                ..Split::hidden_whole(tl, th, true)
+            };
+        }
     }
     let (pa, pb) = (p.lerp(q, tl), p.lerp(q, th));
     let (a, wa) = camera.project(pa);
