@@ -20,6 +20,7 @@
 
 pub mod adjacency;
 pub mod bvh;
+pub mod coplanar;
 pub mod curvature;
 pub mod intersect;
 pub mod load;

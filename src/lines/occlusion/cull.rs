@@ -1,9 +1,10 @@
 //! The occlusion buffer rasterised front to back over the BVH, and the faces it hides.
 //!
 //! In: the mesh's BVH (with its own copy of each triangle, projected here in the walk's
-//! order), which faces occlude, the grid and the camera. Out: the same cells as the raster of every occluder, bit for bit, written only
-//! from the faces of leaves that the cells written before them do not hide; and which
-//! faces lie in a leaf that the buffer hides whole.
+//! order), the faces that occlude and their pairs, the grid and the camera. Out: the
+//! same cells as the raster of every occluder, bit for bit, written only from the faces
+//! of leaves that the cells written before them do not hide; and which faces lie in a
+//! leaf that the buffer hides whole.
 //!
 //! A subtree whose box lies behind the cells already written holds no triangle that could
 //! lower any of them: each of its triangles is deeper, at every point of every cell it
@@ -24,9 +25,8 @@ use std::ops::Range;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-use super::grid::{BoxImage, Grid};
+use super::grid::{BoxImage, Faces, Grid, BLOCK};
 use super::raster::Raster;
-use super::BLOCK;
 use crate::camera::Camera;
 use crate::drawing::BufferWork;
 use crate::mesh::bvh::MeshBvh;
@@ -98,7 +98,7 @@ fn mark_leaf(bvh: &MeshBvh, first: u32, count: u32, faces: &mut [u64]) {
 /// faces a word) whether it lies in a leaf the buffer hides whole.
 pub(super) fn raster_culled(
     bvh: &MeshBvh,
-    occluder: &(impl Fn(usize) -> bool + Sync),
+    faces: &Faces<impl Fn(usize) -> bool + Sync>,
     grid: &Grid,
     camera: &Camera,
 ) -> (Vec<f32>, BufferWork, Vec<u64>) {
@@ -114,7 +114,7 @@ pub(super) fn raster_culled(
             let strip_rows = k * rows..(k * rows + cells.len() / nx);
             let mut reached = vec![0u64; words];
             let mut strip = Strip::new(nx, ny, strip_rows, cells);
-            let work = walk.strip(&mut strip, occluder, &mut reached, k == 0);
+            let work = walk.strip(&mut strip, faces, &mut reached, k == 0);
             (work, reached)
         })
         .collect();
@@ -153,7 +153,7 @@ impl Walk<'_> {
     fn strip(
         &self,
         strip: &mut Strip,
-        occluder: &(impl Fn(usize) -> bool + Sync),
+        faces: &Faces<impl Fn(usize) -> bool + Sync>,
         reached: &mut [u64],
         first: bool,
     ) -> BufferWork {
@@ -197,16 +197,30 @@ impl Walk<'_> {
                     mark_leaf(self.bvh, first, count, reached);
                     let range = self.bvh.leaf_range(first, count);
                     for (i, &f) in range.clone().zip(&self.bvh.faces()[range]) {
-                        if !occluder(f as usize) {
+                        let f = f as usize;
+                        if !(faces.occluder)(f) {
                             continue;
                         }
                         work.faces_rasterised += 1;
-                        // (Projected here, from the BVH's own copy of the triangle, in
-                        // the walk's order: the mesh's vertices lie all over memory.)
-                        let t = self.bvh.triangle(i);
-                        let corners =
-                            [t.v0, t.v1, t.v2].map(|p| self.grid.vertex(self.camera, p.into()));
-                        if let Some(cells) = raster.triangle(corners, strip.depth) {
+                        let vertex = |p: Vec3| self.grid.vertex(self.camera, p);
+                        let cells = match faces.quad(f) {
+                            // (Whichever of its faces is reached: the same cells.)
+                            Some((_, outline)) => raster.quad(
+                                outline.map(|v| vertex(faces.positions[v as usize])),
+                                strip.depth,
+                            ),
+                            // (Projected here, from the BVH's own copy of the triangle,
+                            // in the walk's order: the mesh's vertices lie all over
+                            // memory.)
+                            None => {
+                                let t = self.bvh.triangle(i);
+                                raster.triangle(
+                                    [t.v0, t.v1, t.v2].map(|p| vertex(p.into())),
+                                    strip.depth,
+                                )
+                            }
+                        };
+                        if let Some(cells) = cells {
                             strip.mark_stale(cells);
                         }
                     }

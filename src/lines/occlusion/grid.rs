@@ -7,10 +7,11 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::raster::Raster;
-use super::BufferSize;
 use crate::camera::{Camera, NEAR_REL};
 use crate::drawing::BufferWork;
+use crate::mesh::adjacency::NO_FACE;
 use crate::mesh::bvh::RAY_OFFSET_REL;
+use crate::mesh::coplanar::outline;
 
 /// The smallest buffer worth building, in cells along the longer image side.
 const MIN_SIDE: f32 = 128.0;
@@ -21,6 +22,44 @@ const AREA_SAMPLE: usize = 1 << 16;
 /// How far (in cells) the image of what is tested is padded, past the rounding of its
 /// projection.
 pub(super) const PAD: f32 = 1e-3;
+
+/// Cells a side of the blocks of the buffer's `block_max`.
+pub(super) const BLOCK: usize = 4;
+
+/// How large a buffer may be (see [`OcclusionBuffer::new`](super::OcclusionBuffer::new)).
+#[derive(Clone, Copy, Debug)]
+pub struct BufferSize {
+    /// The model's bounding-box diagonal (the margin of the buffer's tests is relative
+    /// to it).
+    pub diagonal: f32,
+    /// Cells along the longer image side, at most.
+    pub max_side: u32,
+    /// Raster work, in cells of projected triangle area.
+    pub budget: f64,
+}
+
+/// The faces a buffer rasterises (see [`super::OcclusionBuffer::new`]).
+pub(super) struct Faces<'a, F> {
+    pub positions: &'a [Vec3],
+    pub triangles: &'a [[u32; 3]],
+    pub pairs: Option<&'a [u32]>,
+    pub occluder: &'a F,
+}
+
+impl<F: Fn(usize) -> bool + Sync> Faces<'_, F> {
+    /// What face `f`, an occluder, is rasterised as: its partner `g` where that is an
+    /// occluder too, and then their outline (from the lower face of the two, so that
+    /// either one gives the same), or alone (`None`).
+    #[inline]
+    pub fn quad(&self, f: usize) -> Option<(usize, [u32; 4])> {
+        let g = *self.pairs?.get(f)? as usize;
+        if g == NO_FACE as usize || !(self.occluder)(g) {
+            return None;
+        }
+        let (lo, hi) = (f.min(g), f.max(g));
+        outline(self.triangles[lo], self.triangles[hi]).map(|o| (g, o))
+    }
+}
 
 /// A buffer's cells and tolerances: what its raster and its tests read.
 pub(super) struct Grid {
@@ -191,14 +230,15 @@ fn occluder_area(
 }
 
 /// Every occluder rasterised: one buffer per thread over its share of the triangles,
-/// then the least of them.
+/// then the least of them. A pair of occluders is rasterised once, as a quadrilateral, by
+/// the share of its lower face.
 pub(super) fn raster_all(
-    triangles: &[[u32; 3]],
+    faces: &Faces<impl Fn(usize) -> bool + Sync>,
     projected: &[[f32; 3]],
-    occluder: &(impl Fn(usize) -> bool + Sync),
     grid: &Grid,
 ) -> (Vec<f32>, BufferWork) {
     let (nx, ny) = (grid.nx, grid.ny);
+    let triangles = faces.triangles;
     let threads = rayon::current_num_threads().max(1);
     let chunk = triangles.len().div_ceil(threads).max(1);
     let buffers: Vec<(Vec<f32>, BufferWork)> = triangles
@@ -209,9 +249,20 @@ pub(super) fn raster_all(
             let mut raster = Raster::new(nx, 0..ny, grid.perspective);
             let mut work = BufferWork::default();
             for (i, t) in tris.iter().enumerate() {
-                if occluder(k * chunk + i) {
-                    work.faces_rasterised += 1;
-                    raster.triangle(t.map(|v| projected[v as usize]), &mut depth);
+                let f = k * chunk + i;
+                if !(faces.occluder)(f) {
+                    continue;
+                }
+                match faces.quad(f) {
+                    Some((g, _)) if g < f => {}
+                    Some((_, outline)) => {
+                        work.faces_rasterised += 2;
+                        raster.quad(outline.map(|v| projected[v as usize]), &mut depth);
+                    }
+                    None => {
+                        work.faces_rasterised += 1;
+                        raster.triangle(t.map(|v| projected[v as usize]), &mut depth);
+                    }
                 }
             }
             work.cells_written = raster.cells_written;

@@ -20,14 +20,12 @@ use crate::camera::Camera;
 pub use crate::drawing::BufferWork;
 use crate::mesh::bvh::MeshBvh;
 use crate::util::round::index;
-use grid::{raster_all, BoxImage, Grid, PAD};
+pub use grid::BufferSize;
+use grid::{raster_all, BoxImage, Faces, Grid, BLOCK, PAD};
 
 mod cull;
 mod grid;
 mod raster;
-
-/// Cells a side of the blocks of [`OcclusionBuffer::block_max`].
-pub(super) const BLOCK: usize = 4;
 
 /// The buffer of one view.
 pub struct OcclusionBuffer {
@@ -50,25 +48,17 @@ pub struct OcclusionBuffer {
     hidden_faces: Option<Vec<u64>>,
 }
 
-/// How large a buffer may be (see [`OcclusionBuffer::new`]).
-#[derive(Clone, Copy, Debug)]
-pub struct BufferSize {
-    /// The model's bounding-box diagonal (the margin of the buffer's tests is relative
-    /// to it).
-    pub diagonal: f32,
-    /// Cells along the longer image side, at most.
-    pub max_side: u32,
-    /// Raster work, in cells of projected triangle area.
-    pub budget: f64,
-}
-
 impl OcclusionBuffer {
     /// Rasterises the `triangles` (vertex ids into `positions`, centred frame) for which
     /// `occluder(index)` holds, as seen by `camera`. Leaving triangles out only makes
-    /// the buffer prove less.
+    /// the buffer prove less. With `pairs` (per face, its coplanar partner or
+    /// [`NO_FACE`](crate::mesh::adjacency::NO_FACE),
+    /// [`coplanar_pairs`](crate::mesh::coplanar::coplanar_pairs)), two occluders paired
+    /// are rasterised as one convex quadrilateral: a cell cut by their diagonal is covered
+    /// by the pair but by neither alone.
     ///
     /// With the triangles' `bvh`, the raster walks it front to back and skips the
-    /// subtrees the cells written so far hide, which changes no cell (see [`cull`]); the
+    /// subtrees the cells written so far hide, which changes no cell (see `cull.rs`); the
     /// buffer then also knows which faces lie in a leaf it hides whole
     /// ([`OcclusionBuffer::hides_face`]). Without, every occluder is rasterised.
     ///
@@ -81,16 +71,23 @@ impl OcclusionBuffer {
         positions: &[Vec3],
         triangles: &[[u32; 3]],
         occluder: impl Fn(usize) -> bool + Sync,
+        pairs: Option<&[u32]>,
         bvh: Option<&MeshBvh>,
         camera: &Camera,
         size: BufferSize,
     ) -> Option<OcclusionBuffer> {
         let (grid, projected) = Grid::fit(positions, triangles, &occluder, camera, size)?;
+        let faces = Faces {
+            positions,
+            triangles,
+            pairs,
+            occluder: &occluder,
+        };
         let Some(bvh) = bvh else {
-            let (depth, work) = raster_all(triangles, &projected, &occluder, &grid);
+            let (depth, work) = raster_all(&faces, &projected, &grid);
             return Some(OcclusionBuffer::from_cells(grid, depth, work));
         };
-        let (depth, work, hidden) = cull::raster_culled(bvh, &occluder, &grid, camera);
+        let (depth, work, hidden) = cull::raster_culled(bvh, &faces, &grid, camera);
         let mut buffer = OcclusionBuffer::from_cells(grid, depth, work);
         buffer.hidden_faces = Some(hidden);
         Some(buffer)
@@ -316,7 +313,7 @@ mod tests {
         let (mut pos, tris) = square(0.0, 0);
         pos.push(Vec3::new(0.0, 0.0, -1.0));
         let cam = camera(&pos, perspective);
-        let buf = OcclusionBuffer::new(&pos, &tris, |_| true, None, &cam, UNLIMITED).unwrap();
+        let buf = OcclusionBuffer::new(&pos, &tris, |_| true, None, None, &cam, UNLIMITED).unwrap();
         (cam, buf)
     }
 
@@ -453,12 +450,16 @@ mod tests {
     /// Rasterised front to back over the BVH, the buffer is the one of every occluder,
     /// bit for bit, from fewer faces; and every face it calls hidden has every edge
     /// hidden by the segment test. Several views of a pile of boxes, in both
-    /// projections, some faces left out as occluders.
+    /// projections, their sides rasterised as quadrilaterals, some faces left out as
+    /// occluders (and their sides as triangles then).
     #[test]
     fn the_walk_front_to_back_writes_the_cells_of_every_occluder() {
         let (pos, tris) = boxes(1500, 5);
         let bvh = MeshBvh::new(&pos, &tris);
         let occluder = |f: usize| f % 7 != 3;
+        // Each side of a box is a pair, rasterised as one.
+        let pairs: Vec<u32> = (0..tris.len() as u32).map(|f| f ^ 1).collect();
+        let pairs = Some(pairs.as_slice());
         let (mut culled, mut hidden, mut faces) = (0, 0, [0, 0]);
         for (k, view) in [
             ViewPreset::Front,
@@ -481,8 +482,9 @@ mod tests {
                 diagonal: 7.0,
                 ..UNLIMITED
             };
-            let all = OcclusionBuffer::new(&pos, &tris, occluder, None, &cam, size).unwrap();
-            let walk = OcclusionBuffer::new(&pos, &tris, occluder, Some(&bvh), &cam, size).unwrap();
+            let all = OcclusionBuffer::new(&pos, &tris, occluder, pairs, None, &cam, size).unwrap();
+            let walk =
+                OcclusionBuffer::new(&pos, &tris, occluder, pairs, Some(&bvh), &cam, size).unwrap();
             assert!(all
                 .cells()
                 .iter()

@@ -147,6 +147,7 @@ pub fn occlusion_buffer(
             scene.in_play(f as u32)
                 && (cls.front[f] || !(topo.component_closed[c] && eye_outside[c]))
         },
+        Some(scene.coplanar_pairs()),
         cull.then_some(scene.bvh),
         camera,
         size,
