@@ -162,6 +162,8 @@ impl Walk<'_> {
             return work;
         }
         let mut raster = Raster::new(strip.nx, strip.rows.clone(), self.grid.perspective);
+        // Per face (64 a word): the pairs this strip rasterised, by their lower face.
+        let mut quads_done = vec![0u64; reached.len()];
         let mut stack = vec![(Child::Node(0), None)];
         let mut kids: Vec<(f32, Child, Option<BoxImage>)> = Vec::with_capacity(8);
         while let Some((child, image)) = stack.pop() {
@@ -204,11 +206,19 @@ impl Walk<'_> {
                         work.faces_rasterised += 1;
                         let vertex = |p: Vec3| self.grid.vertex(self.camera, p);
                         let cells = match faces.quad(f) {
-                            // (Whichever of its faces is reached: the same cells.)
-                            Some((_, outline)) => raster.quad(
-                                outline.map(|v| vertex(faces.positions[v as usize])),
-                                strip.depth,
-                            ),
+                            // (Once, whichever of its faces is reached first.)
+                            Some((g, outline)) => {
+                                let lo = f.min(g);
+                                let (word, bit) = (lo / 64, 1u64 << (lo % 64));
+                                if quads_done[word] & bit != 0 {
+                                    continue;
+                                }
+                                quads_done[word] |= bit;
+                                raster.quad(
+                                    outline.map(|v| vertex(faces.positions[v as usize])),
+                                    strip.depth,
+                                )
+                            }
                             // (Projected here, from the BVH's own copy of the triangle,
                             // in the walk's order: the mesh's vertices lie all over
                             // memory.)
