@@ -89,7 +89,7 @@ pub use gpu as render;
 #[doc(hidden)]
 pub use lines::{chain, classify, contour, occlusion, visibility};
 #[doc(hidden)]
-pub use mesh::{adjacency, bvh, intersect, load, shapes, weld};
+pub use mesh::{adjacency, bvh, coplanar, intersect, load, shapes, weld};
 #[doc(hidden)]
 pub use output::{page, pdf, sheet};
 #[doc(hidden)]

@@ -12,6 +12,7 @@
 //! a large part of every face's image.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::adjacency::{EdgeTopology, Topology, NO_FACE};
 
@@ -23,18 +24,21 @@ pub const PLANAR_REL: f32 = 1e-6;
 
 /// Per face, its coplanar partner or [`NO_FACE`] (see the module's documentation).
 pub fn coplanar_pairs(topo: &Topology, positions: &[Vec3], diagonal: f32) -> Vec<u32> {
-    let mut partner = vec![NO_FACE; topo.triangles.len()];
     let tol = PLANAR_REL * diagonal;
-    for (e, edge) in topo.edges.iter().enumerate() {
+    // Which edges could pair their faces (in parallel), then the pairs in edge order.
+    let fits: Vec<bool> = (0..topo.edges.len())
+        .into_par_iter()
+        .map(|e| {
+            let edge = &topo.edges[e];
+            edge.topology == EdgeTopology::Manifold
+                && edge.faces[1] != NO_FACE
+                && quad(topo, positions, e as u32, tol).is_some()
+        })
+        .collect();
+    let mut partner = vec![NO_FACE; topo.triangles.len()];
+    for (edge, _) in topo.edges.iter().zip(&fits).filter(|(_, &fits)| fits) {
         let [f, g] = edge.faces;
-        if edge.topology != EdgeTopology::Manifold
-            || g == NO_FACE
-            || partner[f as usize] != NO_FACE
-            || partner[g as usize] != NO_FACE
-        {
-            continue;
-        }
-        if quad(topo, positions, e as u32, tol).is_some() {
+        if partner[f as usize] == NO_FACE && partner[g as usize] == NO_FACE {
             partner[f as usize] = g;
             partner[g as usize] = f;
         }

@@ -419,6 +419,59 @@ mod tests {
         }
     }
 
+    /// A box the buffer hides holds no segment it does not hide: random boxes over a
+    /// pile of boxes' buffer, in both projections, and in every box it hides, random
+    /// segments (and its diagonals).
+    #[test]
+    fn a_hidden_box_hides_every_segment_inside_it() {
+        let (pos, tris) = boxes(600, 8);
+        let mut lcg = crate::util::test_rng::Lcg(31);
+        let mut next = |lo: f32, hi: f32| lo + (hi - lo) * lcg.f32();
+        let mut hidden = 0;
+        for perspective in [false, true] {
+            let options = CameraOptions {
+                view: ViewPreset::Iso,
+                size: (400, 300),
+                perspective_fov_deg: perspective.then_some(45.0),
+                ..Default::default()
+            };
+            let cam = Camera::new(&options, &pos, DVec3::ZERO, 7.0).unwrap();
+            let size = BufferSize {
+                diagonal: 7.0,
+                ..UNLIMITED
+            };
+            let buf = OcclusionBuffer::new(&pos, &tris, |_| true, None, None, &cam, size).unwrap();
+            for _ in 0..4000 {
+                let c = Vec3::new(next(-2.0, 2.0), next(-2.0, 2.0), next(-2.0, 2.0));
+                let h = Vec3::new(next(0.0, 0.3), next(0.0, 0.3), next(0.0, 0.3));
+                let (lo, hi) = (c - h, c + h);
+                if !buf.hides_box(&cam, lo, hi) {
+                    continue;
+                }
+                hidden += 1;
+                for k in 0..12 {
+                    let (p, q) = if k < 4 {
+                        // The box's four diagonals.
+                        let s = Vec3::new((k & 1) as f32, (k >> 1 & 1) as f32, 0.0);
+                        (lo + (hi - lo) * s, hi - (hi - lo) * s)
+                    } else {
+                        let mut point = || {
+                            lo + (hi - lo)
+                                * Vec3::new(next(0.0, 1.0), next(0.0, 1.0), next(0.0, 1.0))
+                        };
+                        (point(), point())
+                    };
+                    let (a, b) = (cam.project(p).0, cam.project(q).0);
+                    assert!(
+                        buf.hides_segment(a, b, cam.depth(p), cam.depth(q), 0.0),
+                        "{perspective}: box {lo} {hi}, segment {p} {q}"
+                    );
+                }
+            }
+        }
+        assert!(hidden > 200, "{hidden} boxes hidden");
+    }
+
     /// `n` random boxes (12 triangles each) in a cube of side 4 about the origin.
     fn boxes(n: usize, seed: u64) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let mut lcg = crate::util::test_rng::Lcg(seed);
