@@ -409,7 +409,7 @@ fn occlusion_buffer_changes_nothing() {
         "fandisk.obj",
     ] {
         let m = Model::open(&shared_mesh(name), &WeldOptions::default()).unwrap();
-        let (mut proven, mut culled) = (0, 0);
+        let (mut proven, mut culled, mut rays) = (0, 0, [0, 0]);
         for (k, view) in views_around(&m).iter().enumerate() {
             for hidden in [HiddenLines::Dashed, HiddenLines::Hide] {
                 let draw = |occlusion, cull| {
@@ -433,9 +433,12 @@ fn occlusion_buffer_changes_nothing() {
                 ] {
                     let on = draw(mode, cull);
                     // (Auto without a buffer carries counts instead, whose doubtful
-                    // webs may cost a ray more than they save.)
+                    // webs may cost a ray more than they save; and a piece the buffer
+                    // proves hidden may part two that shared a ray, so the rays are
+                    // compared over all views.)
                     if mode == Occlusion::On {
-                        assert!(on.stats.rays <= off.stats.rays, "{name}, view {k}");
+                        rays[0] += on.stats.rays;
+                        rays[1] += off.stats.rays;
                     }
                     proven += on.stats.proven_hidden;
                     culled += on.stats.occlusion_buffer.candidates_culled;
@@ -451,6 +454,10 @@ fn occlusion_buffer_changes_nothing() {
             "{name}: {proven} edges and pieces proven hidden, {culled} culled, over all views"
         );
         assert!(proven > 100, "{name}: the buffer proves something");
+        assert!(
+            rays[0] <= rays[1],
+            "{name}: {rays:?} rays with and without the buffer"
+        );
         // (The fandisk is one part: no leaf of it lies wholly behind another.)
         if name.starts_with("ldraw") {
             assert!(culled > 100, "{name}: the walk culls something");

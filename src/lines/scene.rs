@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use crate::camera::Camera;
 use crate::mesh::adjacency::{Topology, VertexFaces};
 use crate::mesh::bvh::{ray_direction, MeshBvh, RAY_OFFSET_REL};
-use crate::mesh::coplanar::coplanar_pairs;
+use crate::mesh::coplanar::CoplanarPolygons;
 use crate::mesh::intersect::Intersections;
 use crate::mesh::weld::WeldedMesh;
 use crate::util::ms;
@@ -41,12 +41,12 @@ pub struct Scene<'a> {
 }
 
 /// What views find about a mesh that holds for every later view: where each edge
-/// pierces a triangle, the faces around each vertex, and the coplanar pairs of faces the
-/// occlusion buffer rasterises as one. Each is found the first time a view asks.
+/// pierces a triangle, the faces around each vertex, and the coplanar polygons of faces
+/// the occlusion buffer rasterises as one. Each is found the first time a view asks.
 pub struct MeshCaches {
     piercings: PiercingCache,
     vertex_faces: OnceLock<VertexFaces>,
-    coplanar_pairs: OnceLock<Vec<u32>>,
+    coplanar_polygons: OnceLock<CoplanarPolygons>,
 }
 
 impl MeshCaches {
@@ -55,7 +55,7 @@ impl MeshCaches {
         MeshCaches {
             piercings: PiercingCache::new(edges),
             vertex_faces: OnceLock::new(),
-            coplanar_pairs: OnceLock::new(),
+            coplanar_polygons: OnceLock::new(),
         }
     }
 }
@@ -244,12 +244,11 @@ impl<'a> Scene<'a> {
             .get_or_init(|| VertexFaces::new(&self.topology.triangles, self.mesh.positions.len()))
     }
 
-    /// Per face, the coplanar neighbour it makes a convex quadrilateral with, or
-    /// [`NO_FACE`](crate::mesh::adjacency::NO_FACE) ([`coplanar_pairs`]), built on the
-    /// first call and kept.
-    pub fn coplanar_pairs(&self) -> &'a [u32] {
-        self.caches.coplanar_pairs.get_or_init(|| {
-            coplanar_pairs(
+    /// The mesh's faces merged into convex coplanar polygons ([`CoplanarPolygons`]),
+    /// built on the first call and kept.
+    pub fn coplanar_polygons(&self) -> &'a CoplanarPolygons {
+        self.caches.coplanar_polygons.get_or_init(|| {
+            CoplanarPolygons::new(
                 self.topology,
                 &self.mesh.positions,
                 self.mesh.diagonal as f32,

@@ -1,7 +1,7 @@
 //! The occlusion buffer rasterised front to back over the BVH, and the faces it hides.
 //!
 //! In: the mesh's BVH (with its own copy of each triangle, projected here in the walk's
-//! order), the faces that occlude and their pairs, the grid and the camera. Out: the
+//! order), the faces that occlude and their coplanar polygons, the grid and the camera. Out: the
 //! same cells as the raster of every occluder, bit for bit, written only from the faces
 //! of leaves that the cells written before them do not hide; and which faces lie in a
 //! leaf that the buffer hides whole.
@@ -30,6 +30,7 @@ use super::raster::Raster;
 use crate::camera::Camera;
 use crate::drawing::BufferWork;
 use crate::mesh::bvh::MeshBvh;
+use crate::mesh::coplanar::MAX_CORNERS;
 use crate::util::round::index;
 
 /// Strips of rows walked on their own. A fixed number, whatever the threads: the
@@ -162,8 +163,8 @@ impl Walk<'_> {
             return work;
         }
         let mut raster = Raster::new(strip.nx, strip.rows.clone(), self.grid.perspective);
-        // Per face (64 a word): the pairs this strip rasterised, by their lower face.
-        let mut quads_done = vec![0u64; reached.len()];
+        // Per polygon (64 a word): whether this strip rasterised it.
+        let mut polygons_done = vec![0u64; reached.len()];
         let mut stack = vec![(Child::Node(0), None)];
         let mut kids: Vec<(f32, Child, Option<BoxImage>)> = Vec::with_capacity(8);
         while let Some((child, image)) = stack.pop() {
@@ -205,19 +206,19 @@ impl Walk<'_> {
                         }
                         work.faces_rasterised += 1;
                         let vertex = |p: Vec3| self.grid.vertex(self.camera, p);
-                        let cells = match faces.quad(f) {
+                        let cells = match faces.whole_polygon(f) {
                             // (Once, whichever of its faces is reached first.)
-                            Some((g, outline)) => {
-                                let lo = f.min(g);
-                                let (word, bit) = (lo / 64, 1u64 << (lo % 64));
-                                if quads_done[word] & bit != 0 {
+                            Some((k, _, corners)) => {
+                                let (word, bit) = (k as usize / 64, 1u64 << (k % 64));
+                                if polygons_done[word] & bit != 0 {
                                     continue;
                                 }
-                                quads_done[word] |= bit;
-                                raster.quad(
-                                    outline.map(|v| vertex(faces.positions[v as usize])),
-                                    strip.depth,
-                                )
+                                polygons_done[word] |= bit;
+                                let mut v = [[0.0; 3]; MAX_CORNERS];
+                                for (v, &c) in v.iter_mut().zip(corners) {
+                                    *v = vertex(faces.positions[c as usize]);
+                                }
+                                raster.polygon(&v[..corners.len()], strip.depth)
                             }
                             // (Projected here, from the BVH's own copy of the triangle,
                             // in the walk's order: the mesh's vertices lie all over

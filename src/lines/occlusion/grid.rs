@@ -9,9 +9,8 @@ use rayon::prelude::*;
 use super::raster::Raster;
 use crate::camera::{Camera, NEAR_REL};
 use crate::drawing::BufferWork;
-use crate::mesh::adjacency::NO_FACE;
 use crate::mesh::bvh::RAY_OFFSET_REL;
-use crate::mesh::coplanar::outline;
+use crate::mesh::coplanar::{CoplanarPolygons, MAX_CORNERS};
 
 /// The smallest buffer worth building, in cells along the longer image side.
 const MIN_SIDE: f32 = 128.0;
@@ -42,22 +41,43 @@ pub struct BufferSize {
 pub(super) struct Faces<'a, F> {
     pub positions: &'a [Vec3],
     pub triangles: &'a [[u32; 3]],
-    pub pairs: Option<&'a [u32]>,
+    pub polygons: Option<&'a CoplanarPolygons>,
     pub occluder: &'a F,
 }
 
+/// How a face is rasterised.
+pub(super) enum Shape<'a> {
+    /// As its triangle.
+    Triangle,
+    /// As its polygon (these corners): the face is its lowest.
+    Polygon(&'a [u32]),
+    /// With its polygon, by another face.
+    Done,
+}
+
 impl<F: Fn(usize) -> bool + Sync> Faces<'_, F> {
-    /// What face `f`, an occluder, is rasterised as: its partner `g` where that is an
-    /// occluder too, and then their outline (from the lower face of the two, so that
-    /// either one gives the same), or alone (`None`).
+    /// How face `f`, an occluder, is rasterised: with its coplanar polygon where every
+    /// face of that is an occluder too (by the lowest), otherwise alone.
     #[inline]
-    pub fn quad(&self, f: usize) -> Option<(usize, [u32; 4])> {
-        let g = *self.pairs?.get(f)? as usize;
-        if g == NO_FACE as usize || !(self.occluder)(g) {
-            return None;
+    pub fn shape(&self, f: usize) -> Shape<'_> {
+        match self.whole_polygon(f) {
+            None => Shape::Triangle,
+            Some((_, faces, corners)) if faces[0] as usize == f => Shape::Polygon(corners),
+            Some(_) => Shape::Done,
         }
-        let (lo, hi) = (f.min(g), f.max(g));
-        outline(self.triangles[lo], self.triangles[hi]).map(|o| (g, o))
+    }
+
+    /// The polygon of face `f` (its id, faces and corners) where every face of it is an
+    /// occluder.
+    #[inline]
+    pub fn whole_polygon(&self, f: usize) -> Option<(u32, &[u32], &[u32])> {
+        let polygons = self.polygons?;
+        let k = polygons.of(f as u32)?;
+        let faces = polygons.faces(k);
+        faces
+            .iter()
+            .all(|&g| (self.occluder)(g as usize))
+            .then(|| (k, faces, polygons.corners(k)))
     }
 }
 
@@ -230,8 +250,8 @@ fn occluder_area(
 }
 
 /// Every occluder rasterised: one buffer per thread over its share of the triangles,
-/// then the least of them. A pair of occluders is rasterised once, as a quadrilateral, by
-/// the share of its lower face.
+/// then the least of them. A polygon of occluders is rasterised once, by the share of its
+/// lowest face.
 pub(super) fn raster_all(
     faces: &Faces<impl Fn(usize) -> bool + Sync>,
     projected: &[[f32; 3]],
@@ -253,13 +273,17 @@ pub(super) fn raster_all(
                 if !(faces.occluder)(f) {
                     continue;
                 }
-                match faces.quad(f) {
-                    Some((g, _)) if g < f => {}
-                    Some((_, outline)) => {
-                        work.faces_rasterised += 2;
-                        raster.quad(outline.map(|v| projected[v as usize]), &mut depth);
+                match faces.shape(f) {
+                    Shape::Done => {}
+                    Shape::Polygon(corners) => {
+                        work.faces_rasterised += corners.len() as u64 - 2;
+                        let mut v = [[0.0; 3]; MAX_CORNERS];
+                        for (v, &c) in v.iter_mut().zip(corners) {
+                            *v = projected[c as usize];
+                        }
+                        raster.polygon(&v[..corners.len()], &mut depth);
                     }
-                    None => {
+                    Shape::Triangle => {
                         work.faces_rasterised += 1;
                         raster.triangle(t.map(|v| projected[v as usize]), &mut depth);
                     }

@@ -19,6 +19,7 @@ use rayon::prelude::*;
 use crate::camera::Camera;
 pub use crate::drawing::BufferWork;
 use crate::mesh::bvh::MeshBvh;
+use crate::mesh::coplanar::CoplanarPolygons;
 use crate::util::round::index;
 pub use grid::BufferSize;
 use grid::{raster_all, BoxImage, Faces, Grid, BLOCK, PAD};
@@ -51,11 +52,10 @@ pub struct OcclusionBuffer {
 impl OcclusionBuffer {
     /// Rasterises the `triangles` (vertex ids into `positions`, centred frame) for which
     /// `occluder(index)` holds, as seen by `camera`. Leaving triangles out only makes
-    /// the buffer prove less. With `pairs` (per face, its coplanar partner or
-    /// [`NO_FACE`](crate::mesh::adjacency::NO_FACE),
-    /// [`coplanar_pairs`](crate::mesh::coplanar::coplanar_pairs)), two occluders paired
-    /// are rasterised as one convex quadrilateral: a cell cut by their diagonal is covered
-    /// by the pair but by neither alone.
+    /// the buffer prove less. With the mesh's
+    /// [`CoplanarPolygons`](crate::mesh::coplanar::CoplanarPolygons), a polygon whose
+    /// faces all occlude is rasterised as one: a cell cut by a diagonal between its
+    /// triangles is covered by the polygon but by neither alone.
     ///
     /// With the triangles' `bvh`, the raster walks it front to back and skips the
     /// subtrees the cells written so far hide, which changes no cell (see `cull.rs`); the
@@ -71,7 +71,7 @@ impl OcclusionBuffer {
         positions: &[Vec3],
         triangles: &[[u32; 3]],
         occluder: impl Fn(usize) -> bool + Sync,
-        pairs: Option<&[u32]>,
+        polygons: Option<&CoplanarPolygons>,
         bvh: Option<&MeshBvh>,
         camera: &Camera,
         size: BufferSize,
@@ -80,7 +80,7 @@ impl OcclusionBuffer {
         let faces = Faces {
             positions,
             triangles,
-            pairs,
+            polygons,
             occluder: &occluder,
         };
         let Some(bvh) = bvh else {
@@ -510,9 +510,15 @@ mod tests {
         let (pos, tris) = boxes(1500, 5);
         let bvh = MeshBvh::new(&pos, &tris);
         let occluder = |f: usize| f % 7 != 3;
-        // Each side of a box is a pair, rasterised as one.
-        let pairs: Vec<u32> = (0..tris.len() as u32).map(|f| f ^ 1).collect();
-        let pairs = Some(pairs.as_slice());
+        // Each side of a box is a polygon, rasterised as one.
+        let sides: Vec<([u32; 4], [u32; 2])> = (0..tris.len() as u32 / 2)
+            .map(|k| {
+                let ([a, b, c], [_, _, d]) = (tris[2 * k as usize], tris[2 * k as usize + 1]);
+                ([a, b, c, d], [2 * k, 2 * k + 1])
+            })
+            .collect();
+        let polygons = CoplanarPolygons::from_lists(tris.len(), &sides);
+        let pairs = Some(&polygons);
         let (mut culled, mut hidden, mut faces) = (0, 0, [0, 0]);
         for (k, view) in [
             ViewPreset::Front,

@@ -47,16 +47,32 @@ impl Raster {
         self.convex(v, depth)
     }
 
-    /// Writes one planar convex quadrilateral (corners in order, cell coordinates and
-    /// depth) into `depth`, as [`Raster::triangle`] does: a cell takes a value where all
-    /// four of its corners lie inside the quadrilateral, the largest of the depths at
-    /// them of the plane through the three corners that make the largest triangle.
-    pub(super) fn quad(&mut self, v: [[f32; 3]; 4], depth: &mut [f32]) -> Option<[usize; 4]> {
-        self.convex(v, depth)
+    /// Writes one planar convex polygon of 3 to 12 corners (in order, cell coordinates
+    /// and depth) into `depth`, as [`Raster::triangle`] does: a cell takes a value where
+    /// all four of its corners lie inside the polygon, the largest of the depths at them
+    /// of the plane through three of its corners (of a quadrilateral, the three that
+    /// make the largest triangle; of a larger polygon, the largest triangle of corners a
+    /// third of the way round from each other). More corners write nothing.
+    pub(super) fn polygon(&mut self, v: &[[f32; 3]], depth: &mut [f32]) -> Option<[usize; 4]> {
+        fn fixed<const N: usize>(v: &[[f32; 3]]) -> [[f32; 3]; N] {
+            std::array::from_fn(|k| v[k])
+        }
+        match v.len() {
+            3 => self.convex::<3>(fixed(v), depth),
+            4 => self.convex::<4>(fixed(v), depth),
+            5 => self.convex::<5>(fixed(v), depth),
+            6 => self.convex::<6>(fixed(v), depth),
+            7 => self.convex::<7>(fixed(v), depth),
+            8 => self.convex::<8>(fixed(v), depth),
+            9 => self.convex::<9>(fixed(v), depth),
+            10 => self.convex::<10>(fixed(v), depth),
+            11 => self.convex::<11>(fixed(v), depth),
+            12 => self.convex::<12>(fixed(v), depth),
+            _ => None,
+        }
     }
 
-    /// A convex polygon of `N` corners (3 or 4): see [`Raster::triangle`] and
-    /// [`Raster::quad`]. Row by row of cell corners, the depths at the corners inside
+    /// A convex polygon of `N` corners: see [`Raster::polygon`]. Row by row of cell corners, the depths at the corners inside
     /// it; each cell between two rows takes the largest of its four corners' depths.
     #[inline(always)]
     fn convex<const N: usize>(
@@ -209,6 +225,7 @@ impl<const N: usize> Polygon<N> {
         if !pts.iter().all(|p| p.0.is_finite()) {
             return None;
         }
+        let mut tri = [0, 1, 2];
         if N == 4 {
             // The depth from the largest of the four triangles of three corners: the
             // fourth corner's barycentric coordinates in it are then within [−1, 1], so
@@ -219,6 +236,18 @@ impl<const N: usize> Polygon<N> {
             };
             let best = (1..N).fold(0, |m, k| if area(k) > area(m) { k } else { m });
             pts.rotate_left(best);
+        } else if N > 4 {
+            // Counter-clockwise, and the depth from the largest of the triangles of
+            // corners a third of the way round from each other.
+            let twice: f32 = (0..N).map(|k| pts[k].0.perp_dot(pts[(k + 1) % N].0)).sum();
+            if twice < 0.0 {
+                pts.reverse();
+            }
+            let at = |i: usize| [i, (i + N / 3) % N, (i + 2 * N / 3) % N];
+            let area = |[i, j, k]: [usize; 3]| (pts[j].0 - pts[i].0).perp_dot(pts[k].0 - pts[i].0);
+            tri = (1..N)
+                .map(at)
+                .fold(at(0), |m, t| if area(t) > area(m) { t } else { m });
         }
         let (lo, hi) = pts[1..].iter().fold((pts[0].0, pts[0].0), |(lo, hi), p| {
             (lo.min(p.0), hi.max(p.0))
@@ -233,10 +262,11 @@ impl<const N: usize> Polygon<N> {
             return None;
         }
         // Counter-clockwise: the depth triangle's corners b and c swapped, and the
-        // polygon's order reversed, where its first three run the other way.
-        let (a, mut b, mut c) = (pts[0], pts[1], pts[2]);
+        // polygon's order reversed, where its first three run the other way (a larger
+        // polygon is counter-clockwise already).
+        let (a, mut b, mut c) = (pts[tri[0]], pts[tri[1]], pts[tri[2]]);
         let mut area = (b.0 - a.0).perp_dot(c.0 - a.0);
-        if area < 0.0 {
+        if area < 0.0 && N <= 4 {
             std::mem::swap(&mut b, &mut c);
             area = -area;
             pts[1..].reverse();
@@ -492,13 +522,13 @@ mod tests {
         }
     }
 
-    /// A quadrilateral writes a cell only where brute force (in f64) finds all four of
-    /// the cell's corners inside it, and then at least the largest depth of its plane at
+    /// A polygon writes a cell only where brute force (in f64) finds all four of the
+    /// cell's corners inside it, and then at least the largest depth of its plane at
     /// them; and it writes every cell whose corners lie inside by a twentieth of a cell,
-    /// those its diagonal cuts too. Random convex quadrilaterals of every size, either
-    /// winding, in both projections.
+    /// those its diagonals cut too. Random convex polygons of 4 to 12 corners and every
+    /// size, either winding, in both projections.
     #[test]
-    fn a_quadrilateral_writes_the_cells_it_covers_whole() {
+    fn a_polygon_writes_the_cells_it_covers_whole() {
         let mut lcg = crate::util::test_rng::Lcg(23);
         let mut next = || lcg.f32() as f64;
         let (nx, ny) = (64, 48);
@@ -508,7 +538,8 @@ mod tests {
             for t in 0..600 {
                 let (cx, cy) = (next() * 64.0, next() * 48.0);
                 let (rx, ry) = (1.0 + next() * 30.0, 1.0 + next() * 30.0);
-                let mut ang: Vec<f64> = (0..4).map(|_| next() * std::f64::consts::TAU).collect();
+                let n = 4 + t % 9;
+                let mut ang: Vec<f64> = (0..n).map(|_| next() * std::f64::consts::TAU).collect();
                 ang.sort_by(f64::total_cmp);
                 if t % 2 == 1 {
                     ang.reverse();
@@ -532,21 +563,18 @@ mod tests {
                         value(x, y)
                     }
                 };
-                let v: [[f32; 3]; 4] = std::array::from_fn(|k| {
-                    [
-                        pts[k][0] as f32,
-                        pts[k][1] as f32,
-                        depth(pts[k][0], pts[k][1]) as f32,
-                    ]
-                });
+                let v: Vec<[f32; 3]> = pts
+                    .iter()
+                    .map(|p| [p[0] as f32, p[1] as f32, depth(p[0], p[1]) as f32])
+                    .collect();
                 let mut got = vec![f32::INFINITY; nx * ny];
-                raster.quad(v, &mut got);
+                raster.polygon(&v, &mut got);
                 // Signed distances of a point from each side, positive inside.
                 let orient = if t % 2 == 1 { -1.0 } else { 1.0 };
                 let inside_by = |x: f64, y: f64| {
-                    (0..4)
+                    (0..n)
                         .map(|k| {
-                            let (a, b) = (pts[k], pts[(k + 1) % 4]);
+                            let (a, b) = (pts[k], pts[(k + 1) % n]);
                             let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
                             orient * (dx * (y - a[1]) - dy * (x - a[0])) / dx.hypot(dy).max(1e-12)
                         })
@@ -564,7 +592,7 @@ mod tests {
                         if g.is_finite() {
                             assert!(
                                 inside > -1e-4,
-                                "{perspective}, quad {t}, cell ({i}, {j}): {inside}"
+                                "{perspective}, polygon {t}, cell ({i}, {j}): {inside}"
                             );
                             let most = corners
                                 .iter()
@@ -572,12 +600,12 @@ mod tests {
                                 .fold(f64::MIN, f64::max);
                             assert!(
                                 g as f64 >= most * (1.0 - 1e-5),
-                                "{perspective}, quad {t}, cell ({i}, {j}): {g} {most}"
+                                "{perspective}, polygon {t}, cell ({i}, {j}): {g} {most}"
                             );
                         } else {
                             assert!(
                                 inside < 0.05,
-                                "{perspective}, quad {t}, cell ({i}, {j}) left out"
+                                "{perspective}, polygon {t}, cell ({i}, {j}) left out"
                             );
                         }
                         // Cells the diagonal from the first corner to the third cuts.

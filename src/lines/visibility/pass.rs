@@ -147,7 +147,7 @@ pub fn occlusion_buffer(
             scene.in_play(f as u32)
                 && (cls.front[f] || !(topo.component_closed[c] && eye_outside[c]))
         },
-        Some(scene.coplanar_pairs()),
+        Some(scene.coplanar_polygons()),
         cull.then_some(scene.bvh),
         camera,
         size,
