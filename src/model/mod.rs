@@ -57,9 +57,9 @@ pub struct LineOptions {
     /// With the occlusion buffer: rasterise it front to back over the BVH, skipping the
     /// subtrees it already hides, and take the candidate edges of the BVH leaves it
     /// hides as hidden whole. The same drawing, the same cells, from fewer faces (the
-    /// AT-ST's four views: 1.69M faces rasterised instead of 3.95M, 1.56M candidates
+    /// AT-ST's four views: 1.66M faces rasterised instead of 3.95M, 1.58M candidates
     /// culled), but on two cores not sooner: the walk's reads across memory cost more
-    /// than the faces it skips would have (see `examples/cull_views`). Default: false.
+    /// than the faces it skips would have (see `examples/buffer_cost`). Default: false.
     pub cull: bool,
     /// What [`LineKind::Border`] lines separate. Default: objects.
     ///
