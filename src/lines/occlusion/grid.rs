@@ -1,7 +1,9 @@
-//! The grid of a view's occlusion buffer, and the raster of every occluder on it: in,
-//! the mesh's vertices and which faces occlude, the camera and a budget of raster work;
-//! out, the cells' size, every vertex in cell coordinates with its view depth, and the
-//! buffer's cells with what writing them cost.
+//! The grid of a view's occlusion buffer, the faces it rasterises, and the raster of
+//! every occluder on it: in, the mesh's vertices, which faces occlude and their coplanar
+//! polygons, the camera and a budget of raster work; out, the cells' size, every vertex
+//! in cell coordinates with its view depth, and the buffer's cells with what writing them
+//! cost. The sizes and faces that the buffer, this raster and the front-to-back walk
+//! share are kept here.
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
