@@ -518,7 +518,7 @@ mod tests {
             })
             .collect();
         let polygons = CoplanarPolygons::from_lists(tris.len(), &sides);
-        let pairs = Some(&polygons);
+        let sides = Some(&polygons);
         let (mut culled, mut hidden, mut faces) = (0, 0, [0, 0]);
         for (k, view) in [
             ViewPreset::Front,
@@ -541,9 +541,9 @@ mod tests {
                 diagonal: 7.0,
                 ..UNLIMITED
             };
-            let all = OcclusionBuffer::new(&pos, &tris, occluder, pairs, None, &cam, size).unwrap();
+            let all = OcclusionBuffer::new(&pos, &tris, occluder, sides, None, &cam, size).unwrap();
             let walk =
-                OcclusionBuffer::new(&pos, &tris, occluder, pairs, Some(&bvh), &cam, size).unwrap();
+                OcclusionBuffer::new(&pos, &tris, occluder, sides, Some(&bvh), &cam, size).unwrap();
             assert!(all
                 .cells()
                 .iter()
