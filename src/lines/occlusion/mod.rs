@@ -285,6 +285,7 @@ impl OcclusionBuffer {
 mod tests {
     use super::*;
     use crate::camera::{CameraOptions, ViewPreset};
+    use crate::mesh::shapes::cuboid;
     use glam::DVec3;
 
     const UNLIMITED: BufferSize = BufferSize {
@@ -429,17 +430,8 @@ mod tests {
         let mut next = |lo: f32, hi: f32| lo + (hi - lo) * lcg.f32();
         let mut hidden = 0;
         for perspective in [false, true] {
-            let options = CameraOptions {
-                view: ViewPreset::Iso,
-                size: (400, 300),
-                perspective_fov_deg: perspective.then_some(45.0),
-                ..Default::default()
-            };
-            let cam = Camera::new(&options, &pos, DVec3::ZERO, 7.0).unwrap();
-            let size = BufferSize {
-                diagonal: 7.0,
-                ..UNLIMITED
-            };
+            let fov = perspective.then_some(45.0);
+            let (cam, size) = pile_view(&pos, ViewPreset::Iso, (400, 300), fov);
             let buf = OcclusionBuffer::new(&pos, &tris, |_| true, None, None, &cam, size).unwrap();
             for _ in 0..4000 {
                 let c = Vec3::new(next(-2.0, 2.0), next(-2.0, 2.0), next(-2.0, 2.0));
@@ -472,32 +464,43 @@ mod tests {
         assert!(hidden > 200, "{hidden} boxes hidden");
     }
 
-    /// `n` random boxes (12 triangles each) in a cube of side 4 about the origin.
+    /// `n` random boxes (12 triangles each, [`cuboid`]s: a side's two triangles
+    /// consecutive) in a cube of side 4 about the origin.
     fn boxes(n: usize, seed: u64) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let mut lcg = crate::util::test_rng::Lcg(seed);
-        let mut next = |lo: f32, hi: f32| lo + (hi - lo) * lcg.f32();
+        let mut next = |lo: f32, hi: f32| (lo + (hi - lo) * lcg.f32()) as f64;
         let (mut pos, mut tris) = (Vec::new(), Vec::new());
         for _ in 0..n {
-            let c = Vec3::new(next(-2.0, 2.0), next(-2.0, 2.0), next(-2.0, 2.0));
-            let h = Vec3::new(next(0.03, 0.3), next(0.03, 0.3), next(0.03, 0.3));
+            let c = DVec3::new(next(-2.0, 2.0), next(-2.0, 2.0), next(-2.0, 2.0));
+            let h = DVec3::new(next(0.03, 0.3), next(0.03, 0.3), next(0.03, 0.3));
+            let part = cuboid("box", c - h, c + h);
             let base = pos.len() as u32;
-            for k in 0..8 {
-                let s = Vec3::new((k & 1) as f32, (k >> 1 & 1) as f32, (k >> 2 & 1) as f32);
-                pos.push(c + h * (s * 2.0 - 1.0));
-            }
-            for [a, b, c, d] in [
-                [0, 1, 3, 2],
-                [4, 6, 7, 5],
-                [0, 4, 5, 1],
-                [2, 3, 7, 6],
-                [0, 2, 6, 4],
-                [1, 5, 7, 3],
-            ] {
-                tris.push([base + a, base + b, base + c]);
-                tris.push([base + a, base + c, base + d]);
-            }
+            pos.extend(part.positions.iter().map(|p| p.as_vec3()));
+            tris.extend(part.triangles.iter().map(|t| t.map(|v| base + v)));
         }
         (pos, tris)
+    }
+
+    /// A camera on a pile of [`boxes`] (`size` pixels, perspective with a field of view
+    /// of `fov` degrees), and the size of an unlimited buffer for it.
+    fn pile_view(
+        pos: &[Vec3],
+        view: ViewPreset,
+        size: (u32, u32),
+        fov: Option<f64>,
+    ) -> (Camera, BufferSize) {
+        let options = CameraOptions {
+            view,
+            size,
+            perspective_fov_deg: fov,
+            ..Default::default()
+        };
+        let cam = Camera::new(&options, pos, DVec3::ZERO, 7.0).unwrap();
+        let size = BufferSize {
+            diagonal: 7.0,
+            ..UNLIMITED
+        };
+        (cam, size)
     }
 
     /// Rasterised front to back over the BVH, the buffer is the one of every occluder,
@@ -530,17 +533,8 @@ mod tests {
         .enumerate()
         {
             let perspective = k % 2 == 1;
-            let options = CameraOptions {
-                view,
-                size: (300, 200),
-                perspective_fov_deg: perspective.then_some(50.0),
-                ..Default::default()
-            };
-            let cam = Camera::new(&options, &pos, DVec3::ZERO, 7.0).unwrap();
-            let size = BufferSize {
-                diagonal: 7.0,
-                ..UNLIMITED
-            };
+            let fov = perspective.then_some(50.0);
+            let (cam, size) = pile_view(&pos, view, (300, 200), fov);
             let all = OcclusionBuffer::new(&pos, &tris, occluder, sides, None, &cam, size).unwrap();
             let walk =
                 OcclusionBuffer::new(&pos, &tris, occluder, sides, Some(&bvh), &cam, size).unwrap();
