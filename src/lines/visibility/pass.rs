@@ -9,6 +9,7 @@ use crate::lines::classify::Classification;
 use crate::lines::ids::Lines;
 use crate::lines::occlusion::{BufferSize, OcclusionBuffer};
 use crate::lines::scene::Scene;
+use crate::mesh::bvh::RAY_OFFSET_REL;
 
 /// Pieces shorter than this in the image (pixels) take their neighbour's visibility
 /// instead of a ray: 1/50 px is far below anything a renderer or plotter can show.
@@ -163,7 +164,11 @@ pub(super) struct Tolerances {
     /// Depths closer than this count as equal in the in-front tests.
     pub depth_eps: f32,
     /// How far in front a contour must pass for the face beside it to be taken as
-    /// covering the edge (far beyond the rays' own offsets).
+    /// covering the edge, and for its change of count to be clear-cut: ten times the
+    /// rays' own offset ([`RAY_OFFSET_REL`](crate::mesh::bvh::RAY_OFFSET_REL)), so that
+    /// the ray from a piece behind it cannot start past that face. (At a thousandth of
+    /// the model, a seventh of the dragon's crossings would be in doubt: a fold's
+    /// contour often passes just in front of the surface behind it.)
     pub cover_gap: f32,
     /// See [`JOIN_TOL_PX`].
     pub join_tol: f32,
@@ -196,7 +201,7 @@ impl<'a> Pass<'a> {
             diag,
             near: NEAR_REL * diag,
             depth_eps: 1e-6 * diag,
-            cover_gap: 1e-3 * diag,
+            cover_gap: 10.0 * RAY_OFFSET_REL * diag,
             join_tol: JOIN_TOL_PX
                 .max(JOIN_TOL_ULPS * f32::EPSILON * camera.width.max(camera.height) as f32),
         };
