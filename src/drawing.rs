@@ -346,8 +346,15 @@ pub struct Stats {
     pub nonmanifold_edges: usize,
     /// Triangles whose winding was repaired.
     pub reoriented_triangles: usize,
+    /// Edges the view's classification read one by one (the others lie in blocks of
+    /// edges whose faces' normals show they hold no line in this view).
+    pub edges_classified: usize,
     /// Feature edges in this view (before visibility).
     pub candidate_edges: usize,
+    /// Candidate edges split where they cross contours and pierce triangles (the others
+    /// were hidden whole first: by the occlusion buffer, or with both faces turned away
+    /// on a closed part).
+    pub candidates_split: usize,
     /// Occlusion rays cast.
     pub rays: usize,
     /// Edges and pieces proven hidden by the occlusion buffer, without a ray.
@@ -358,6 +365,10 @@ pub struct Stats {
     /// Pieces that took the answer of a piece they meet at a vertex where nothing
     /// changes, without a ray of their own.
     pub shared_rays: usize,
+    /// Pieces decided by a count of faces in front carried across clean crossings and
+    /// vertices from another piece's ray (without the occlusion buffer), not by a ray
+    /// of their own group.
+    pub counted_pieces: usize,
     /// With [`LineOptions::check_shortcuts`](crate::LineOptions): pieces whose shortcut
     /// answer differs from their own ray where their own count is clear-cut (0 when
     /// all is well, and always 0 without checking; not written to JSON then).

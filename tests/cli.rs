@@ -123,8 +123,11 @@ fn json_matches_the_schema() {
         "boundary_edges",
         "nonmanifold_edges",
         "reoriented_triangles",
+        "edges_classified",
         "candidate_edges",
+        "candidates_split",
         "rays",
+        "counted_pieces",
     ] {
         assert!(stats[k].is_u64(), "stats.{k}");
     }

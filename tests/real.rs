@@ -627,13 +627,54 @@ fn shortcuts_agree_with_their_own_rays() {
                 occlusion: linework::Occlusion::Off,
                 ..lines
             };
-            plain += m.draw(view, &lines).unwrap().stats.rays;
+            let p = m.draw(view, &lines).unwrap();
+            plain += p.stats.rays;
+            work_counts_add_up(&d.stats, &p.stats, &format!("{name}, view {k}"));
         }
         eprintln!("{name}: {counted} rays with counts, {plain} with shared rays alone");
+        // The scans' views read only the blocks of edges a contour may pass through,
+        // and count more pieces than they cast rays; the car's buffer hides most of its
+        // candidates whole, before any is split.
+        let d = m
+            .draw(&CameraOptions::default(), &Default::default())
+            .unwrap();
+        if name.starts_with("stanford") {
+            assert!(d.stats.edges_classified < d.stats.edges, "{name}");
+            assert!(d.stats.counted_pieces > d.stats.rays, "{name}");
+        }
+        if name == "ldraw-car.obj" {
+            let s = &d.stats;
+            assert!(s.candidates_split * 2 < s.candidate_edges, "{name}");
+        }
         // (Fandisk and the LEGO models have the buffer on some or all views.)
         if !name.starts_with("ldraw") && name != "fandisk.obj" {
             assert!(counted * 2 <= plain, "{name}: {counted} of {plain}");
         }
+    }
+}
+
+/// The work counters of a view drawn with every shortcut (`d`) and with the buffer and
+/// the counts off (`plain`) say what happened: the counts carry only without a buffer,
+/// and each piece they decide saves at most the one ray its group would have cast; a
+/// view reads at most every edge, and splits at most every candidate.
+fn work_counts_add_up(d: &linework::Stats, plain: &linework::Stats, what: &str) {
+    assert_eq!(
+        plain.counted_pieces, 0,
+        "{what}: counts with Occlusion::Off"
+    );
+    if d.occlusion_buffer.faces_rasterised > 0 {
+        assert_eq!(d.counted_pieces, 0, "{what}: counts with a buffer");
+    } else {
+        assert!(
+            plain.rays.saturating_sub(d.rays) <= d.counted_pieces,
+            "{what}: {} rays saved by {} counted pieces",
+            plain.rays.saturating_sub(d.rays),
+            d.counted_pieces
+        );
+    }
+    for s in [d, plain] {
+        assert!(s.edges_classified <= s.edges, "{what}");
+        assert!(s.candidates_split <= s.candidate_edges, "{what}");
     }
 }
 

@@ -60,7 +60,8 @@ def without_timings(doc: str) -> dict:
 # The counts of a view's work: the CLI draws its one view alone, finding only the
 # intersection lines that view may show, so it considers fewer candidates than a model
 # drawn from any number of views (the same lines).
-WORK = ("candidate_edges", "rays", "proven_hidden", "entered_hidden", "shared_rays")
+WORK = ("candidate_edges", "candidates_split", "rays", "proven_hidden", "entered_hidden",
+        "shared_rays", "counted_pieces")
 
 
 def drawing_of(doc: str) -> dict:

@@ -47,6 +47,9 @@ pub struct Classification {
     pub candidates: Vec<Candidate>,
     /// All silhouette and boundary edges of the view, whatever kinds are drawn.
     pub contours: Vec<u32>,
+    /// Edges read one by one (the others lie in blocks whose faces' normal cone shows
+    /// they hold no line in this view).
+    pub edges_classified: usize,
 }
 
 /// Faces per block of [`FacingBlocks`].
@@ -374,18 +377,20 @@ fn classify_impl(
     // Per block of edges, in parallel: its candidates and contours, in edge order.
     const BLOCK: usize = 1 << 14;
     const _: () = assert!(BLOCK.is_multiple_of(EDGE_BLOCK));
-    let blocks: Vec<(Vec<Candidate>, Vec<u32>)> = topo
+    let blocks: Vec<(Vec<Candidate>, Vec<u32>, usize)> = topo
         .edges
         .par_chunks(BLOCK)
         .enumerate()
         .map(|(b, edges)| {
             let mut candidates = Vec::new();
             let mut contours = Vec::new();
+            let mut read = 0;
             for (s, edges) in edges.chunks(EDGE_BLOCK).enumerate() {
                 let first = b * BLOCK + s * EDGE_BLOCK;
                 if skip(first / EDGE_BLOCK) {
                     continue;
                 }
+                read += edges.len();
                 for (k, e) in edges.iter().enumerate() {
                     let id = first + k;
                     let (kind, self_hidden) = match e.topology {
@@ -427,19 +432,22 @@ fn classify_impl(
                     }
                 }
             }
-            (candidates, contours)
+            (candidates, contours, read)
         })
         .collect();
     let mut candidates = Vec::with_capacity(blocks.iter().map(|b| b.0.len()).sum());
     let mut contours = Vec::with_capacity(blocks.iter().map(|b| b.1.len()).sum());
-    for (c, k) in blocks {
+    let mut edges_classified = 0;
+    for (c, k, read) in blocks {
         candidates.extend(c);
         contours.extend(k);
+        edges_classified += read;
     }
     Classification {
         front,
         candidates,
         contours,
+        edges_classified,
     }
 }
 

@@ -520,6 +520,7 @@ impl Model {
         }
         stats.timings_ms.classify = classify_ms + ms(t.elapsed());
         stats.candidate_edges = cls.candidates.len();
+        stats.edges_classified = cls.edges_classified;
 
         let t = Instant::now();
         let options = VisibilityOptions {
@@ -543,6 +544,8 @@ impl Model {
         stats.proven_hidden = vis.proven_hidden;
         stats.entered_hidden = vis.entered_hidden;
         stats.shared_rays = vis.shared_rays;
+        stats.counted_pieces = vis.counted;
+        stats.candidates_split = vis.candidates_split;
         stats.shortcut_disagreements = vis.disagreements;
         stats.level_walks = vis.level_walks;
         stats.occlusion_buffer = vis.buffer;

@@ -45,7 +45,10 @@ pub fn print_view_timings(
             s.proven_hidden,
             s.entered_hidden
         );
-        for line in [buffer_work(s), feature_line(s)].into_iter().flatten() {
+        for line in [Some(work_line(s)), buffer_work(s), feature_line(s)]
+            .into_iter()
+            .flatten()
+        {
             eprintln!("  {:<14}{line}", "");
         }
     }
@@ -60,6 +63,14 @@ fn feature_line(s: &Stats) -> Option<String> {
             f.size, f.sigma, f.cut_edges, f.build_ms, f.moved_max_px, f.moved_p95_px, f.specks_dropped
         )
     })
+}
+
+/// The view's work before its rays, in words.
+fn work_line(s: &Stats) -> String {
+    format!(
+        "work: {} edges classified, {} candidates split, {} pieces decided by a carried count",
+        s.edges_classified, s.candidates_split, s.counted_pieces
+    )
 }
 
 /// What the view's occlusion buffer cost, in words; `None` without a buffer.
@@ -98,7 +109,10 @@ fn print_timings(s: &Stats, polylines: usize, started: Instant) {
         "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
         s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.shared_rays, s.proven_hidden, s.entered_hidden, polylines
     );
-    for line in [buffer_work(s), feature_line(s)].into_iter().flatten() {
+    for line in [Some(work_line(s)), buffer_work(s), feature_line(s)]
+        .into_iter()
+        .flatten()
+    {
         eprintln!("  {line}");
     }
     if s.level_walks > 0 {

@@ -223,6 +223,9 @@ pub(super) struct Answers {
     pub rays: usize,
     /// Parts decided by another part's ray or shortcut.
     pub shared: usize,
+    /// Parts decided by a count carried across the steps of their web from another
+    /// group's ray (or from a group proven hidden), not by their own group's.
+    pub counted: usize,
 }
 
 impl Answers {
@@ -272,6 +275,7 @@ impl Groups {
             visible,
             rays,
             shared: self.undecided - rays,
+            counted: 0,
         }
     }
 
@@ -397,17 +401,27 @@ impl Groups {
         // 3. The components: their least level seen or not, or every group's own ray.
         let mut own_rays: Vec<u32> = Vec::new();
         let mut answers = answered.iter();
+        // Per group: decided by its web's count.
+        let mut counted = vec![false; n];
         for &(start, end, decide) in &components {
             let group = &members[start..end];
             match decide {
-                Decide::Hidden => {}
-                Decide::Ray(_, least) => match answers.next().unwrap() {
-                    Some(true) => {
-                        for &h in group.iter().filter(|&&h| level[h as usize] == least) {
-                            seen[h as usize] = true;
+                Decide::Hidden => {
+                    for &h in group.iter().filter(|&&h| asks(h as usize)) {
+                        counted[h as usize] = true;
+                    }
+                }
+                Decide::Ray(seed, least) => match answers.next().unwrap() {
+                    Some(clear) => {
+                        for &h in group.iter().filter(|&&h| asks(h as usize) && h != seed) {
+                            counted[h as usize] = true;
+                        }
+                        if *clear {
+                            for &h in group.iter().filter(|&&h| level[h as usize] == least) {
+                                seen[h as usize] = true;
+                            }
                         }
                     }
-                    Some(false) => {}
                     None => own_rays.extend(group.iter().filter(|&&h| asks(h as usize))),
                 },
                 Decide::OwnRays => own_rays.extend(group.iter().filter(|&&h| asks(h as usize))),
@@ -427,6 +441,7 @@ impl Groups {
             visible,
             rays,
             shared: self.undecided.saturating_sub(rays),
+            counted: self.root.iter().filter(|&&r| counted[r as usize]).count(),
         }
     }
 }

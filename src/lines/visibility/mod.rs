@@ -96,6 +96,12 @@ pub struct Visibility {
     /// Hidden parts whose front-facing surfaces in front were counted for hidden-line
     /// levels (one ray walk each).
     pub level_walks: usize,
+    /// Candidates split at their crossings and piercings (the others were hidden whole
+    /// first: by the occlusion buffer, or with both faces turned away).
+    pub candidates_split: usize,
+    /// Parts decided by a count carried from the ray of another part of their web,
+    /// without a ray of their own.
+    pub counted: usize,
 }
 
 /// What the splits of a view's candidates proved without a ray: parts hidden by the
@@ -106,6 +112,7 @@ struct SplitCounts {
     proven: usize,
     entered: usize,
     culled: usize,
+    split: usize,
 }
 
 /// Splits and ray-tests every candidate of `cls`, seen through `camera`; `eye_outside`
@@ -142,6 +149,8 @@ pub fn resolve(
         shared_rays: answers.shared,
         proven_hidden: counts.proven,
         entered_hidden: counts.entered,
+        candidates_split: counts.split,
+        counted: answers.counted,
         disagreements,
         buffer: pass
             .occlusion
@@ -178,6 +187,7 @@ impl Pass<'_> {
                     counts.proven += s.proven as usize;
                     counts.entered += s.entered as usize;
                     counts.culled += s.culled as usize;
+                    counts.split += s.split as usize;
                     if s.open || (keep_hidden && !s.parts().is_empty()) {
                         s.candidate = (i * CHUNK + j) as u32;
                         kept.push(s);
@@ -193,6 +203,7 @@ impl Pass<'_> {
             counts.proven += c.proven;
             counts.entered += c.entered;
             counts.culled += c.culled;
+            counts.split += c.split;
         }
         (splits, counts)
     }

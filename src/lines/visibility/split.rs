@@ -66,6 +66,8 @@ pub(super) struct Split {
     /// Hidden whole because the occlusion buffer hides a BVH leaf holding one of its
     /// faces.
     pub culled: bool,
+    /// Split where it crosses contours and pierces triangles (not hidden whole first).
+    pub split: bool,
 }
 
 impl Split {
@@ -258,6 +260,7 @@ pub(super) fn split_candidate(
         open,
         proven: proven.min(u16::MAX as usize) as u16,
         entered: entered.min(u16::MAX as usize) as u16,
+        split: true,
         ..Split::default()
     }
 }
