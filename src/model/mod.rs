@@ -540,15 +540,7 @@ impl Model {
             vis.pieces.retain(|p| p.visible || p.level <= levels);
         }
         stats.timings_ms.visibility = buffer_ms + ms(t.elapsed());
-        stats.rays = vis.rays;
-        stats.proven_hidden = vis.proven_hidden;
-        stats.entered_hidden = vis.entered_hidden;
-        stats.shared_rays = vis.shared_rays;
-        stats.counted_pieces = vis.counted;
-        stats.candidates_split = vis.candidates_split;
-        stats.shortcut_disagreements = vis.disagreements;
-        stats.level_walks = vis.level_walks;
-        stats.occlusion_buffer = vis.buffer;
+        count_visibility_work(&mut stats, &vis);
 
         let t = Instant::now();
         let mut polylines =
@@ -920,4 +912,17 @@ fn component_bounds(topology: &Topology, positions: &[Vec3]) -> Vec<(Vec3, Vec3)
         }
     }
     bounds
+}
+
+/// The visibility stage's work counts into a view's `stats`.
+fn count_visibility_work(stats: &mut Stats, vis: &crate::lines::visibility::Visibility) {
+    stats.rays = vis.rays;
+    stats.proven_hidden = vis.proven_hidden;
+    stats.entered_hidden = vis.entered_hidden;
+    stats.shared_rays = vis.shared_rays;
+    stats.counted_pieces = vis.counted;
+    stats.candidates_split = vis.candidates_split;
+    stats.shortcut_disagreements = vis.disagreements;
+    stats.level_walks = vis.level_walks;
+    stats.occlusion_buffer = vis.buffer;
 }

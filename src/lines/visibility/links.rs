@@ -300,74 +300,19 @@ impl Groups {
             return self.resolve(ray);
         }
         let n = self.root.len();
-        let links: Vec<Step> = steps
-            .iter()
-            .map(|&(a, b, d)| (self.root[a as usize], self.root[b as usize], d))
-            .collect();
-        let adjacent = crate::util::csr::Csr::build(n, |emit| {
-            for (i, &(a, b, _)) in links.iter().enumerate() {
-                emit(a as usize, i as u32);
-                emit(b as usize, i as u32);
-            }
-        });
         let is_group = |k: usize| self.root[k] == k as u32;
         let asks = |k: usize| is_group(k) && !self.group_hidden[k];
-
-        // 1. Per component (walked from its smallest group): each group's level, and
-        // whether the steps agree.
-        const NONE: i32 = i32::MIN;
-        let mut level = vec![NONE; n];
-        // Per component: its groups (a run of `members`), and how it is decided.
-        let mut members: Vec<u32> = Vec::new();
-        let mut components: Vec<(usize, usize, Decide)> = Vec::new();
-        let mut stack = Vec::new();
-        for g in 0..n {
-            if !is_group(g) || level[g] != NONE || adjacent.row(g).is_empty() {
-                continue;
-            }
-            let start = members.len();
-            let mut sound = true;
-            level[g] = 0;
-            stack.push(g as u32);
-            while let Some(h) = stack.pop() {
-                members.push(h);
-                for &i in adjacent.row(h as usize) {
-                    let (a, b, d) = links[i as usize];
-                    // QI(a) = QI(b) + d.
-                    let (other, want) = if a == h {
-                        (b, level[h as usize] - d as i32)
-                    } else {
-                        (a, level[h as usize] + d as i32)
-                    };
-                    let known = level[other as usize];
-                    if known == NONE {
-                        level[other as usize] = want;
-                        stack.push(other);
-                    } else if known != want {
-                        sound = false;
-                    }
-                }
-            }
-            let group = &members[start..];
-            let decide = if !sound {
-                Decide::OwnRays
-            } else {
-                let least = group.iter().map(|&h| level[h as usize]).min().unwrap();
-                let mut at_least = group.iter().filter(|&&h| level[h as usize] == least);
-                if at_least.clone().any(|&h| self.group_hidden[h as usize]) {
-                    // Proven hidden at the least level: every group is.
-                    Decide::Hidden
-                } else {
-                    Decide::Ray(*at_least.next().unwrap(), least)
-                }
-            };
-            components.push((start, members.len(), decide));
-        }
+        // 1. The webs.
+        let Webs {
+            level,
+            members,
+            components,
+        } = self.webs(steps);
 
         // 2. One clear ray per component that needs one, one plain ray per lone group
         // (in one parallel pass).
         let lone: Vec<u32> = (0..n)
-            .filter(|&k| asks(k) && level[k] == NONE)
+            .filter(|&k| asks(k) && level[k] == NONE_LEVEL)
             .map(|k| k as u32)
             .collect();
         let asked: Vec<(u32, bool)> = components
@@ -444,6 +389,89 @@ impl Groups {
             counted: self.root.iter().filter(|&&r| counted[r as usize]).count(),
         }
     }
+
+    /// The components of groups that `steps` link (see [`Groups::resolve_counted`]):
+    /// each group's level relative to its component's first group, and how each
+    /// component is decided.
+    fn webs(&self, steps: &[Step]) -> Webs {
+        let n = self.root.len();
+        let links: Vec<Step> = steps
+            .iter()
+            .map(|&(a, b, d)| (self.root[a as usize], self.root[b as usize], d))
+            .collect();
+        let adjacent = crate::util::csr::Csr::build(n, |emit| {
+            for (i, &(a, b, _)) in links.iter().enumerate() {
+                emit(a as usize, i as u32);
+                emit(b as usize, i as u32);
+            }
+        });
+        let is_group = |k: usize| self.root[k] == k as u32;
+        // Per component (walked from its smallest group): each group's level, and
+        // whether the steps agree.
+        let mut level = vec![NONE_LEVEL; n];
+        // Per component: its groups (a run of `members`), and how it is decided.
+        let mut members: Vec<u32> = Vec::new();
+        let mut components: Vec<(usize, usize, Decide)> = Vec::new();
+        let mut stack = Vec::new();
+        for g in 0..n {
+            if !is_group(g) || level[g] != NONE_LEVEL || adjacent.row(g).is_empty() {
+                continue;
+            }
+            let start = members.len();
+            let mut sound = true;
+            level[g] = 0;
+            stack.push(g as u32);
+            while let Some(h) = stack.pop() {
+                members.push(h);
+                for &i in adjacent.row(h as usize) {
+                    let (a, b, d) = links[i as usize];
+                    // QI(a) = QI(b) + d.
+                    let (other, want) = if a == h {
+                        (b, level[h as usize] - d as i32)
+                    } else {
+                        (a, level[h as usize] + d as i32)
+                    };
+                    let known = level[other as usize];
+                    if known == NONE_LEVEL {
+                        level[other as usize] = want;
+                        stack.push(other);
+                    } else if known != want {
+                        sound = false;
+                    }
+                }
+            }
+            let group = &members[start..];
+            let decide = if !sound {
+                Decide::OwnRays
+            } else {
+                let least = group.iter().map(|&h| level[h as usize]).min().unwrap();
+                let mut at_least = group.iter().filter(|&&h| level[h as usize] == least);
+                if at_least.clone().any(|&h| self.group_hidden[h as usize]) {
+                    // Proven hidden at the least level: every group is.
+                    Decide::Hidden
+                } else {
+                    Decide::Ray(*at_least.next().unwrap(), least)
+                }
+            };
+            components.push((start, members.len(), decide));
+        }
+        Webs {
+            level,
+            members,
+            components,
+        }
+    }
+}
+
+/// A group's level where it is in no component.
+const NONE_LEVEL: i32 = i32::MIN;
+
+/// The components of linked groups: per group its level ([`NONE_LEVEL`] outside them);
+/// per component its run of `members` and how it is decided.
+struct Webs {
+    level: Vec<i32>,
+    members: Vec<u32>,
+    components: Vec<(usize, usize, Decide)>,
 }
 
 /// How a component of linked groups is decided.
