@@ -357,11 +357,11 @@ impl Groups {
                     }
                 }
                 Decide::Ray(seed, least) => match answers.next().unwrap() {
-                    Some(clear) => {
+                    Some(nothing_in_front) => {
                         for &h in group.iter().filter(|&&h| asks(h as usize) && h != seed) {
                             counted[h as usize] = true;
                         }
-                        if *clear {
+                        if *nothing_in_front {
                             for &h in group.iter().filter(|&&h| level[h as usize] == least) {
                                 seen[h as usize] = true;
                             }
