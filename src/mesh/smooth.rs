@@ -10,8 +10,9 @@
 //!
 //! Sharp features are cuts. A *cut* is a boundary or non-manifold edge, or a crease (the
 //! dihedral angle at least the crease angle) on a connected run of creases at least
-//! [`MIN_CREASE_RUN`]·σ long: a shorter run is scan noise at this scale and is smoothed
-//! away with the rest. A vertex on exactly two cuts slides along them, smoothed by the
+//! [`MIN_CREASE_RUN`]·σ long per branch point (a vertex on three creases or more; the
+//! whole run when it has none): a shorter run, or a network of creases that branches
+//! every edge or two, is scan noise at this scale and is smoothed away with the rest. A vertex on exactly two cuts slides along them, smoothed by the
 //! same filter in one dimension (edge-length weights); a vertex where a run of cuts ends
 //! or branches stays where it is; every other vertex is smoothed over the surface, the
 //! cut vertices holding it in place. So a CAD part's edges and flat faces stay where they
@@ -23,7 +24,8 @@ use rayon::prelude::*;
 use crate::mesh::adjacency::{EdgeTopology, Topology};
 use crate::util::union_find::{find, union};
 
-/// A run of creases shorter than this many σ is no cut (see the module doc).
+/// A run of creases shorter than this many σ per branch point is no cut (see the module
+/// doc).
 pub const MIN_CREASE_RUN: f64 = 4.0;
 
 /// The conjugate gradient stops at this residual, relative to the right-hand side.
@@ -97,27 +99,58 @@ fn cut_edges(topo: &Topology, x: &[DVec3], sigma: f64, crease_deg: f32) -> Vec<b
         .zip(&topo.dihedral_deg)
         .map(|(e, &a)| e.topology == EdgeTopology::Manifold && a >= crease_deg)
         .collect();
-    // Runs of creases: union-find over their vertices, summing lengths per run.
-    let mut parent: Vec<u32> = (0..x.len() as u32).collect();
-    for (e, _) in topo.edges.iter().zip(&crease).filter(|c| *c.1) {
-        union(&mut parent, e.v[0], e.v[1]);
-    }
-    let mut run_length = vec![0.0f64; x.len()];
-    for (e, _) in topo.edges.iter().zip(&crease).filter(|c| *c.1) {
-        let r = find(&mut parent, e.v[0]);
-        run_length[r as usize] += x[e.v[0] as usize].distance(x[e.v[1] as usize]);
-    }
+    let per_branch = run_length_per_branch(topo, x, &crease);
     let min_run = MIN_CREASE_RUN * sigma;
     topo.edges
         .iter()
         .zip(&crease)
         .map(|(e, &is_crease)| match e.topology {
-            EdgeTopology::Manifold => {
-                is_crease && run_length[find(&mut parent, e.v[0]) as usize] >= min_run
-            }
+            EdgeTopology::Manifold => is_crease && per_branch(e.v[0]) >= min_run,
             _ => true,
         })
         .collect()
+}
+
+/// For the runs of `crease` (connected creases, a union-find over their vertices): a
+/// function from a vertex on a run to the run's length over its branch points (its
+/// vertices on three creases or more), or its whole length when it has none.
+///
+/// A part's creases meet at corners some way apart (a box: one and a half of its edges
+/// per corner, a mechanical part a long chain per branch), while a scan's noise makes
+/// networks of creases that branch every edge or two: long in all, short per branch.
+fn run_length_per_branch(topo: &Topology, x: &[DVec3], crease: &[bool]) -> impl Fn(u32) -> f64 {
+    let creases = || topo.edges.iter().zip(crease).filter(|c| *c.1).map(|c| c.0);
+    let mut parent: Vec<u32> = (0..x.len() as u32).collect();
+    let mut on_creases = vec![0u32; x.len()];
+    for e in creases() {
+        union(&mut parent, e.v[0], e.v[1]);
+        for v in e.v {
+            on_creases[v as usize] += 1;
+        }
+    }
+    let mut length = vec![0.0f64; x.len()];
+    for e in creases() {
+        let r = find(&mut parent, e.v[0]);
+        length[r as usize] += x[e.v[0] as usize].distance(x[e.v[1] as usize]);
+    }
+    let mut branches = vec![0u32; x.len()];
+    for v in 0..x.len() as u32 {
+        if on_creases[v as usize] >= 3 {
+            branches[find(&mut parent, v) as usize] += 1;
+        }
+    }
+    let per_branch: Vec<f64> = length
+        .iter()
+        .zip(&branches)
+        .map(|(l, &b)| l / b.max(1) as f64)
+        .collect();
+    move |v| {
+        let mut r = v;
+        while parent[r as usize] != r {
+            r = parent[r as usize];
+        }
+        per_branch[r as usize]
+    }
 }
 
 /// Per vertex: how it moves, from the number of cuts it lies on.
@@ -150,6 +183,11 @@ struct Laplacian {
     start: Vec<u32>,
     /// Neighbour vertices and the weights of the edges to them.
     neighbours: Vec<(u32, f64)>,
+    /// Per unknown: `free_start[k]..free_start[k + 1]` indexes its unknown neighbours.
+    free_start: Vec<u32>,
+    /// Unknown neighbours (by unknown index), one entry per neighbour with the weights of
+    /// its edges summed: what a conjugate-gradient step multiplies by.
+    free: Vec<(u32, f64)>,
 }
 
 impl Laplacian {
@@ -218,13 +256,23 @@ impl Laplacian {
                 }
             }
         }
+        let (free_start, free) = unknown_neighbours(&unknown, &start, &neighbours);
+
         Laplacian {
             unknown,
             vertex,
             mass,
             start,
             neighbours,
+            free_start,
+            free,
         }
+    }
+
+    /// The unknown neighbours of unknown `k`, with their weights.
+    #[inline]
+    fn free_row(&self, k: usize) -> &[(u32, f64)] {
+        &self.free[self.free_start[k] as usize..self.free_start[k + 1] as usize]
     }
 
     /// `(2G − G²)x`: two heat steps, and the conjugate-gradient steps they took.
@@ -270,20 +318,16 @@ impl Laplacian {
                 self.mass[k] * x[self.vertex[k] as usize] + t * held
             })
             .collect();
-        let multiply = |u: &[DVec3], out: &mut [DVec3]| {
-            out.par_iter_mut().enumerate().for_each(|(k, o)| {
-                let pull = row(k)
-                    .iter()
-                    .filter_map(|&(j, w)| {
-                        let uj = self.unknown[j as usize];
-                        (uj != u32::MAX).then(|| w * u[uj as usize])
-                    })
-                    .sum::<DVec3>();
-                *o = diagonal[k] * u[k] - t * pull;
-            })
+        let row_times = |u: &[DVec3], k: usize| {
+            let pull: DVec3 = self
+                .free_row(k)
+                .iter()
+                .map(|&(j, w)| w * u[j as usize])
+                .sum();
+            diagonal[k] * u[k] - t * pull
         };
         let start: Vec<DVec3> = self.vertex.iter().map(|&v| x[v as usize]).collect();
-        let (u, steps) = conjugate_gradient(multiply, &diagonal, &rhs, start);
+        let (u, steps) = conjugate_gradient(row_times, &diagonal, &rhs, start);
         let mut out = x.to_vec();
         for (&v, p) in self.vertex.iter().zip(u) {
             out[v as usize] = p;
@@ -302,46 +346,119 @@ fn weight(w: f64) -> f64 {
 }
 
 /// Solves `A u = b` for the three coordinates at once (each its own scalars), `A`
-/// symmetric positive definite given by `multiply`, preconditioned by its diagonal.
+/// symmetric positive definite given row by row by `row_times` (row `k` of `A` times a
+/// vector), preconditioned by its diagonal.
+///
+/// Each step makes three passes over the unknowns (`A p` with `p·Ap`; `u`, `r` and `z`
+/// with `r·z` and `r·r`; then `p`), and every sum is taken over fixed chunks in order,
+/// so the result does not depend on the number of threads.
 fn conjugate_gradient(
-    multiply: impl Fn(&[DVec3], &mut [DVec3]),
+    row_times: impl Fn(&[DVec3], usize) -> DVec3 + Sync,
     diagonal: &[f64],
     b: &[DVec3],
     mut u: Vec<DVec3>,
 ) -> (Vec<DVec3>, usize) {
-    let dot = |a: &[DVec3], b: &[DVec3]| -> DVec3 {
-        a.par_iter().zip(b).map(|(a, b)| *a * *b).sum::<DVec3>()
-    };
-    let mut au = vec![DVec3::ZERO; u.len()];
-    multiply(&u, &mut au);
-    let mut r: Vec<DVec3> = b.iter().zip(&au).map(|(b, a)| *b - *a).collect();
+    let n = u.len();
+    let mut r: Vec<DVec3> = (0..n)
+        .into_par_iter()
+        .map(|k| b[k] - row_times(&u, k))
+        .collect();
     let mut z: Vec<DVec3> = r.iter().zip(diagonal).map(|(r, d)| *r / *d).collect();
     let mut p = z.clone();
-    let mut rz = dot(&r, &z);
-    let limit = dot(b, b) * TOLERANCE * TOLERANCE;
-    let mut ap = au;
+    let [mut rz, mut rr] = chunked_sums(n, |k| [r[k] * z[k], r[k] * r[k]]);
+    let [bb] = chunked_sums(n, |k| [b[k] * b[k]]);
+    let limit = bb * TOLERANCE * TOLERANCE;
+    let mut ap = vec![DVec3::ZERO; n];
     for step in 0..MAX_STEPS {
-        if dot(&r, &r).cmple(limit).all() {
+        if rr.cmple(limit).all() {
             return (u, step);
         }
-        multiply(&p, &mut ap);
-        let alpha = safe_ratio(rz, dot(&p, &ap));
-        u.par_iter_mut().zip(&p).for_each(|(u, p)| *u += alpha * *p);
-        r.par_iter_mut()
-            .zip(&ap)
-            .for_each(|(r, ap)| *r -= alpha * *ap);
-        z.par_iter_mut()
-            .zip(&r)
-            .zip(diagonal)
-            .for_each(|((z, r), d)| *z = *r / *d);
-        let rz_next = dot(&r, &z);
+        ap.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = row_times(&p, c * CHUNK + i);
+            }
+        });
+        let [pap] = chunked_sums(n, |k| [p[k] * ap[k]]);
+        let alpha = safe_ratio(rz, pap);
+        u.par_chunks_mut(CHUNK)
+            .zip(r.par_chunks_mut(CHUNK))
+            .zip(z.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, ((u, r), z))| {
+                for i in 0..u.len() {
+                    let k = c * CHUNK + i;
+                    u[i] += alpha * p[k];
+                    r[i] -= alpha * ap[k];
+                    z[i] = r[i] / diagonal[k];
+                }
+            });
+        let [rz_next, rr_next] = chunked_sums(n, |k| [r[k] * z[k], r[k] * r[k]]);
         let beta = safe_ratio(rz_next, rz);
-        rz = rz_next;
+        (rz, rr) = (rz_next, rr_next);
         p.par_iter_mut()
             .zip(&z)
             .for_each(|(p, z)| *p = *z + beta * *p);
     }
     (u, MAX_STEPS)
+}
+
+/// The unknowns a conjugate-gradient pass hands one thread at a time.
+const CHUNK: usize = 4096;
+
+/// The sums over `0..n` of the `N` terms `term(k)`: per chunk of [`CHUNK`] in parallel,
+/// then over the chunks in order.
+fn chunked_sums<const N: usize>(n: usize, term: impl Fn(usize) -> [DVec3; N] + Sync) -> [DVec3; N] {
+    let partial: Vec<[DVec3; N]> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let mut sum = [DVec3::ZERO; N];
+            for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                for (s, t) in sum.iter_mut().zip(term(k)) {
+                    *s += t;
+                }
+            }
+            sum
+        })
+        .collect();
+    partial.iter().fold([DVec3::ZERO; N], |mut acc, s| {
+        for (a, b) in acc.iter_mut().zip(s) {
+            *a += *b;
+        }
+        acc
+    })
+}
+
+/// Per unknown row of the CSR `start`/`neighbours`: its unknown neighbours, by unknown
+/// index, each once with its weights summed (a cotan edge comes once from each face).
+fn unknown_neighbours(
+    unknown: &[u32],
+    start: &[u32],
+    neighbours: &[(u32, f64)],
+) -> (Vec<u32>, Vec<(u32, f64)>) {
+    let mut free_start = Vec::with_capacity(start.len());
+    let mut free: Vec<(u32, f64)> = Vec::with_capacity(neighbours.len() / 2);
+    let mut row = Vec::new();
+    free_start.push(0);
+    for k in 0..start.len() - 1 {
+        row.clear();
+        row.extend(
+            neighbours[start[k] as usize..start[k + 1] as usize]
+                .iter()
+                .filter(|n| unknown[n.0 as usize] != u32::MAX)
+                .map(|&(j, w)| (unknown[j as usize], w)),
+        );
+        row.sort_unstable_by_key(|n| n.0);
+        let row_start = free.len();
+        for &(j, w) in &row {
+            let repeated = free.len() > row_start && free[free.len() - 1].0 == j;
+            match free.last_mut() {
+                Some((_, sum)) if repeated => *sum += w,
+                _ => free.push((j, w)),
+            }
+        }
+        free_start.push(free.len() as u32);
+    }
+    (free_start, free)
 }
 
 /// `a / b` per coordinate, 0 where `b` is 0 (a coordinate already solved).
@@ -412,9 +529,10 @@ mod tests {
     }
 
     #[test]
-    fn a_short_run_of_creases_is_smoothed_away() {
-        // A sphere with one vertex pulled out into a spike: its few creases are shorter
-        // than 4σ, so they are no cuts, and the spike goes.
+    fn a_spike_of_creases_is_smoothed_away() {
+        // A sphere with one vertex pulled out into a spike: its creases branch at every
+        // vertex (the spike and its ring), a run short per branch point, so they are no
+        // cuts at a σ of an edge or so, and the spike goes.
         let (topo, mut pos) = prepared(&[uv_sphere("s", DVec3::ZERO, 1.0, 48, 24)]);
         let spike = (0..pos.len()).find(|&v| pos[v].y.abs() < 0.1).unwrap();
         pos[spike] *= 1.15;
@@ -428,13 +546,24 @@ mod tests {
             })
             .sum();
         assert!((2.0..2.4).contains(&run), "{run}");
-        // At σ = 0.5 the run (2.2) is longer than 4σ: its 12 edges stay sharp, and the
-        // spike with them.
-        let kept = smooth(&topo, &pos, 0.5, 30.0);
+        // Its 12 creases (6 spokes, 6 around) meet at 7 branch points: 0.31 per branch.
+        // At σ = 0.07 that is longer than 4σ: they stay sharp, and the spike with them.
+        let kept = smooth(&topo, &pos, 0.07, 30.0);
         assert_eq!(kept.cut_edges, 12);
         assert!(kept.positions[spike].distance(pos[spike]) < 1e-6);
+        // At σ = 0.08 it is not, though the run (2.2) is longer than 4σ in all.
+        assert_eq!(smooth(&topo, &pos, 0.08, 30.0).cut_edges, 0);
         let s = smooth(&topo, &pos, 0.6, 30.0);
         assert_eq!(s.cut_edges, 0);
         assert!(s.positions[spike].length() < 1.05, "{}", s.positions[spike]);
+    }
+
+    #[test]
+    fn a_long_crease_with_few_branches_stays_sharp_where_a_network_does_not() {
+        // A box 2 × 1 × 3: its 12 edges (24 long) meet at 8 corners, 3 per corner, so at
+        // σ = 0.7 (4σ = 2.8) they are cuts; at σ = 0.8 (3.2) they are not.
+        let (topo, pos) = prepared(&[cuboid("b", DVec3::ZERO, DVec3::new(2.0, 1.0, 3.0))]);
+        assert_eq!(smooth(&topo, &pos, 0.7, 40.0).cut_edges, 12);
+        assert_eq!(smooth(&topo, &pos, 0.8, 40.0).cut_edges, 0);
     }
 }
