@@ -12,10 +12,11 @@
 //! dihedral angle at least the crease angle) on a connected run of creases at least
 //! [`MIN_CREASE_RUN`]·σ long per branch point (a vertex on three creases or more; the
 //! whole run when it has none): a shorter run, or a network of creases that branches
-//! every edge or two, is scan noise at this scale and is smoothed away with the rest. A vertex on exactly two cuts slides along them, smoothed by the
-//! same filter in one dimension (edge-length weights); a vertex where a run of cuts ends
-//! or branches stays where it is; every other vertex is smoothed over the surface, the
-//! cut vertices holding it in place. So a CAD part's edges and flat faces stay where they
+//! every edge or two, is scan noise at this scale and is smoothed away with the rest. A
+//! vertex on exactly two cuts slides along them, smoothed by the same filter in one
+//! dimension (edge-length weights); a vertex where a run of cuts ends or branches stays
+//! where it is; every other vertex is smoothed over the surface, the cut vertices
+//! holding it in place. So a CAD part's edges and flat faces stay where they
 //! are, while a scan loses its bumps below σ.
 
 use glam::{DVec3, Vec3};
@@ -105,20 +106,20 @@ fn cut_edges(topo: &Topology, x: &[DVec3], sigma: f64, crease_deg: f32) -> Vec<b
         .iter()
         .zip(&crease)
         .map(|(e, &is_crease)| match e.topology {
-            EdgeTopology::Manifold => is_crease && per_branch(e.v[0]) >= min_run,
+            EdgeTopology::Manifold => is_crease && per_branch[e.v[0] as usize] >= min_run,
             _ => true,
         })
         .collect()
 }
 
-/// For the runs of `crease` (connected creases, a union-find over their vertices): a
-/// function from a vertex on a run to the run's length over its branch points (its
-/// vertices on three creases or more), or its whole length when it has none.
+/// For the runs of `crease` (connected creases, a union-find over their vertices): per
+/// vertex on a run, the run's length over its branch points (its vertices on three
+/// creases or more), or its whole length when it has none.
 ///
 /// A part's creases meet at corners some way apart (a box: one and a half of its edges
 /// per corner, a mechanical part a long chain per branch), while a scan's noise makes
 /// networks of creases that branch every edge or two: long in all, short per branch.
-fn run_length_per_branch(topo: &Topology, x: &[DVec3], crease: &[bool]) -> impl Fn(u32) -> f64 {
+fn run_length_per_branch(topo: &Topology, x: &[DVec3], crease: &[bool]) -> Vec<f64> {
     let creases = || topo.edges.iter().zip(crease).filter(|c| *c.1).map(|c| c.0);
     let mut parent: Vec<u32> = (0..x.len() as u32).collect();
     let mut on_creases = vec![0u32; x.len()];
@@ -139,18 +140,12 @@ fn run_length_per_branch(topo: &Topology, x: &[DVec3], crease: &[bool]) -> impl 
             branches[find(&mut parent, v) as usize] += 1;
         }
     }
-    let per_branch: Vec<f64> = length
-        .iter()
-        .zip(&branches)
-        .map(|(l, &b)| l / b.max(1) as f64)
-        .collect();
-    move |v| {
-        let mut r = v;
-        while parent[r as usize] != r {
-            r = parent[r as usize];
-        }
-        per_branch[r as usize]
-    }
+    (0..x.len() as u32)
+        .map(|v| {
+            let r = find(&mut parent, v) as usize;
+            length[r] / branches[r].max(1) as f64
+        })
+        .collect()
 }
 
 /// Per vertex: how it moves, from the number of cuts it lies on.
@@ -280,8 +275,9 @@ impl Laplacian {
         if self.vertex.is_empty() {
             return (x.to_vec(), 0);
         }
-        let (y, n1) = self.heat_step(x, t);
-        let (z, n2) = self.heat_step(&y, t);
+        let diagonal = self.diagonal(t);
+        let (y, n1) = self.heat_step(x, t, &diagonal);
+        let (z, n2) = self.heat_step(&y, t, &diagonal);
         let mut out = x.to_vec();
         for &v in &self.vertex {
             out[v as usize] = 2.0 * y[v as usize] - z[v as usize];
@@ -289,28 +285,41 @@ impl Laplacian {
         (out, n1 + n2)
     }
 
+    /// Unknown `k`'s neighbours, unknown or held, with the weights of the edges to them.
+    fn row(&self, k: usize) -> &[(u32, f64)] {
+        &self.neighbours[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+
+    /// Whether unknown `k` has neither mass nor weights (on degenerate faces only): it
+    /// holds.
+    fn is_stuck(&self, k: usize) -> bool {
+        self.mass[k] <= 0.0 && self.row(k).iter().all(|n| n.1 <= 0.0)
+    }
+
+    /// The diagonal of `M − tL` (1 for a vertex that holds), the same for both heat
+    /// steps of the filter.
+    fn diagonal(&self, t: f64) -> Vec<f64> {
+        (0..self.vertex.len())
+            .into_par_iter()
+            .map(|k| match self.is_stuck(k) {
+                true => 1.0,
+                false => self.mass[k] + t * self.row(k).iter().map(|n| n.1).sum::<f64>(),
+            })
+            .collect()
+    }
+
     /// One implicit heat step `(M − tL)u = Mx` over the unknowns, the others holding
     /// `x`; returns `x` with the unknowns replaced by `u`.
-    fn heat_step(&self, x: &[DVec3], t: f64) -> (Vec<DVec3>, usize) {
-        let rows = self.vertex.len();
-        let row = |k: usize| &self.neighbours[self.start[k] as usize..self.start[k + 1] as usize];
-        // (A vertex with neither mass nor weights, on degenerate faces only, holds.)
-        let stuck = |k: usize| self.mass[k] <= 0.0 && row(k).iter().all(|n| n.1 <= 0.0);
-        let diagonal: Vec<f64> = (0..rows)
-            .into_par_iter()
-            .map(|k| match stuck(k) {
-                true => 1.0,
-                false => self.mass[k] + t * row(k).iter().map(|n| n.1).sum::<f64>(),
-            })
-            .collect();
+    fn heat_step(&self, x: &[DVec3], t: f64, diagonal: &[f64]) -> (Vec<DVec3>, usize) {
         // The right-hand side: the mass, and the held neighbours' pull.
-        let rhs: Vec<DVec3> = (0..rows)
+        let rhs: Vec<DVec3> = (0..self.vertex.len())
             .into_par_iter()
             .map(|k| {
-                if stuck(k) {
+                if self.is_stuck(k) {
                     return x[self.vertex[k] as usize];
                 }
-                let held = row(k)
+                let held = self
+                    .row(k)
                     .iter()
                     .filter(|n| self.unknown[n.0 as usize] == u32::MAX)
                     .map(|&(j, w)| w * x[j as usize])
@@ -327,7 +336,7 @@ impl Laplacian {
             diagonal[k] * u[k] - t * pull
         };
         let start: Vec<DVec3> = self.vertex.iter().map(|&v| x[v as usize]).collect();
-        let (u, steps) = conjugate_gradient(row_times, &diagonal, &rhs, start);
+        let (u, steps) = conjugate_gradient(row_times, diagonal, &rhs, start);
         let mut out = x.to_vec();
         for (&v, p) in self.vertex.iter().zip(u) {
             out[v as usize] = p;
@@ -350,8 +359,8 @@ fn weight(w: f64) -> f64 {
 /// vector), preconditioned by its diagonal.
 ///
 /// Each step makes three passes over the unknowns (`A p` with `p·Ap`; `u`, `r` and `z`
-/// with `r·z` and `r·r`; then `p`), and every sum is taken over fixed chunks in order,
-/// so the result does not depend on the number of threads.
+/// with `r·z` and `r·r`; then `p`), and every sum is taken over fixed chunks of
+/// [`CHUNK`] in order, so the result does not depend on the number of threads.
 fn conjugate_gradient(
     row_times: impl Fn(&[DVec3], usize) -> DVec3 + Sync,
     diagonal: &[f64],
@@ -373,26 +382,40 @@ fn conjugate_gradient(
         if rr.cmple(limit).all() {
             return (u, step);
         }
-        ap.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = row_times(&p, c * CHUNK + i);
-            }
-        });
-        let [pap] = chunked_sums(n, |k| [p[k] * ap[k]]);
+        let partial: Vec<[DVec3; 1]> = ap
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, ap)| {
+                let mut pap = DVec3::ZERO;
+                for (i, o) in ap.iter_mut().enumerate() {
+                    let k = c * CHUNK + i;
+                    *o = row_times(&p, k);
+                    pap += p[k] * *o;
+                }
+                [pap]
+            })
+            .collect();
+        let [pap] = sum_in_order(&partial);
         let alpha = safe_ratio(rz, pap);
-        u.par_chunks_mut(CHUNK)
+        let partial: Vec<[DVec3; 2]> = u
+            .par_chunks_mut(CHUNK)
             .zip(r.par_chunks_mut(CHUNK))
             .zip(z.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(c, ((u, r), z))| {
+            .map(|(c, ((u, r), z))| {
+                let mut sums = [DVec3::ZERO; 2];
                 for i in 0..u.len() {
                     let k = c * CHUNK + i;
                     u[i] += alpha * p[k];
                     r[i] -= alpha * ap[k];
                     z[i] = r[i] / diagonal[k];
+                    sums[0] += r[i] * z[i];
+                    sums[1] += r[i] * r[i];
                 }
-            });
-        let [rz_next, rr_next] = chunked_sums(n, |k| [r[k] * z[k], r[k] * r[k]]);
+                sums
+            })
+            .collect();
+        let [rz_next, rr_next] = sum_in_order(&partial);
         let beta = safe_ratio(rz_next, rz);
         (rz, rr) = (rz_next, rr_next);
         p.par_iter_mut()
@@ -406,7 +429,7 @@ fn conjugate_gradient(
 const CHUNK: usize = 4096;
 
 /// The sums over `0..n` of the `N` terms `term(k)`: per chunk of [`CHUNK`] in parallel,
-/// then over the chunks in order.
+/// then over the chunks in order (as the passes of [`conjugate_gradient`] sum theirs).
 fn chunked_sums<const N: usize>(n: usize, term: impl Fn(usize) -> [DVec3; N] + Sync) -> [DVec3; N] {
     let partial: Vec<[DVec3; N]> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
@@ -420,6 +443,11 @@ fn chunked_sums<const N: usize>(n: usize, term: impl Fn(usize) -> [DVec3; N] + S
             sum
         })
         .collect();
+    sum_in_order(&partial)
+}
+
+/// The sum of per-chunk sums, in chunk order.
+fn sum_in_order<const N: usize>(partial: &[[DVec3; N]]) -> [DVec3; N] {
     partial.iter().fold([DVec3::ZERO; N], |mut acc, s| {
         for (a, b) in acc.iter_mut().zip(s) {
             *a += *b;
