@@ -15,6 +15,9 @@
 //! 5. [`intersect`]: the BVH walked against itself for the intersection lines (once per
 //!    model, when a view first asks).
 //!
+//! [`smooth`] makes the smoothed copy `--feature-size` draws (its solver in [`heat`]),
+//! [`curvature`] the per-vertex curvatures suggestive contours need.
+//!
 //! [`shapes`] generates meshes with known answers for tests, benchmarks and `assets/`.
 //! Nothing here knows of cameras or views.
 
@@ -22,6 +25,7 @@ pub mod adjacency;
 pub mod bvh;
 pub mod coplanar;
 pub mod curvature;
+pub mod heat;
 pub mod intersect;
 pub mod load;
 pub mod shapes;

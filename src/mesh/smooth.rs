@@ -6,7 +6,9 @@
 //! (trimesh2's `smooth_mesh`), `G` one implicit heat step `(M − tL)u = Mx` with
 //! `t = σ²/2`: a lumped mass `M` (a third of each face's area per corner) and the cotan
 //! Laplacian `L` with negative weights clamped to 0, so the system is an M-matrix, solved
-//! by conjugate gradients with a Jacobi preconditioner, the three coordinates at once.
+//! by [`heat`](crate::mesh::heat)'s conjugate gradients, the three coordinates at once.
+//! On a sphere the filter scales the radius by its analytic gain `2g − g²`,
+//! `g = 1/(1 + 2t/R²)`, within 10 % of the shrinkage (a test checks it).
 //!
 //! Sharp features are cuts. A *cut* is a boundary or non-manifold edge, or a crease (the
 //! dihedral angle at least the crease angle) on a connected run of creases at least
@@ -23,21 +25,16 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::mesh::adjacency::{EdgeTopology, Topology};
+use crate::mesh::heat::Laplacian;
 use crate::util::union_find::{find, union};
 
 /// A run of creases shorter than this many σ per branch point is no cut (see the module
 /// doc).
 pub const MIN_CREASE_RUN: f64 = 4.0;
 
-/// The conjugate gradient stops at this residual, relative to the right-hand side.
-const TOLERANCE: f64 = 1e-6;
-
 /// The largest cotan weight: a sliver's near-zero angle (about 5.7° for 10) couples its
 /// two other corners no more than this, which keeps the system well conditioned.
 const MAX_WEIGHT: f64 = 5.0;
-
-/// At most this many conjugate-gradient steps per solve.
-const MAX_STEPS: usize = 1000;
 
 /// A smoothed copy of a mesh's vertex positions.
 #[derive(Clone, Debug)]
@@ -75,10 +72,10 @@ pub fn smooth(topo: &Topology, positions: &[Vec3], sigma: f32, crease_deg: f32) 
     let t = 0.5 * (sigma as f64).powi(2);
     let mut steps = 0;
 
-    let curve = Laplacian::along_cuts(topo, &x, &cuts, &roles);
+    let curve = along_cuts(topo, &x, &cuts, &roles);
     let (x, n) = curve.non_shrinking(&x, t);
     steps += n;
-    let surface = Laplacian::over_surface(topo, &x, &roles);
+    let surface = over_surface(topo, &x, &roles);
     let (x, n) = surface.non_shrinking(&x, t);
     steps += n;
 
@@ -165,184 +162,61 @@ fn roles(topo: &Topology, cuts: &[bool], vertices: usize) -> Vec<Role> {
         .collect()
 }
 
-/// A weighted graph Laplacian over some vertices (the unknowns); the others hold their
-/// values (the boundary conditions).
-struct Laplacian {
-    /// Per vertex: its unknown's index, or `u32::MAX` for a vertex that holds.
-    unknown: Vec<u32>,
-    /// Per unknown: its vertex.
-    vertex: Vec<u32>,
-    /// Per unknown: its mass.
-    mass: Vec<f64>,
-    /// Per unknown: `start[k]..start[k + 1]` indexes its neighbours.
-    start: Vec<u32>,
-    /// Neighbour vertices and the weights of the edges to them.
-    neighbours: Vec<(u32, f64)>,
-    /// Per unknown: `free_start[k]..free_start[k + 1]` indexes its unknown neighbours.
-    free_start: Vec<u32>,
-    /// Unknown neighbours (by unknown index), one entry per neighbour with the weights of
-    /// its edges summed: what a conjugate-gradient step multiplies by.
-    free: Vec<(u32, f64)>,
+/// The Laplacian over the vertices that slide along cuts: the cuts' edges, weighted by
+/// 1/length, half of each cut's length to each end.
+fn along_cuts(topo: &Topology, x: &[DVec3], cuts: &[bool], roles: &[Role]) -> Laplacian {
+    let mut mass = vec![0.0; x.len()];
+    let edges: Vec<([u32; 2], f64)> = topo
+        .edges
+        .iter()
+        .zip(cuts)
+        .filter(|c| *c.1)
+        .map(|(e, _)| {
+            let len = x[e.v[0] as usize].distance(x[e.v[1] as usize]);
+            for v in e.v {
+                mass[v as usize] += 0.5 * len;
+            }
+            (e.v, weight(1.0 / len))
+        })
+        .collect();
+    Laplacian::new(|v| roles[v as usize] == Role::Curve, &edges, &mass)
 }
 
-impl Laplacian {
-    /// Over the vertices that slide along cuts: the cuts' edges, weighted by 1/length,
-    /// half of each cut's length to each end.
-    fn along_cuts(topo: &Topology, x: &[DVec3], cuts: &[bool], roles: &[Role]) -> Laplacian {
-        let is = |v: u32| roles[v as usize] == Role::Curve;
-        let edges = topo.edges.iter().zip(cuts).filter(|c| *c.1).map(|(e, _)| {
-            let len = x[e.v[0] as usize].distance(x[e.v[1] as usize]);
-            (e.v, weight(1.0 / len), 0.5 * len)
-        });
-        Laplacian::new(x.len(), is, edges)
-    }
-
-    /// Over the surface's vertices: cotan weights (clamped to 0 below) across every
-    /// edge, a third of each face's area to each corner.
-    fn over_surface(topo: &Topology, x: &[DVec3], roles: &[Role]) -> Laplacian {
-        let is = |v: u32| roles[v as usize] == Role::Surface;
-        let edges = topo.triangles.iter().flat_map(move |t| {
+/// The Laplacian over the surface's vertices: cotan weights (each face's clamped to 0
+/// below and to [`MAX_WEIGHT`] above) across every edge, a third of each face's area to
+/// each corner.
+fn over_surface(topo: &Topology, x: &[DVec3], roles: &[Role]) -> Laplacian {
+    // Per face: the weight across each of its edges (`face_edges` order: corners k and
+    // k + 1, the angle at k + 2), and a third of its area.
+    let faces: Vec<([f64; 3], f64)> = topo
+        .triangles
+        .par_iter()
+        .map(|t| {
             let p = t.map(|v| x[v as usize]);
             let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
-            (0..3).map(move |k| {
+            let w = std::array::from_fn(|k| {
                 let (a, b, o) = (k, (k + 1) % 3, (k + 2) % 3);
                 let cot = (p[a] - p[o]).dot(p[b] - p[o]) / area2;
-                ([t[a], t[b]], weight(0.5 * cot).min(MAX_WEIGHT), area2 / 6.0)
-            })
-        });
-        Laplacian::new(x.len(), is, edges)
-    }
-
-    /// From edges `(ends, weight, mass)`, the mass going to each end that is unknown.
-    fn new(
-        vertices: usize,
-        is_unknown: impl Fn(u32) -> bool,
-        edges: impl Iterator<Item = ([u32; 2], f64, f64)> + Clone,
-    ) -> Laplacian {
-        let mut unknown = vec![u32::MAX; vertices];
-        let mut vertex = Vec::new();
-        for v in 0..vertices as u32 {
-            if is_unknown(v) {
-                unknown[v as usize] = vertex.len() as u32;
-                vertex.push(v);
-            }
-        }
-        let mut mass = vec![0.0; vertex.len()];
-        let mut start = vec![0u32; vertex.len() + 1];
-        for ([a, b], _, m) in edges.clone() {
-            for v in [a, b] {
-                if let Some(k) = unknown.get(v as usize).filter(|&&k| k != u32::MAX) {
-                    start[*k as usize + 1] += 1;
-                    mass[*k as usize] += m;
-                }
-            }
-        }
-        for k in 1..start.len() {
-            start[k] += start[k - 1];
-        }
-        let mut fill = start.clone();
-        let mut neighbours = vec![(0u32, 0.0); start[vertex.len()] as usize];
-        for ([a, b], w, _) in edges {
-            for (v, other) in [(a, b), (b, a)] {
-                let k = unknown[v as usize];
-                if k != u32::MAX {
-                    neighbours[fill[k as usize] as usize] = (other, w);
-                    fill[k as usize] += 1;
-                }
-            }
-        }
-        let (free_start, free) = unknown_neighbours(&unknown, &start, &neighbours);
-
-        Laplacian {
-            unknown,
-            vertex,
-            mass,
-            start,
-            neighbours,
-            free_start,
-            free,
+                weight(0.5 * cot).min(MAX_WEIGHT)
+            });
+            (w, area2 / 6.0)
+        })
+        .collect();
+    let mut weights = vec![0.0; topo.edges.len()];
+    let mut mass = vec![0.0; x.len()];
+    for ((t, edges), (w, third)) in topo.triangles.iter().zip(&topo.face_edges).zip(&faces) {
+        for k in 0..3 {
+            weights[edges[k] as usize] += w[k];
+            mass[t[k] as usize] += third;
         }
     }
-
-    /// The unknown neighbours of unknown `k`, with their weights.
-    #[inline]
-    fn free_row(&self, k: usize) -> &[(u32, f64)] {
-        &self.free[self.free_start[k] as usize..self.free_start[k + 1] as usize]
-    }
-
-    /// `(2G − G²)x`: two heat steps, and the conjugate-gradient steps they took.
-    fn non_shrinking(&self, x: &[DVec3], t: f64) -> (Vec<DVec3>, usize) {
-        if self.vertex.is_empty() {
-            return (x.to_vec(), 0);
-        }
-        let diagonal = self.diagonal(t);
-        let (y, n1) = self.heat_step(x, t, &diagonal);
-        let (z, n2) = self.heat_step(&y, t, &diagonal);
-        let mut out = x.to_vec();
-        for &v in &self.vertex {
-            out[v as usize] = 2.0 * y[v as usize] - z[v as usize];
-        }
-        (out, n1 + n2)
-    }
-
-    /// Unknown `k`'s neighbours, unknown or held, with the weights of the edges to them.
-    fn row(&self, k: usize) -> &[(u32, f64)] {
-        &self.neighbours[self.start[k] as usize..self.start[k + 1] as usize]
-    }
-
-    /// Whether unknown `k` has neither mass nor weights (on degenerate faces only): it
-    /// holds.
-    fn is_stuck(&self, k: usize) -> bool {
-        self.mass[k] <= 0.0 && self.row(k).iter().all(|n| n.1 <= 0.0)
-    }
-
-    /// The diagonal of `M − tL` (1 for a vertex that holds), the same for both heat
-    /// steps of the filter.
-    fn diagonal(&self, t: f64) -> Vec<f64> {
-        (0..self.vertex.len())
-            .into_par_iter()
-            .map(|k| match self.is_stuck(k) {
-                true => 1.0,
-                false => self.mass[k] + t * self.row(k).iter().map(|n| n.1).sum::<f64>(),
-            })
-            .collect()
-    }
-
-    /// One implicit heat step `(M − tL)u = Mx` over the unknowns, the others holding
-    /// `x`; returns `x` with the unknowns replaced by `u`.
-    fn heat_step(&self, x: &[DVec3], t: f64, diagonal: &[f64]) -> (Vec<DVec3>, usize) {
-        // The right-hand side: the mass, and the held neighbours' pull.
-        let rhs: Vec<DVec3> = (0..self.vertex.len())
-            .into_par_iter()
-            .map(|k| {
-                if self.is_stuck(k) {
-                    return x[self.vertex[k] as usize];
-                }
-                let held = self
-                    .row(k)
-                    .iter()
-                    .filter(|n| self.unknown[n.0 as usize] == u32::MAX)
-                    .map(|&(j, w)| w * x[j as usize])
-                    .sum::<DVec3>();
-                self.mass[k] * x[self.vertex[k] as usize] + t * held
-            })
-            .collect();
-        let row_times = |u: &[DVec3], k: usize| {
-            let pull: DVec3 = self
-                .free_row(k)
-                .iter()
-                .map(|&(j, w)| w * u[j as usize])
-                .sum();
-            diagonal[k] * u[k] - t * pull
-        };
-        let start: Vec<DVec3> = self.vertex.iter().map(|&v| x[v as usize]).collect();
-        let (u, steps) = conjugate_gradient(row_times, diagonal, &rhs, start);
-        let mut out = x.to_vec();
-        for (&v, p) in self.vertex.iter().zip(u) {
-            out[v as usize] = p;
-        }
-        (out, steps)
-    }
+    let edges: Vec<([u32; 2], f64)> = topo
+        .edges
+        .iter()
+        .zip(weights)
+        .map(|(e, w)| (e.v, w))
+        .collect();
+    Laplacian::new(|v| roles[v as usize] == Role::Surface, &edges, &mass)
 }
 
 /// An edge weight made safe: finite and not negative.
@@ -352,146 +226,6 @@ fn weight(w: f64) -> f64 {
     } else {
         0.0
     }
-}
-
-/// Solves `A u = b` for the three coordinates at once (each its own scalars), `A`
-/// symmetric positive definite given row by row by `row_times` (row `k` of `A` times a
-/// vector), preconditioned by its diagonal.
-///
-/// Each step makes three passes over the unknowns (`A p` with `p·Ap`; `u`, `r` and `z`
-/// with `r·z` and `r·r`; then `p`), and every sum is taken over fixed chunks of
-/// [`CHUNK`] in order, so the result does not depend on the number of threads.
-fn conjugate_gradient(
-    row_times: impl Fn(&[DVec3], usize) -> DVec3 + Sync,
-    diagonal: &[f64],
-    b: &[DVec3],
-    mut u: Vec<DVec3>,
-) -> (Vec<DVec3>, usize) {
-    let n = u.len();
-    let mut r: Vec<DVec3> = (0..n)
-        .into_par_iter()
-        .map(|k| b[k] - row_times(&u, k))
-        .collect();
-    let mut z: Vec<DVec3> = r.iter().zip(diagonal).map(|(r, d)| *r / *d).collect();
-    let mut p = z.clone();
-    let [mut rz, mut rr] = chunked_sums(n, |k| [r[k] * z[k], r[k] * r[k]]);
-    let [bb] = chunked_sums(n, |k| [b[k] * b[k]]);
-    let limit = bb * TOLERANCE * TOLERANCE;
-    let mut ap = vec![DVec3::ZERO; n];
-    for step in 0..MAX_STEPS {
-        if rr.cmple(limit).all() {
-            return (u, step);
-        }
-        let partial: Vec<[DVec3; 1]> = ap
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .map(|(c, ap)| {
-                let mut pap = DVec3::ZERO;
-                for (i, o) in ap.iter_mut().enumerate() {
-                    let k = c * CHUNK + i;
-                    *o = row_times(&p, k);
-                    pap += p[k] * *o;
-                }
-                [pap]
-            })
-            .collect();
-        let [pap] = sum_in_order(&partial);
-        let alpha = safe_ratio(rz, pap);
-        let partial: Vec<[DVec3; 2]> = u
-            .par_chunks_mut(CHUNK)
-            .zip(r.par_chunks_mut(CHUNK))
-            .zip(z.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(c, ((u, r), z))| {
-                let mut sums = [DVec3::ZERO; 2];
-                for i in 0..u.len() {
-                    let k = c * CHUNK + i;
-                    u[i] += alpha * p[k];
-                    r[i] -= alpha * ap[k];
-                    z[i] = r[i] / diagonal[k];
-                    sums[0] += r[i] * z[i];
-                    sums[1] += r[i] * r[i];
-                }
-                sums
-            })
-            .collect();
-        let [rz_next, rr_next] = sum_in_order(&partial);
-        let beta = safe_ratio(rz_next, rz);
-        (rz, rr) = (rz_next, rr_next);
-        p.par_iter_mut()
-            .zip(&z)
-            .for_each(|(p, z)| *p = *z + beta * *p);
-    }
-    (u, MAX_STEPS)
-}
-
-/// The unknowns a conjugate-gradient pass hands one thread at a time.
-const CHUNK: usize = 4096;
-
-/// The sums over `0..n` of the `N` terms `term(k)`: per chunk of [`CHUNK`] in parallel,
-/// then over the chunks in order (as the passes of [`conjugate_gradient`] sum theirs).
-fn chunked_sums<const N: usize>(n: usize, term: impl Fn(usize) -> [DVec3; N] + Sync) -> [DVec3; N] {
-    let partial: Vec<[DVec3; N]> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let mut sum = [DVec3::ZERO; N];
-            for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                for (s, t) in sum.iter_mut().zip(term(k)) {
-                    *s += t;
-                }
-            }
-            sum
-        })
-        .collect();
-    sum_in_order(&partial)
-}
-
-/// The sum of per-chunk sums, in chunk order.
-fn sum_in_order<const N: usize>(partial: &[[DVec3; N]]) -> [DVec3; N] {
-    partial.iter().fold([DVec3::ZERO; N], |mut acc, s| {
-        for (a, b) in acc.iter_mut().zip(s) {
-            *a += *b;
-        }
-        acc
-    })
-}
-
-/// Per unknown row of the CSR `start`/`neighbours`: its unknown neighbours, by unknown
-/// index, each once with its weights summed (a cotan edge comes once from each face).
-fn unknown_neighbours(
-    unknown: &[u32],
-    start: &[u32],
-    neighbours: &[(u32, f64)],
-) -> (Vec<u32>, Vec<(u32, f64)>) {
-    let mut free_start = Vec::with_capacity(start.len());
-    let mut free: Vec<(u32, f64)> = Vec::with_capacity(neighbours.len() / 2);
-    let mut row = Vec::new();
-    free_start.push(0);
-    for k in 0..start.len() - 1 {
-        row.clear();
-        row.extend(
-            neighbours[start[k] as usize..start[k + 1] as usize]
-                .iter()
-                .filter(|n| unknown[n.0 as usize] != u32::MAX)
-                .map(|&(j, w)| (unknown[j as usize], w)),
-        );
-        row.sort_unstable_by_key(|n| n.0);
-        let row_start = free.len();
-        for &(j, w) in &row {
-            let repeated = free.len() > row_start && free[free.len() - 1].0 == j;
-            match free.last_mut() {
-                Some((_, sum)) if repeated => *sum += w,
-                _ => free.push((j, w)),
-            }
-        }
-        free_start.push(free.len() as u32);
-    }
-    (free_start, free)
-}
-
-/// `a / b` per coordinate, 0 where `b` is 0 (a coordinate already solved).
-fn safe_ratio(a: DVec3, b: DVec3) -> DVec3 {
-    DVec3::select(b.cmpeq(DVec3::ZERO), DVec3::ZERO, a / b)
 }
 
 #[cfg(test)]
@@ -554,6 +288,23 @@ mod tests {
         assert!(dev < noise / 2.0, "noise {noise} → {dev}");
         // (A perfect low-pass at this σ would leave 0.23 of white noise's spread.)
         assert!(s.steps > 0);
+    }
+
+    #[test]
+    fn a_sphere_shrinks_by_the_filters_analytic_gain() {
+        // On a sphere of radius R the position is a first spherical harmonic:
+        // Δx = −(2/R²)x, so one heat step of t scales it by g = 1/(1 + 2t/R²) and the
+        // filter by 2g − g². At σ = 0.5 (t = 0.125) on the unit sphere: g = 0.8 and the
+        // radius becomes 0.96; a mass twice too large would give 0.988.
+        let (topo, pos) = prepared(&[uv_sphere("s", DVec3::ZERO, 1.0, 96, 48)]);
+        let s = smooth(&topo, &pos, 0.5, 90.0);
+        let mean = s.positions.iter().map(|p| p.length()).sum::<f32>() / pos.len() as f32;
+        let g = 1.0 / (1.0 + 2.0 * 0.125);
+        let expected = 2.0 * g - g * g;
+        assert!(
+            (mean - expected).abs() < 0.1 * (1.0 - expected),
+            "radius {mean}, the filter's gain {expected}"
+        );
     }
 
     #[test]
