@@ -356,7 +356,11 @@ fn outline(level: &Model, cam: &linework::Camera) -> Vec<Vec2> {
 
 #[test]
 fn the_outline_of_the_smoothed_surface_is_drawn_whole() {
-    for (name, m, size) in [("dragon", dragon(), 3.0), ("bunny", bunny(), 3.0)] {
+    for (name, m, size) in [
+        ("dragon", dragon(), 3.0),
+        ("bunny", bunny(), 3.0),
+        ("bunny", bunny(), 8.0),
+    ] {
         for preset in VIEWS {
             let cam = m.camera(&view(preset)).unwrap();
             let lines = smooth_at(FeatureSize::Pixels(size));
@@ -371,12 +375,14 @@ fn the_outline_of_the_smoothed_surface_is_drawn_whole() {
             let (gap, at) =
                 longest_run_at(border.iter().copied().filter(|&q| !near.at(q)).collect());
             eprintln!(
-                "{name} {preset:?}: outline coverage {:.3} %, longest gap {gap:.2} px at {at}",
+                "{name} {preset:?} at {size} px: outline coverage {:.3} %, longest gap {gap:.2} px at {at}",
                 100.0 * coverage
             );
             assert!(coverage >= 0.995, "{name} {preset:?}: coverage {coverage}");
-            // The bunny's interpolated contour breaks at an ear tip (2.6 px iso, 3.0 front) where
-            // the smoothed mesh's outline runs on (σ is under half its edge at 3 px).
+            // The bunny's outline breaks at an ear tip. At 3 px (3.2 px iso, 3.0 front) a kept
+            // crease runs along it, hidden by a face of its fan that folds over it; at
+            // 8 px (front, 2.4 px) the interpolated contour runs 1.5 px inside the
+            // outline of edges 7.5 px long. The iso view at 8 px is whole.
             let most = if name == "bunny" { 4.0 } else { 2.0 };
             assert!(gap <= most, "{name} {preset:?}: a gap of {gap} px");
         }
