@@ -17,6 +17,8 @@
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+use crate::util::csr::Csr;
+
 /// The conjugate gradient stops at this residual, relative to the right-hand side of
 /// `(M − tL)u = Mx`.
 const TOLERANCE: f64 = 1e-6;
@@ -36,11 +38,9 @@ pub struct Laplacian {
     vertex: Vec<u32>,
     /// Per unknown: its mass.
     mass: Vec<f64>,
-    /// Per unknown: `start[k]..start[k + 1]` indexes its neighbours.
-    start: Vec<u32>,
-    /// Neighbour vertices, unknown or held, and the weights of the edges to them (one
-    /// entry per edge).
-    neighbours: Vec<(u32, f64)>,
+    /// Per unknown: its neighbour vertices, unknown or held, and the weights of the
+    /// edges to them (one entry per edge).
+    neighbours: Csr<(u32, f64)>,
 }
 
 impl Laplacian {
@@ -59,33 +59,20 @@ impl Laplacian {
                 vertex.push(v);
             }
         }
-        let mut start = vec![0u32; vertex.len() + 1];
-        for &([a, b], _) in edges {
-            for v in [a, b] {
-                if let Some(&k) = unknown.get(v as usize).filter(|&&k| k != u32::MAX) {
-                    start[k as usize + 1] += 1;
+        let neighbours = Csr::build(vertex.len(), |emit| {
+            for &([a, b], w) in edges {
+                for (v, other) in [(a, b), (b, a)] {
+                    let k = unknown[v as usize];
+                    if k != u32::MAX {
+                        emit(k as usize, (other, w));
+                    }
                 }
             }
-        }
-        for k in 1..start.len() {
-            start[k] += start[k - 1];
-        }
-        let mut fill = start.clone();
-        let mut neighbours = vec![(0u32, 0.0); start[vertex.len()] as usize];
-        for &([a, b], w) in edges {
-            for (v, other) in [(a, b), (b, a)] {
-                let k = unknown[v as usize];
-                if k != u32::MAX {
-                    neighbours[fill[k as usize] as usize] = (other, w);
-                    fill[k as usize] += 1;
-                }
-            }
-        }
+        });
         Laplacian {
             mass: vertex.iter().map(|&v| mass[v as usize]).collect(),
             unknown,
             vertex,
-            start,
             neighbours,
         }
     }
@@ -108,7 +95,7 @@ impl Laplacian {
 
     /// Unknown `k`'s neighbours, unknown or held, with the weights of the edges to them.
     fn row(&self, k: usize) -> &[(u32, f64)] {
-        &self.neighbours[self.start[k] as usize..self.start[k + 1] as usize]
+        self.neighbours.row(k)
     }
 
     /// Whether unknown `k` has neither mass nor weights (on degenerate faces only): it
@@ -169,12 +156,9 @@ struct HeatMatrix {
     t: f64,
     /// `m + t·Σw` (1 for an unknown that holds).
     diagonal: Vec<f32>,
-    /// Per unknown: `start[k]..start[k + 1]` indexes its unknown neighbours.
-    start: Vec<u32>,
-    /// The neighbours' unknown indices.
-    column: Vec<u32>,
-    /// `t·w`: the entries off the diagonal, negated.
-    coupling: Vec<f32>,
+    /// Per unknown: its unknown neighbours and `t·w`, the entries off the diagonal
+    /// negated.
+    coupling: SparseRows,
 }
 
 impl HeatMatrix {
@@ -191,50 +175,34 @@ impl HeatMatrix {
             })
             .collect();
         // Rows chunk by chunk in parallel, then joined in order.
-        let blocks: Vec<(Vec<u32>, Vec<u32>, Vec<f32>)> = (0..n.div_ceil(CHUNK))
+        let chunks = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
-                let (mut ends, mut column, mut coupling) = (Vec::new(), Vec::new(), Vec::new());
+                let mut rows = ChunkRows::default();
                 for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     for &(v, w) in laplacian.row(k) {
                         let j = laplacian.unknown[v as usize];
                         if j != u32::MAX {
-                            column.push(j);
-                            coupling.push((t * w) as f32);
+                            rows.column.push(j);
+                            rows.value.push((t * w) as f32);
                         }
                     }
-                    ends.push(column.len() as u32);
+                    rows.ends.push(rows.column.len() as u32);
                 }
-                (ends, column, coupling)
+                rows
             })
             .collect();
-        let mut start = Vec::with_capacity(n + 1);
-        start.push(0);
-        let (mut column, mut coupling) = (Vec::new(), Vec::new());
-        for (ends, c, w) in blocks {
-            let offset = column.len() as u32;
-            start.extend(ends.iter().map(|e| e + offset));
-            column.extend(c);
-            coupling.extend(w);
-        }
         HeatMatrix {
             t,
             diagonal,
-            start,
-            column,
-            coupling,
+            coupling: SparseRows::joined(chunks),
         }
     }
 
     /// Row `k` of the matrix times `u`.
     #[inline]
     fn row_times(&self, u: &[Vec3], k: usize) -> Vec3 {
-        let row = self.start[k] as usize..self.start[k + 1] as usize;
-        let pull: Vec3 = self.column[row.clone()]
-            .iter()
-            .zip(&self.coupling[row])
-            .map(|(&j, &w)| w * u[j as usize])
-            .sum();
+        let pull: Vec3 = self.coupling.row(k).map(|(j, w)| w * u[j as usize]).sum();
         self.diagonal[k] * u[k] - pull
     }
 }
@@ -247,11 +215,8 @@ impl HeatMatrix {
 /// M-matrix, so the factor exists (Meijerink & van der Vorst 1977); a chunk whose pivot
 /// is not positive all the same keeps only its diagonal.
 struct BlockCholesky {
-    /// Per unknown: `start[k]..start[k + 1]` indexes its entries left of the diagonal,
-    /// in its chunk, by column.
-    start: Vec<u32>,
-    column: Vec<u32>,
-    value: Vec<f32>,
+    /// Per unknown: the factor's entries left of the diagonal, in its chunk, by column.
+    lower: SparseRows,
     /// One over the factor's diagonal.
     inverse: Vec<f32>,
 }
@@ -259,24 +224,18 @@ struct BlockCholesky {
 impl BlockCholesky {
     fn new(a: &HeatMatrix) -> BlockCholesky {
         let n = a.diagonal.len();
-        let chunks: Vec<ChunkFactor> = (0..n.div_ceil(CHUNK))
+        let chunks: Vec<(ChunkRows, Vec<f32>)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| factor_chunk(a, c * CHUNK..((c + 1) * CHUNK).min(n)))
             .collect();
-        let mut start = Vec::with_capacity(n + 1);
-        start.push(0);
-        let (mut column, mut value, mut inverse) = (Vec::new(), Vec::new(), Vec::with_capacity(n));
-        for chunk in chunks {
-            let offset = column.len() as u32;
-            start.extend(chunk.ends.iter().map(|e| e + offset));
-            column.extend(chunk.column);
-            value.extend(chunk.value);
-            inverse.extend(chunk.pivot.iter().map(|p| 1.0 / p));
+        let mut inverse = Vec::with_capacity(n);
+        let mut rows = Vec::with_capacity(chunks.len());
+        for (lower, pivot) in chunks {
+            inverse.extend(pivot.iter().map(|p| 1.0 / p));
+            rows.push(lower);
         }
         BlockCholesky {
-            start,
-            column,
-            value,
+            lower: SparseRows::joined(rows),
             inverse,
         }
     }
@@ -284,35 +243,73 @@ impl BlockCholesky {
     /// `z = (LLᵀ)⁻¹ r` over the chunk of unknowns starting at `first` (`r` and `z` that
     /// chunk's): forward, then backward substitution.
     fn solve_chunk(&self, first: usize, r: &[Vec3], z: &mut [Vec3]) {
-        let row = |i: usize| {
-            let range = self.start[first + i] as usize..self.start[first + i + 1] as usize;
-            self.column[range.clone()].iter().zip(&self.value[range])
-        };
+        let row = |i: usize| self.lower.row(first + i);
         for i in 0..r.len() {
-            let known: Vec3 = row(i).map(|(&j, &l)| l * z[j as usize - first]).sum();
+            let known: Vec3 = row(i).map(|(j, l)| l * z[j as usize - first]).sum();
             z[i] = (r[i] - known) * self.inverse[first + i];
         }
         for i in (0..r.len()).rev() {
             z[i] *= self.inverse[first + i];
             let zi = z[i];
-            for (&j, &l) in row(i) {
+            for (j, l) in row(i) {
                 z[j as usize - first] -= l * zi;
             }
         }
     }
 }
 
-/// One chunk's part of a [`BlockCholesky`].
-struct ChunkFactor {
-    /// Per row: the end of its entries.
+/// Sparse rows of single-precision entries by column, in three flat arrays: the matrix's
+/// couplings and the factor's entries.
+struct SparseRows {
+    /// Row `k` is `start[k]..start[k + 1]` of the entries.
+    start: Vec<u32>,
+    column: Vec<u32>,
+    value: Vec<f32>,
+}
+
+/// The rows of one chunk, built in parallel with the others' and then joined.
+#[derive(Default)]
+struct ChunkRows {
+    /// Per row: the end of its entries in the chunk's.
     ends: Vec<u32>,
     column: Vec<u32>,
     value: Vec<f32>,
-    pivot: Vec<f32>,
+}
+
+impl SparseRows {
+    /// The rows of `chunks`, in order.
+    fn joined(chunks: Vec<ChunkRows>) -> SparseRows {
+        let rows = chunks.iter().map(|c| c.ends.len()).sum::<usize>();
+        let mut start = Vec::with_capacity(rows + 1);
+        start.push(0);
+        let (mut column, mut value) = (Vec::new(), Vec::new());
+        for chunk in chunks {
+            let offset = column.len() as u32;
+            start.extend(chunk.ends.iter().map(|e| e + offset));
+            column.extend(chunk.column);
+            value.extend(chunk.value);
+        }
+        SparseRows {
+            start,
+            column,
+            value,
+        }
+    }
+
+    /// Row `k`'s columns and values.
+    #[inline]
+    fn row(&self, k: usize) -> impl Iterator<Item = (u32, f32)> + '_ {
+        let range = self.start[k] as usize..self.start[k + 1] as usize;
+        self.column[range.clone()]
+            .iter()
+            .copied()
+            .zip(self.value[range].iter().copied())
+    }
 }
 
 /// The incomplete Cholesky factor of the block of `a` over `rows`.
-fn factor_chunk(a: &HeatMatrix, rows: std::ops::Range<usize>) -> ChunkFactor {
+/// Returns its rows and its pivots.
+fn factor_chunk(a: &HeatMatrix, rows: std::ops::Range<usize>) -> (ChunkRows, Vec<f32>) {
     let first = rows.start;
     let mut start = vec![0usize];
     let mut lower: Vec<(u32, f64)> = Vec::new();
@@ -320,8 +317,7 @@ fn factor_chunk(a: &HeatMatrix, rows: std::ops::Range<usize>) -> ChunkFactor {
     let mut row = Vec::new();
     for i in rows.clone() {
         row.clear();
-        let entries = a.start[i] as usize..a.start[i + 1] as usize;
-        for (&j, &w) in a.column[entries.clone()].iter().zip(&a.coupling[entries]) {
+        for (j, w) in a.coupling.row(i) {
             if (first..i).contains(&(j as usize)) {
                 row.push((j, -(w as f64)));
             }
@@ -342,22 +338,21 @@ fn factor_chunk(a: &HeatMatrix, rows: std::ops::Range<usize>) -> ChunkFactor {
         pivot.push(d.sqrt());
         start.push(lower.len());
     }
-    ChunkFactor {
+    let rows = ChunkRows {
         ends: start[1..].iter().map(|&e| e as u32).collect(),
         column: lower.iter().map(|l| l.0).collect(),
         value: lower.iter().map(|l| l.1 as f32).collect(),
-        pivot: pivot.iter().map(|&p| p as f32).collect(),
-    }
+    };
+    (rows, pivot.iter().map(|&p| p as f32).collect())
 }
 
 /// The factor of a chunk that keeps only the diagonal: Jacobi.
-fn diagonal_only(a: &HeatMatrix, rows: std::ops::Range<usize>) -> ChunkFactor {
-    ChunkFactor {
+fn diagonal_only(a: &HeatMatrix, rows: std::ops::Range<usize>) -> (ChunkRows, Vec<f32>) {
+    let empty = ChunkRows {
         ends: vec![0; rows.len()],
-        column: Vec::new(),
-        value: Vec::new(),
-        pivot: a.diagonal[rows].iter().map(|d| d.sqrt()).collect(),
-    }
+        ..ChunkRows::default()
+    };
+    (empty, a.diagonal[rows].iter().map(|d| d.sqrt()).collect())
 }
 
 /// The dot product of two sparse rows, sorted by column.
@@ -532,13 +527,7 @@ mod tests {
         let f = BlockCholesky::new(&a);
         let n = a.diagonal.len();
         assert!(n > 2 * CHUNK);
-        let lower = |i: usize| {
-            let range = f.start[i] as usize..f.start[i + 1] as usize;
-            f.column[range.clone()]
-                .iter()
-                .zip(&f.value[range])
-                .map(|(&j, &l)| (j as usize, l as f64))
-        };
+        let lower = |i: usize| f.lower.row(i).map(|(j, l)| (j as usize, l as f64));
         let product = |i: usize, j: usize| {
             // (LLᵀ)_ij = Σ_k L_ik L_jk, the diagonal entries 1/inverse.
             let entry = |r: usize, k: usize| match r == k {
@@ -552,8 +541,7 @@ mod tests {
         };
         for i in (0..n).step_by(97) {
             assert!((product(i, i) - a.diagonal[i] as f64).abs() < 1e-4 * a.diagonal[i] as f64);
-            let range = a.start[i] as usize..a.start[i + 1] as usize;
-            for (&j, &w) in a.column[range.clone()].iter().zip(&a.coupling[range]) {
+            for (j, w) in a.coupling.row(i) {
                 let j = j as usize;
                 if j < i && j / CHUNK == i / CHUNK {
                     assert!((product(i, j) + w as f64).abs() < 1e-4, "({i}, {j})");
