@@ -17,6 +17,7 @@ use std::cell::Cell;
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
+use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ploc::PlocBuilder;
 use obvhs::ray::Ray;
@@ -209,6 +210,64 @@ impl MeshBvh {
             bvh,
             faces,
             start: new_start,
+            tris,
+        }
+    }
+
+    /// The BVH of the same triangles with their corners at `positions` (a smoothed copy
+    /// of the mesh: the same connectivity, vertices moved by about a feature size): the
+    /// tree of `self` kept, its clusters, leaves and nodes, and every box recomputed
+    /// from the leaves up. The boxes hold what [`MeshBvh::new`]'s would (each cluster's
+    /// triangles, widened by the same margin), so rays and the intersection walk find
+    /// the same faces, in about a tenth of the time of a fresh build (on the dragon).
+    pub fn moved(&self, positions: &[Vec3], triangles: &[[u32; 3]]) -> MeshBvh {
+        if self.faces.is_empty() {
+            return MeshBvh::new(positions, triangles);
+        }
+        let corners = |f: u32| triangles[f as usize].map(|i| Vec3A::from(positions[i as usize]));
+        let tris: Vec<Triangle> = self
+            .faces
+            .par_iter()
+            .map(|&f| {
+                let [v0, v1, v2] = corners(f);
+                Triangle { v0, v1, v2 }
+            })
+            .collect();
+        let margin = Vec3A::splat(1e-6 * extent_of(positions).max_element());
+        let clusters: Vec<Aabb> = (0..self.start.len() - 1)
+            .into_par_iter()
+            .map(|k| {
+                let faces = self.leaf_range(k as u32, 1);
+                let b = tris[faces].iter().fold(Aabb::empty(), |b, t| {
+                    b.union(&corner_bounds([t.v0, t.v1, t.v2]))
+                });
+                Aabb::new(b.min - margin, b.max + margin)
+            })
+            .collect();
+        let mut bvh = self.bvh.clone();
+        // A node's children come after it: from the last node back, every child's box
+        // is known when its parent is encoded.
+        let mut boxes = vec![Aabb::empty(); bvh.nodes.len()];
+        for n in (0..bvh.nodes.len()).rev() {
+            let node = &mut bvh.nodes[n];
+            let children = std::array::from_fn(|c| {
+                if node.is_child_empty(c) {
+                    None
+                } else if node.is_leaf(c) {
+                    let (first, count) = node.child_primitives(c);
+                    let own = &clusters[first as usize..(first + count) as usize];
+                    Some(own.iter().fold(Aabb::empty(), |b, c| b.union(c)))
+                } else {
+                    Some(boxes[node.child_node_index(c) as usize])
+                }
+            });
+            boxes[n] = encode_children(node, &children);
+        }
+        bvh.total_aabb = boxes[0];
+        MeshBvh {
+            bvh,
+            faces: self.faces.clone(),
+            start: self.start.clone(),
             tris,
         }
     }
@@ -433,6 +492,50 @@ fn crossing(tri: &Triangle, ray: &Ray, margin: f32) -> Crossing {
 
 /// The box of a triangle's corners.
 #[inline]
+/// The extent of the box around `positions` (at least 1e-30 an axis).
+fn extent_of(positions: &[Vec3]) -> Vec3 {
+    let (lo, hi) = positions
+        .iter()
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    (hi - lo).max(Vec3::splat(1e-30))
+}
+
+/// Sets `node`'s origin, scale and quantized child boxes for the boxes of its children
+/// (`None` for an empty slot) as obvhs' `bvh2_to_cwbvh` does, and returns the node's
+/// box. Its children, leaves and counts are left as they are.
+fn encode_children(node: &mut CwBvhNode, children: &[Option<Aabb>; 8]) -> Aabb {
+    let aabb = children
+        .iter()
+        .flatten()
+        .fold(Aabb::empty(), |b, c| b.union(c));
+    node.p = aabb.min.into();
+    let e = ((aabb.max - aabb.min).max(Vec3A::splat(1e-20)) / 255.0)
+        .log2()
+        .ceil()
+        .exp2();
+    let rcp_e = 1.0 / e;
+    let e = e.to_array().map(|c| (c.to_bits() >> 23) as u8);
+    node.e = e;
+    for (i, child) in children.iter().enumerate() {
+        let Some(child) = child else { continue };
+        let lo = ((child.min - aabb.min) * rcp_e)
+            .floor()
+            .clamp(Vec3A::ZERO, Vec3A::splat(255.0));
+        let hi = ((child.max - aabb.min) * rcp_e)
+            .ceil()
+            .clamp(Vec3A::ZERO, Vec3A::splat(255.0));
+        node.child_min_x[i] = lo.x as u8;
+        node.child_min_y[i] = lo.y as u8;
+        node.child_min_z[i] = lo.z as u8;
+        node.child_max_x[i] = hi.x as u8;
+        node.child_max_y[i] = hi.y as u8;
+        node.child_max_z[i] = hi.z as u8;
+    }
+    aabb
+}
+
 fn corner_bounds([a, b, c]: [Vec3A; 3]) -> Aabb {
     Aabb::new(a.min(b).min(c), a.max(b).max(c))
 }
@@ -519,6 +622,65 @@ mod tests {
             hidden > 600 && before > hidden / 2,
             "{hidden} hidden, {before} by a hint"
         );
+    }
+
+    /// A BVH refitted to moved corners answers rays as one built for them, and every
+    /// decoded box holds what lies under it.
+    #[test]
+    fn a_moved_bvh_answers_as_a_fresh_one() {
+        let mut lcg = crate::util::test_rng::Lcg(5);
+        let mut next = || lcg.f32() * 2.0 - 1.0;
+        let mut positions = Vec::new();
+        for _ in 0..3000 {
+            let c = Vec3::new(next(), next(), next()) * 10.0;
+            for _ in 0..3 {
+                positions.push(c + Vec3::new(next(), next(), next()));
+            }
+        }
+        let triangles: Vec<[u32; 3]> = (0..3000).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        let old = MeshBvh::new(&positions, &triangles);
+        // Moved by up to half a triangle, the box grown on one side.
+        let moved: Vec<Vec3> = positions
+            .iter()
+            .map(|&p| p + 0.5 * Vec3::new(next(), next(), next()) + Vec3::X * p.x.max(0.0) * 0.2)
+            .collect();
+        let refit = old.moved(&moved, &triangles);
+        let fresh = MeshBvh::new(&moved, &triangles);
+        let (mut hits, mut hidden) = (0, 0);
+        for r in 0..2000 {
+            let o = Vec3A::new(next(), next(), next()) * 12.0;
+            let dir = Vec3A::new(next(), next(), next()).normalize_or(Vec3A::Z);
+            let ray = Ray::new(o, dir, 1e-3, 5.0 + 20.0 * next().abs());
+            let skip = (r * 7 % 3000) as u32;
+            let closest = refit.closest(ray).map(|(t, _)| t);
+            assert_eq!(closest, fresh.closest(ray).map(|(t, _)| t), "ray {r}");
+            let misses = refit.misses(ray, |f| f == skip);
+            assert_eq!(misses, fresh.misses(ray, |f| f == skip), "ray {r}");
+            hits += closest.is_some() as usize;
+            hidden += !misses as usize;
+        }
+        assert!(hits > 300 && hidden > 300, "{hits} hits, {hidden} hidden");
+        // Each node's decoded child boxes hold the child's triangles.
+        fn holds(outer: &Aabb, inner: &Aabb) -> bool {
+            outer.min.cmple(inner.min).all() && outer.max.cmpge(inner.max).all()
+        }
+        let mut under = vec![Aabb::empty(); refit.bvh.nodes.len()];
+        for n in (0..refit.bvh.nodes.len()).rev() {
+            let node = refit.bvh.nodes[n];
+            for c in (0..8).filter(|&c| !node.is_child_empty(c)) {
+                let inner = if node.is_leaf(c) {
+                    let (first, count) = node.child_primitives(c);
+                    refit
+                        .leaf_range(first, count)
+                        .fold(Aabb::empty(), |b, i| b.union(&refit.bounds(i)))
+                } else {
+                    under[node.child_node_index(c) as usize]
+                };
+                assert!(holds(&node.child_aabb(c), &inner), "node {n} child {c}");
+                under[n] = under[n].union(&inner);
+            }
+        }
+        assert!(holds(&refit.bvh.total_aabb, &under[0]));
     }
 
     #[test]

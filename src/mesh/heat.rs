@@ -376,8 +376,8 @@ fn sorted_dot(a: &[(u32, f64)], b: &[(u32, f64)]) -> f64 {
 /// scalars), preconditioned by `factor`, until the squared residual is at most `limit`
 /// in every coordinate.
 ///
-/// Each step makes three passes over the unknowns (`A p` with `p·Ap`; `d`, `r` and the
-/// preconditioned residual `z`, chunk by chunk, with `r·z` and `r·r`; then `p`), every
+/// Each step makes three passes over the unknowns (`A p` with `p·Ap`; `r` and the
+/// preconditioned residual `z`, chunk by chunk, with `r·z` and `r·r`; then `d` and `p`), every
 /// sum over the chunks of [`CHUNK`] in order and in double precision.
 fn conjugate_gradient(
     a: &HeatMatrix,
@@ -411,13 +411,17 @@ fn conjugate_gradient(
             .collect();
         let [pap] = sum_in_order(&partial);
         let alpha = safe_ratio(rz, pap).as_vec3();
-        d.par_iter_mut().zip(&p).for_each(|(d, p)| *d += alpha * *p);
         let [rz_next, rr_next] = precondition(factor, &mut r, &mut z, |k, r| *r -= alpha * ap[k]);
         let beta = safe_ratio(rz_next, rz).as_vec3();
         (rz, rr) = (rz_next, rr_next);
-        p.par_iter_mut()
+        // `d` moves along the old direction in the same pass that makes the new one.
+        d.par_iter_mut()
+            .zip(&mut p)
             .zip(&z)
-            .for_each(|(p, z)| *p = *z + beta * *p);
+            .for_each(|((d, p), z)| {
+                *d += alpha * *p;
+                *p = *z + beta * *p;
+            });
     }
     (d, MAX_STEPS)
 }

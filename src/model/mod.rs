@@ -263,19 +263,22 @@ impl Model {
     /// Edge table and BVH of a welded mesh; `input` is the (vertex, zero-area triangle)
     /// counts of the mesh it was welded from, for the stats.
     fn from_welded(welded: WeldedMesh, input: (usize, usize)) -> Result<Model> {
-        Ok(Model::prepare(welded, input, Topology::new))
+        let bvh = |w: &WeldedMesh| MeshBvh::new(&w.positions, &w.triangles);
+        Ok(Model::prepare(welded, input, Topology::new, bvh))
     }
 
-    /// A model of `welded` whose edge table is `topology` (built for the same
-    /// triangles): a smoothed copy of a model.
-    fn from_topology(welded: WeldedMesh, topology: Topology) -> Model {
-        Model::prepare(welded, (0, 0), move |_| topology)
+    /// A model of `welded` whose edge table is `topology` and whose BVH is `self`'s
+    /// refitted (both for the same triangles, moved): a smoothed copy of `self`.
+    fn moved(&self, welded: WeldedMesh, topology: Topology) -> Model {
+        let bvh = |w: &WeldedMesh| self.bvh.moved(&w.positions, &w.triangles);
+        Model::prepare(welded, (0, 0), move |_| topology, bvh)
     }
 
     fn prepare(
         welded: WeldedMesh,
         input: (usize, usize),
         edge_table: impl FnOnce(&WeldedMesh) -> Topology + Send,
+        bvh: impl FnOnce(&WeldedMesh) -> MeshBvh + Send,
     ) -> Model {
         let mut timings = Timings::default();
 
@@ -298,7 +301,7 @@ impl Model {
                 },
                 || {
                     let t = Instant::now();
-                    let bvh = MeshBvh::new(&welded.positions, &welded.triangles);
+                    let bvh = bvh(&welded);
                     (bvh, ms(t.elapsed()))
                 },
             );
@@ -839,7 +842,7 @@ impl Model {
         mesh.positions = smoothed.positions;
         let mut topology = self.topology.moved(&mesh.positions);
         topology.keep_creases(&smoothed.cuts, crease_deg);
-        let mut model = Model::from_topology(mesh, topology);
+        let mut model = self.moved(mesh, topology);
         model.stats = self.stats;
         // Smoothed at half an edge or more, the interpolated normals agree with the
         // faces' (measured on the bunny and the dragon against a brute-force caster).
