@@ -284,6 +284,21 @@ fn the_dragon_at_3px_loses_its_specks_and_keeps_its_features() {
         // (The scan's folded spikes, smoothed away, move by about their height: the
         // largest move is theirs, 7 px iso, 10 px front.)
         assert!(f.moved_p95_px < 0.5, "{f:?}");
+        // Hidden lines drawn too, the same visible lines and specks.
+        let dashed = LineOptions {
+            hidden: linework::HiddenLines::Dashed,
+            ..smooth_at(FeatureSize::Pixels(3.0))
+        };
+        let with_hidden = m.draw(&cam, &dashed).unwrap();
+        let seen = |d: &Drawing| visible(d).map(|p| p.points.clone()).collect::<Vec<_>>();
+        assert!(
+            seen(&with_hidden) == seen(&after),
+            "{preset:?}: visible lines differ"
+        );
+        assert_eq!(
+            with_hidden.stats.feature_size.unwrap().specks_dropped,
+            f.specks_dropped
+        );
     }
 }
 

@@ -3,7 +3,7 @@
 //! In: a view's chained polylines and a size in pixels. Out: the polylines without the
 //! *isolated specks*: groups of small visible polylines, at least one of them a closed
 //! loop, whose image together is smaller than the size (the diagonal of their bounding
-//! box) and near which no other drawn polyline ends. A group is the loop with the small
+//! box) and near which no other visible polyline ends. A group is the loop with the small
 //! pieces whose boxes touch its own (a scan's fold leaves a loop of contour crossed by a
 //! dot of intersection line). Such a group is a component on its own, and it hid
 //! nothing: a line the group's contour hid would be cut where it passes behind it, so
@@ -39,11 +39,13 @@ pub fn drop_isolated_specks(polylines: &mut Vec<Polyline>, size_px: f32) -> usiz
             group_of[small[m]] = g;
         }
     }
-    // Every end of an open polyline (closed ones have none), with its polyline's group.
+    // Every end of an open visible polyline (closed ones have none), with its
+    // polyline's group. (A line the group hid ends in its box where it is seen; hidden
+    // ends are left out, so that drawing hidden lines changes no visible one.)
     let ends: Vec<(Vec2, usize)> = polylines
         .iter()
         .zip(&group_of)
-        .filter(|(p, _)| !p.closed)
+        .filter(|(p, _)| p.visible && !p.closed)
         .flat_map(|(p, &g)| {
             [p.points.first(), p.points.last()].map(|q| q.map(|&q| (Vec2::from(q), g)))
         })
@@ -171,5 +173,23 @@ mod tests {
         assert_eq!(drop_isolated_specks(&mut lines, 3.0), 0);
         assert_eq!(drop_isolated_specks(&mut lines, 4.0), 1);
         assert!(lines.is_empty());
+    }
+
+    /// A hidden line that ends by a loop keeps nothing: the specks of a drawing with
+    /// hidden lines are those of the drawing without.
+    #[test]
+    fn hidden_ends_keep_no_speck() {
+        let small = line(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], true);
+        let hidden = |visible| Polyline {
+            visible,
+            ..line(&[[0.5, 0.5], [30.0, 30.0]], false)
+        };
+        let mut lines = vec![small.clone(), hidden(false)];
+        assert_eq!(drop_isolated_specks(&mut lines, 3.0), 1);
+        assert_eq!(lines.len(), 1);
+        assert!(!lines[0].visible);
+        // Seen, the same line ends where the loop hid the rest of it.
+        let mut lines = vec![small, hidden(true)];
+        assert_eq!(drop_isolated_specks(&mut lines, 3.0), 0);
     }
 }
