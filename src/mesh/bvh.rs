@@ -120,13 +120,8 @@ impl MeshBvh {
         }
         let corners = |f: u32| triangles[f as usize].map(|i| Vec3A::from(positions[i as usize]));
         let bounds = |f: u32| corner_bounds(corners(f));
-        let (lo, hi) = positions
-            .iter()
-            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
-                (lo.min(p), hi.max(p))
-            });
+        let (lo, extent) = bounds_of(positions);
         // Morton order of the triangles' centroids, 21 bits an axis.
-        let extent = (hi - lo).max(Vec3::splat(1e-30));
         let scale = Vec3::splat((1u32 << 21) as f32 - 1.0) / extent;
         let mut order: Vec<(u64, u32)> = (0..triangles.len() as u32)
             .into_par_iter()
@@ -161,10 +156,7 @@ impl MeshBvh {
         }
         start.push(order.len() as u32);
         boxes.push(cluster);
-        // A ray along an axis-aligned face (everywhere in CAD and LEGO models) lies in the
-        // plane of the face's flat box, where the slab test is 0 · ∞ and drops the box
-        // whatever the triangle test would say: a margin puts such rays inside.
-        let margin = Vec3A::splat(1e-6 * extent.max_element());
+        let margin = box_margin(extent);
         for b in &mut boxes {
             *b = Aabb::new(b.min - margin, b.max + margin);
         }
@@ -199,18 +191,11 @@ impl MeshBvh {
         }
         drop(order);
         bvh.primitive_indices = (0..bvh.primitive_indices.len() as u32).collect();
-        let tris = faces
-            .par_iter()
-            .map(|&f| {
-                let [v0, v1, v2] = corners(f);
-                Triangle { v0, v1, v2 }
-            })
-            .collect();
         MeshBvh {
             bvh,
+            tris: triangles_of(&faces, positions, triangles),
             faces,
             start: new_start,
-            tris,
         }
     }
 
@@ -224,16 +209,8 @@ impl MeshBvh {
         if self.faces.is_empty() {
             return MeshBvh::new(positions, triangles);
         }
-        let corners = |f: u32| triangles[f as usize].map(|i| Vec3A::from(positions[i as usize]));
-        let tris: Vec<Triangle> = self
-            .faces
-            .par_iter()
-            .map(|&f| {
-                let [v0, v1, v2] = corners(f);
-                Triangle { v0, v1, v2 }
-            })
-            .collect();
-        let margin = Vec3A::splat(1e-6 * extent_of(positions).max_element());
+        let tris = triangles_of(&self.faces, positions, triangles);
+        let margin = box_margin(bounds_of(positions).1);
         let clusters: Vec<Aabb> = (0..self.start.len() - 1)
             .into_par_iter()
             .map(|k| {
@@ -490,16 +467,34 @@ fn crossing(tri: &Triangle, ray: &Ray, margin: f32) -> Crossing {
     }
 }
 
-/// The box of a triangle's corners.
-#[inline]
-/// The extent of the box around `positions` (at least 1e-30 an axis).
-fn extent_of(positions: &[Vec3]) -> Vec3 {
+/// The least corner of the box around `positions`, and its extent (at least 1e-30 an
+/// axis).
+fn bounds_of(positions: &[Vec3]) -> (Vec3, Vec3) {
     let (lo, hi) = positions
         .iter()
         .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
             (lo.min(p), hi.max(p))
         });
-    (hi - lo).max(Vec3::splat(1e-30))
+    (lo, (hi - lo).max(Vec3::splat(1e-30)))
+}
+
+/// How much every cluster's box is widened, for a model of `extent`. A ray along an
+/// axis-aligned face (everywhere in CAD and LEGO models) lies in the plane of the
+/// face's flat box, where the slab test is 0 · ∞ and drops the box whatever the
+/// triangle test would say: a margin puts such rays inside.
+fn box_margin(extent: Vec3) -> Vec3A {
+    Vec3A::splat(1e-6 * extent.max_element())
+}
+
+/// The ray-test triangles of `faces`, in their order.
+fn triangles_of(faces: &[u32], positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Triangle> {
+    faces
+        .par_iter()
+        .map(|&f| {
+            let [v0, v1, v2] = triangles[f as usize].map(|i| Vec3A::from(positions[i as usize]));
+            Triangle { v0, v1, v2 }
+        })
+        .collect()
 }
 
 /// Sets `node`'s origin, scale and quantized child boxes for the boxes of its children
@@ -511,7 +506,7 @@ fn encode_children(node: &mut CwBvhNode, children: &[Option<Aabb>; 8]) -> Aabb {
         .flatten()
         .fold(Aabb::empty(), |b, c| b.union(c));
     node.p = aabb.min.into();
-    let e = ((aabb.max - aabb.min).max(Vec3A::splat(1e-20)) / 255.0)
+    let e = ((aabb.max - aabb.min).max(Vec3A::splat(1e-20)) * (1.0 / 255.0))
         .log2()
         .ceil()
         .exp2();
@@ -536,6 +531,8 @@ fn encode_children(node: &mut CwBvhNode, children: &[Option<Aabb>; 8]) -> Aabb {
     aabb
 }
 
+/// The box of a triangle's corners.
+#[inline]
 fn corner_bounds([a, b, c]: [Vec3A; 3]) -> Aabb {
     Aabb::new(a.min(b).min(c), a.max(b).max(c))
 }
