@@ -32,28 +32,32 @@ pub const RAY_OFFSET_REL: f32 = 1e-5;
 /// one of the triangles there.
 pub const RAY_BARY_EPS: f32 = 1e-5;
 
-/// Ray–triangle distance (Möller–Trumbore), `f32::INFINITY` for a miss. Unlike obvhs'
-/// test it accepts hits within a tiny barycentric slack of the edges, so rays that pass
-/// exactly through a mesh edge — common in axis-aligned CAD and LEGO geometry — cannot
-/// slip between the two triangles there.
+/// Ray–triangle distance, `f32::INFINITY` for a miss; watertight. Each corner's weight
+/// is the triple product of the ray's direction with the opposite side's two ends,
+/// taken from the ray's origin: the two triangles that share a side compute it from the
+/// same numbers in the same or the opposite order, so to the same or the exactly
+/// opposite value, and a ray through a mesh edge meets one of them (both, right on the
+/// edge) whatever the rounding. (Möller–Trumbore's coordinates come from each
+/// triangle's own corner and sides: on the dragon's grid-aligned vertices, iso rays
+/// through an edge missed both of its triangles by 1e-5–4e-5 of their size.) On top of
+/// that, hits within a tiny barycentric slack of the sides count, so that rays through
+/// T-junctions and seams between parts that share no vertex cannot slip through either.
 #[inline]
 pub fn intersect(tri: &Triangle, ray: &Ray) -> f32 {
-    let e1 = tri.v1 - tri.v0;
-    let e2 = tri.v2 - tri.v0;
-    let p = ray.direction.cross(e2);
-    let det = e1.dot(p);
+    let (o, d) = (ray.origin, ray.direction);
+    let (a, b, c) = (tri.v0 - o, tri.v1 - o, tri.v2 - o);
+    let (wa, wb, wc) = (d.dot(b.cross(c)), d.dot(c.cross(a)), d.dot(a.cross(b)));
+    let det = wa + wb + wc;
     if det == 0.0 || !det.is_finite() {
         return f32::INFINITY;
     }
     let inv = 1.0 / det;
-    let s = ray.origin - tri.v0;
-    let u = s.dot(p) * inv;
-    let q = s.cross(e1);
-    let v = ray.direction.dot(q) * inv;
-    if u < -RAY_BARY_EPS || v < -RAY_BARY_EPS || u + v > 1.0 + RAY_BARY_EPS {
+    let (u, v, w) = (wa * inv, wb * inv, wc * inv);
+    if u < -RAY_BARY_EPS || v < -RAY_BARY_EPS || w < -RAY_BARY_EPS {
         return f32::INFINITY;
     }
-    let t = e2.dot(q) * inv;
+    let hit = a * u + b * v + c * w;
+    let t = hit.dot(d) / d.length_squared();
     if t >= ray.tmin && t <= ray.tmax {
         t
     } else {
