@@ -1,10 +1,12 @@
 //! Degenerate geometry and cameras: each case draws, without a panic or a hang, what the
-//! geometry says.
+//! geometry says, and every visibility mode draws it as one ray per piece does (where a
+//! shortcut is in doubt, it falls back to rays).
 
 use glam::DVec3;
 use linework::shapes::{cuboid, Part};
 use linework::{CameraOptions, LineKind, LineOptions, Mesh, Model, Polyline, WeldOptions};
 
+use crate::same_drawings::assert_every_mode_draws_the_same;
 use crate::util::*;
 
 fn all_finite(p: &Polyline) -> bool {
@@ -35,17 +37,14 @@ fn eye_inside_the_model() {
     // From the centre of a box, looking at its far wall: every face turns away from the
     // eye, nothing is in front of the walls, so the wall's four edges are seen.
     let m = model(&[cuboid("room", DVec3::splat(-1.0), DVec3::splat(1.0))]);
-    let d = m
-        .draw(
-            &CameraOptions {
-                eye: Some(DVec3::ZERO),
-                target: Some(DVec3::new(0.0, 0.0, -1.0)),
-                perspective_fov_deg: Some(120.0),
-                ..Default::default()
-            },
-            &with_hidden(),
-        )
-        .unwrap();
+    let view = CameraOptions {
+        eye: Some(DVec3::ZERO),
+        target: Some(DVec3::new(0.0, 0.0, -1.0)),
+        perspective_fov_deg: Some(120.0),
+        ..Default::default()
+    };
+    let d = m.draw(&view, &with_hidden()).unwrap();
+    assert_every_mode_draws_the_same(&m, &view, "eye inside");
     assert!(d.polylines.iter().all(all_finite));
     for q in [
         DVec3::new(1.0, 0.0, -1.0),
@@ -70,17 +69,14 @@ fn eye_in_the_plane_of_a_face() {
     // The eye in the plane of the top face y = 1: that face is seen edge-on. The x = 1
     // face is the only one facing the eye; its square outline is the silhouette.
     let m = model(&[cuboid("box", DVec3::ZERO, DVec3::ONE)]);
-    let d = m
-        .draw(
-            &CameraOptions {
-                eye: Some(DVec3::new(3.0, 1.0, 0.5)),
-                target: Some(DVec3::new(0.5, 1.0, 0.5)),
-                perspective_fov_deg: Some(40.0),
-                ..Default::default()
-            },
-            &LineOptions::default(),
-        )
-        .unwrap();
+    let view = CameraOptions {
+        eye: Some(DVec3::new(3.0, 1.0, 0.5)),
+        target: Some(DVec3::new(0.5, 1.0, 0.5)),
+        perspective_fov_deg: Some(40.0),
+        ..Default::default()
+    };
+    let d = m.draw(&view, &LineOptions::default()).unwrap();
+    assert_every_mode_draws_the_same(&m, &view, "eye in a face's plane");
     assert!(d.polylines.iter().all(all_finite));
     let visible = total3d(&d, None, true);
     assert!((4.0 - 1e-4..=7.0 + 1e-4).contains(&visible), "{visible}");
@@ -116,6 +112,7 @@ fn coplanar_duplicate_and_overlapping_faces() {
     let view = ortho_from(DVec3::new(1.0, 0.8, 0.6));
     let d = m.draw(&view, &with_hidden()).unwrap();
     let p = plain.draw(&view, &with_hidden()).unwrap();
+    assert_every_mode_draws_the_same(&m, &view, "twin faces and a sticker");
     // The box's nine visible edges (length 9) and three hidden ones are still right.
     let box_only = |d: &linework::Drawing, visible: bool| {
         total3d(d, None, visible)
@@ -165,6 +162,7 @@ fn needles_and_zero_length_edges() {
         DVec3::new(0.0, -1.0, 0.2),
     ] {
         let d = m.draw(&ortho_from(dir), &with_hidden()).unwrap();
+        assert_every_mode_draws_the_same(&m, &ortho_from(dir), &format!("needles, {dir}"));
         assert!(d.polylines.iter().all(all_finite));
         // Its outline is the square's: 4 long, all seen.
         assert_close(

@@ -566,7 +566,9 @@ fn shared_rays_change_next_to_nothing() {
             };
             let (on, off) = (draw(true), draw(false));
             assert_eq!(off.stats.shared_rays, 0);
-            assert!(on.stats.rays <= off.stats.rays, "{name}, view {k}");
+            // (Per view, sharing may cost a few rays more: a group whose shared ray is
+            // in doubt casts it and then one per piece. The split 3649 from the top: 6.)
+            assert!(on.stats.rays <= off.stats.rays + 16, "{name}, view {k}");
             rays += off.stats.rays;
             shared_rays += on.stats.rays;
             shared += on.stats.shared_rays;

@@ -20,6 +20,7 @@ mod properties;
 mod real;
 #[cfg(feature = "gpu")]
 mod render;
+mod same_drawings;
 mod smooth;
 mod steps;
 mod untrusted;

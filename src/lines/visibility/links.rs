@@ -2,11 +2,11 @@
 //! hidden alike right beside it, unless something happens at the vertex itself: a
 //! contour passes through its image, a triangle touches it, or a face around it folds
 //! over one of the edges in the image (a cusp of the silhouette). Where none of that can
-//! be, the piece of each edge that ends there joins one group, and one ray (or one
-//! shortcut) decides the whole group: a chain of edges with no split along it costs one
-//! ray instead of one per edge. The split pass ([`super::split`]) rules out the ends
+//! be, the piece of each edge that ends there joins one group, and one clear-cut ray (or
+//! one shortcut) decides the whole group: a chain of edges with no split along it costs
+//! one ray instead of one per edge. The split pass ([`super::split`]) rules out the ends
 //! with a contour or a split of their own nearby; [`joins`] tests the faces around the
-//! vertex.
+//! vertex ([`super::fan`]).
 //!
 //! Beyond that, Appel's quantitative-invisibility walk: where the faces around a vertex
 //! cover its edges by clear-cut counts, or an edge crosses a contour cleanly, the count
@@ -14,11 +14,12 @@
 //! the whole web of groups so linked with one ray, at the groups with the fewest faces in
 //! front, every disagreement or doubtful ray left to the groups' own rays.
 
-use glam::Vec3;
 use rayon::prelude::*;
 
+use super::fan::{Cover, Fan, Ring, FAN_GAP_OFFSETS};
 use crate::camera::Camera;
 use crate::lines::ids::Lines;
+use crate::mesh::bvh::RAY_OFFSET_REL;
 
 /// The end of a candidate edge at a vertex, with the part that ends there.
 #[derive(Clone, Copy, Debug)]
@@ -26,23 +27,28 @@ pub(super) struct End {
     pub vertex: u32,
     pub other: u32,
     pub part: u32,
+    /// Where the part's ray starts: this fraction of the edge from `vertex`.
+    pub along: f32,
 }
 
 /// `(part, previous part, change)`: the quantitative invisibility of `part` is that of
 /// `previous part` plus `change` (see [`Groups::resolve_counted`]).
 pub(super) type Step = (u32, u32, i8);
 
-/// Faces seen this close to edge-on (cosine) make a vertex doubtful.
-const EDGE_ON: f32 = 1e-4;
-/// Relative margin of the tests in [`Fan::cover`]: an edge's image within about a
-/// thousandth of a radian of a face's side counts as covered.
-const MARGIN: f32 = 1e-3;
-
 /// The pairs of parts to join: per vertex where two or more candidate ends meet, the
 /// ends whose edge no face around the vertex covers. And, for the counts of
 /// [`Groups::resolve_counted`], the steps between the other ends there whose covering
 /// faces are clear-cut: `(part, reference part, change)`, the change being how many
 /// more faces of the fan cover the part's edge beside the vertex than the reference's.
+///
+/// A count is kept only where it agrees with the part's own ray: where that ray starts
+/// (the part's middle), the surface the covering faces belong to must still lie
+/// [`FAN_GAP_OFFSETS`] ray offsets in front, either the covering face itself (whose
+/// plane gives the gap exactly) or, failing that, a face around the vertex or its
+/// neighbours ([`Ring::hides`]). A sheet that covers the edge only within the rays'
+/// offset is one that ray cannot see. (On the dragon, a scan folded over itself by a
+/// thousandth of a unit along edges a few thousandths long, counts hid silhouette edges
+/// that their own rays see: four in the iso view, ten in the view from one side.)
 pub(super) fn joins(
     lines: &Lines,
     camera: &Camera,
@@ -54,6 +60,7 @@ pub(super) fn joins(
     let scene = lines.scene;
     let positions = &scene.mesh.positions;
     let faces = scene.vertex_faces();
+    let offset = RAY_OFFSET_REL * scene.mesh.diagonal as f32;
     ends.par_chunk_by(|a, b| a.vertex == b.vertex)
         .filter(|ends| ends.len() > 1)
         .fold(
@@ -65,7 +72,23 @@ pub(super) fn joins(
                 Fan::around(&mut fan, positions, faces.of(v), pv, r);
                 let (mut head, mut reference) = (None, None);
                 for e in ends {
-                    let c = Fan::cover(&mut fan, positions, pv, r, e.other);
+                    let pw = positions[e.other as usize];
+                    let reach = e.along * pv.distance(pw);
+                    let gap = FAN_GAP_OFFSETS * offset;
+                    let c = match Fan::cover(&mut fan, pv, r, (pw, e.other), reach, gap) {
+                        Cover::Clear(c) => Some(c),
+                        Cover::Doubt => None,
+                        Cover::Confirm(c) => {
+                            let at = pv.lerp(pw, e.along);
+                            let ring = Ring {
+                                faces,
+                                positions,
+                                v,
+                                w: e.other,
+                            };
+                            ring.hides(camera, at, gap).then_some(c)
+                        }
+                    };
                     if c == Some(0) {
                         match head {
                             None => head = Some(e.part),
@@ -95,123 +118,13 @@ pub(super) fn joins(
         )
 }
 
-/// A face around a vertex `v`, (v, a, b), as [`Fan::cover`] tests it: its unit normal
-/// and the normal's component toward the eye, and the dual vectors that give a
-/// direction's coordinates along its sides (`α = g·ua`, `β = g·ub` for `g = α·(a − v) +
-/// β·(b − v)`, scaled by the sides' lengths).
-#[derive(Clone, Copy)]
-struct Fan {
-    a: u32,
-    b: u32,
-    normal: Vec3,
-    toward_eye: f32,
-    /// The sides `a − v`, `b − v`, their cross product and its squared length: what
-    /// the duals are made of, the first time an edge needs them.
-    sides: [Vec3; 3],
-    nn: f32,
-    duals: Option<(Vec3, Vec3)>,
-}
-
-impl Fan {
-    /// The faces of `fan` around a vertex at `pv` (each as its corner's other two
-    /// vertices, the eye along `r`) that have an area.
-    fn around(out: &mut Vec<Fan>, positions: &[Vec3], fan: &[[u32; 2]], pv: Vec3, r: Vec3) {
-        out.clear();
-        for &[a, b] in fan {
-            let (ea, eb) = (positions[a as usize] - pv, positions[b as usize] - pv);
-            let n = ea.cross(eb);
-            let nn = n.length_squared();
-            if nn == 0.0 {
-                // No ray ever hits a face without area.
-                continue;
-            }
-            let normal = n / nn.sqrt();
-            out.push(Fan {
-                a,
-                b,
-                normal,
-                toward_eye: normal.dot(r),
-                sides: [ea, eb, n],
-                nn,
-                duals: None,
-            });
-        }
-    }
-
-    /// How many faces around vertex `v` (at `pv`; its faces as [`Fan::around`] found
-    /// them), other than the edge's own, hide the edge `v → w` right beside `pv`; `None`
-    /// when one of them is in doubt. The ray toward the eye from `pv + δ·(pw − pv)`, for small δ, meets the plane of face
-    /// (v, a, b) at `pv + δ·g`, with `g = d + λ·r` (`d` the edge's direction, `r` toward
-    /// the eye, `λ = −n·d / n·r`); it hits the face when `λ > 0` (the plane is in front)
-    /// and `g` lies inside the face's corner at `v` (`g = α·(a − v) + β·(b − v)` with
-    /// `α, β > 0`). Doubtful: faces seen edge-on, an edge along the view ray or in a face's
-    /// plane (λ near 0), `g` on the corner's sides. The edge's own faces are those with `w`
-    /// as a vertex.
-    fn cover(fan: &mut [Fan], positions: &[Vec3], pv: Vec3, r: Vec3, w: u32) -> Option<u32> {
-        let d = (positions[w as usize] - pv).normalize_or_zero();
-        if d == Vec3::ZERO || d.dot(r).abs() > 1.0 - 1e-6 {
-            return None;
-        }
-        let mut covering = 0;
-        for face in fan.iter_mut() {
-            if face.a == w || face.b == w {
-                continue;
-            }
-            let nr = face.toward_eye;
-            if nr.abs() < EDGE_ON {
-                return None;
-            }
-            let lambda = -face.normal.dot(d) / nr;
-            if lambda < -MARGIN {
-                // The face's plane lies behind the edge there.
-                continue;
-            }
-            let g = d + lambda * r;
-            let gl = g.length();
-            if gl < 1e-6 {
-                return None;
-            }
-            let (ua, ub) = *face.duals.get_or_insert_with(|| {
-                let [ea, eb, n] = face.sides;
-                (
-                    eb.cross(n) * (ea.length() / face.nn),
-                    n.cross(ea) * (eb.length() / face.nn),
-                )
-            });
-            let (alpha, beta) = (g.dot(ua) / gl, g.dot(ub) / gl);
-            if alpha < -MARGIN || beta < -MARGIN {
-                // Beside the face's corner.
-                continue;
-            }
-            if lambda <= MARGIN || alpha <= MARGIN || beta <= MARGIN {
-                return None;
-            }
-            covering += 1;
-        }
-        Some(covering)
-    }
-}
-
-/// [`Fan::cover`] of the faces `fan` around a vertex at `pv`.
-#[cfg(test)]
-fn fan_cover(
-    positions: &[Vec3],
-    camera: &Camera,
-    fan: &[[u32; 2]],
-    pv: Vec3,
-    w: u32,
-) -> Option<u32> {
-    let r = camera.toward_eye(pv).0;
-    let mut faces = Vec::new();
-    Fan::around(&mut faces, positions, fan, pv, r);
-    Fan::cover(&mut faces, positions, pv, r, w)
-}
-
 /// Parts in groups (a union–find whose roots are each group's smallest part), with
 /// whether a shortcut proved some part of the group hidden.
 pub(super) struct Groups {
     root: Vec<u32>,
     group_hidden: Vec<bool>,
+    /// Per group (at its root): how many parts it has.
+    size: Vec<u32>,
     /// Parts no shortcut decided.
     undecided: usize,
 }
@@ -252,29 +165,82 @@ impl Groups {
                 group_hidden[root[k] as usize] = true;
             }
         }
+        let mut size = vec![0; hidden.len()];
+        for &r in &root {
+            size[r as usize] += 1;
+        }
         Groups {
             root,
             group_hidden,
+            size,
             undecided: hidden.iter().filter(|&&h| !h).count(),
         }
     }
 
-    /// Casts `ray(part)` for each group's smallest part where no shortcut decided the
-    /// group, and hands every part its group's answer.
-    pub fn resolve(&self, ray: impl Fn(u32) -> bool + Sync) -> Answers {
+    /// The first answer of group `k` (its root): a group of one part takes its part's
+    /// `ray`; a larger one the `clear` ray of its root, `None` when that ray is in
+    /// doubt, and then every part casts its own (the pieces are seen or hidden alike by
+    /// the faces that are clearly there, but a ray that grazes a face, or passes within
+    /// the rays' offset of one, may answer either way: each piece its own ray then gives
+    /// what one ray per piece gives).
+    fn first_answer(
+        &self,
+        k: u32,
+        clear: impl Fn(u32) -> Option<bool>,
+        ray: impl Fn(u32) -> bool,
+    ) -> Option<bool> {
+        if self.size[k as usize] == 1 {
+            Some(ray(k))
+        } else {
+            clear(k)
+        }
+    }
+
+    /// Every part's answer: its group's `seen`, or its own `ray` where its group is
+    /// `split` (both per root). Returns the answers and the rays cast for the split
+    /// groups.
+    fn answers(
+        &self,
+        seen: &[bool],
+        split: &[bool],
+        ray: impl Fn(u32) -> bool + Sync,
+    ) -> (Vec<bool>, usize) {
+        let own: Vec<u32> = (0..self.root.len() as u32)
+            .filter(|&k| split[self.root[k as usize] as usize])
+            .collect();
+        let answered: Vec<bool> = own.par_iter().with_min_len(64).map(|&k| ray(k)).collect();
+        let mut visible: Vec<bool> = self.root.iter().map(|&r| seen[r as usize]).collect();
+        for (&k, &a) in own.iter().zip(&answered) {
+            visible[k as usize] = a;
+        }
+        (visible, own.len())
+    }
+
+    /// Decides each group that no shortcut decided by its smallest part (see
+    /// [`Groups::first_answer`]), and hands every part its group's answer.
+    pub fn resolve(
+        &self,
+        clear: impl Fn(u32) -> Option<bool> + Sync,
+        ray: impl Fn(u32) -> bool + Sync,
+    ) -> Answers {
         let n = self.root.len();
         let asks = |k: usize| self.root[k] == k as u32 && !self.group_hidden[k];
-        let seen: Vec<bool> = (0..n)
+        let first: Vec<Option<bool>> = (0..n)
             .into_par_iter()
             .with_min_len(64)
-            .map(|k| asks(k) && ray(k as u32))
+            .map(|k| match asks(k) {
+                true => self.first_answer(k as u32, &clear, &ray),
+                false => Some(false),
+            })
             .collect();
-        let rays = (0..n).filter(|&k| asks(k)).count();
-        let visible = self.root.iter().map(|&r| seen[r as usize]).collect();
+        let seen: Vec<bool> = first.iter().map(|&a| a == Some(true)).collect();
+        let split: Vec<bool> = first.iter().map(Option::is_none).collect();
+        let (visible, own) = self.answers(&seen, &split, ray);
+        let rays = (0..n).filter(|&k| asks(k)).count() + own;
         Answers {
             visible,
             rays,
-            shared: self.undecided - rays,
+            shared: self.undecided.saturating_sub(rays),
             counted: 0,
         }
     }
@@ -289,7 +255,8 @@ impl Groups {
     /// clearly in front, `None` in doubt) decides the whole component, and a group at
     /// that level that a shortcut proved hidden decides it with no ray at all. A
     /// component whose steps disagree (two paths giving a group different levels), or
-    /// whose ray is in doubt, falls back to one `ray` per group.
+    /// whose ray is in doubt, falls back to deciding each group as [`Groups::resolve`]
+    /// decides it, as is every group in no component.
     pub fn resolve_counted(
         &self,
         steps: &[Step],
@@ -297,7 +264,7 @@ impl Groups {
         ray: impl Fn(u32) -> bool + Sync,
     ) -> Answers {
         if steps.is_empty() {
-            return self.resolve(ray);
+            return self.resolve(clear, ray);
         }
         let n = self.root.len();
         let is_group = |k: usize| self.root[k] == k as u32;
@@ -309,8 +276,8 @@ impl Groups {
             components,
         } = self.webs(steps);
 
-        // 2. One clear ray per component that needs one, one plain ray per lone group
-        // (in one parallel pass).
+        // 2. One clear ray per component that needs one, the first answer of each lone
+        // group (in one parallel pass).
         let lone: Vec<u32> = (0..n)
             .filter(|&k| asks(k) && level[k] == NONE_LEVEL)
             .map(|k| k as u32)
@@ -326,24 +293,22 @@ impl Groups {
         let answered: Vec<Option<bool>> = asked
             .par_iter()
             .with_min_len(64)
-            .map(
-                |&(k, component)| {
-                    if component {
-                        clear(k)
-                    } else {
-                        Some(ray(k))
-                    }
-                },
-            )
+            .map(|&(k, component)| {
+                if component {
+                    clear(k)
+                } else {
+                    self.first_answer(k, &clear, &ray)
+                }
+            })
             .collect();
-        let mut seen = vec![false; n];
-        let mut rays = asked.len();
+        let (mut seen, mut split) = (vec![false; n], vec![false; n]);
         for (&(k, component), &a) in asked.iter().zip(&answered) {
             if !component {
                 seen[k as usize] = a == Some(true);
+                split[k as usize] = a.is_none();
             }
         }
-        // 3. The components: their least level seen or not, or every group's own ray.
+        // 3. The components: their least level seen or not, or every group on its own.
         let mut own_rays: Vec<u32> = Vec::new();
         let mut answers = answered.iter();
         // Per group: decided by its web's count.
@@ -367,21 +332,31 @@ impl Groups {
                             }
                         }
                     }
-                    None => own_rays.extend(group.iter().filter(|&&h| asks(h as usize))),
+                    None => {
+                        for &h in group.iter().filter(|&&h| asks(h as usize)) {
+                            if h == seed && self.size[h as usize] > 1 {
+                                // (Its clear ray is the one in doubt.)
+                                split[h as usize] = true;
+                            } else {
+                                own_rays.push(h);
+                            }
+                        }
+                    }
                 },
                 Decide::OwnRays => own_rays.extend(group.iter().filter(|&&h| asks(h as usize))),
             }
         }
-        let own: Vec<bool> = own_rays
+        let own: Vec<Option<bool>> = own_rays
             .par_iter()
             .with_min_len(64)
-            .map(|&k| ray(k))
+            .map(|&k| self.first_answer(k, &clear, &ray))
             .collect();
-        for (&k, &s) in own_rays.iter().zip(&own) {
-            seen[k as usize] = s;
+        for (&k, &a) in own_rays.iter().zip(&own) {
+            seen[k as usize] = a == Some(true);
+            split[k as usize] = a.is_none();
         }
-        rays += own_rays.len();
-        let visible = self.root.iter().map(|&r| seen[r as usize]).collect();
+        let (visible, parts) = self.answers(&seen, &split, ray);
+        let rays = asked.len() + own_rays.len() + parts;
         Answers {
             visible,
             rays,
@@ -488,74 +463,45 @@ enum Decide {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::{CameraOptions, ViewPreset};
-    use crate::mesh::adjacency::VertexFaces;
-    use glam::DVec3;
     use std::sync::Mutex;
 
-    /// Seen from the top (+y toward the eye), orthographic or perspective, the edge
-    /// from the origin to (1, 0, 0) amid a flat fan in y = 0, with one more face through
-    /// the origin above it (covering it) or below it (not).
-    fn clear_with(extra_y: f32, perspective: bool) -> bool {
-        let positions = vec![
-            Vec3::ZERO,
-            Vec3::X,
-            Vec3::Z,
-            -Vec3::X,
-            -Vec3::Z,
-            Vec3::new(1.0, extra_y, -1.0),
-            Vec3::new(1.0, extra_y, 1.0),
-        ];
-        let mut triangles = vec![[0, 1, 4], [0, 2, 1], [0, 3, 2], [0, 4, 3]];
-        if extra_y != 0.0 {
-            triangles.push([0, 5, 6]);
-        }
-        let camera = crate::Camera::new(
-            &CameraOptions {
-                view: ViewPreset::Top,
-                perspective_fov_deg: perspective.then_some(40.0),
-                ..Default::default()
-            },
-            &positions,
-            DVec3::ZERO,
-            4.0,
-        )
-        .unwrap();
-        let faces = VertexFaces::new(&triangles, positions.len());
-        // No face around the vertex other than the edge's own hides it beside the
-        // vertex, and no doubt.
-        fan_cover(&positions, &camera, faces.of(0), Vec3::ZERO, 1) == Some(0)
-    }
-
-    #[test]
-    fn a_face_over_the_edge_beside_its_vertex_covers_it() {
-        for perspective in [false, true] {
-            assert!(clear_with(0.0, perspective), "flat fan");
-            assert!(!clear_with(1.0, perspective), "a face above the edge");
-            assert!(clear_with(-1.0, perspective), "a face below the edge");
-        }
-    }
-
+    /// A group of several parts takes the clear ray of its smallest; where that ray is in
+    /// doubt, every part of it casts its own. A group of one casts its plain ray.
     #[test]
     fn a_group_takes_one_ray_or_its_shortcut() {
         // Parts 0–1–2 joined, 3–4 joined with 3 known hidden, 5 alone.
         let hidden = vec![false, false, false, true, false, false];
         let groups = Groups::new(hidden, vec![(1, 2), (0, 1), (4, 3)]);
-        let asked = std::sync::Mutex::new(Vec::new());
-        let answers = groups.resolve(|k| {
-            asked.lock().unwrap().push(k);
-            k == 0
-        });
-        let mut asked = asked.into_inner().unwrap();
-        asked.sort();
-        assert_eq!(asked, [0, 5]);
-        assert_eq!((answers.rays, answers.shared), (2, 3));
-        let seen: Vec<bool> = (0..6).map(|k| answers.visible(k)).collect();
-        assert_eq!(seen, [true, true, true, false, false, false]);
+        let run = |clear: Option<bool>| {
+            let (cleared, rayed) = (Mutex::new(Vec::new()), Mutex::new(Vec::new()));
+            let answers = groups.resolve(
+                |k| {
+                    cleared.lock().unwrap().push(k);
+                    clear
+                },
+                |k| {
+                    rayed.lock().unwrap().push(k);
+                    k == 1 || k == 5
+                },
+            );
+            let mut rayed = rayed.into_inner().unwrap();
+            rayed.sort();
+            let seen: Vec<bool> = (0..6).map(|k| answers.visible(k)).collect();
+            (cleared.into_inner().unwrap(), rayed, seen, answers.rays)
+        };
+        let (cleared, rayed, seen, rays) = run(Some(true));
+        assert_eq!((cleared, rayed, rays), (vec![0], vec![5], 2));
+        assert_eq!(seen, [true, true, true, false, false, true]);
+        let (_, _, seen, _) = run(Some(false));
+        assert_eq!(seen, [false, false, false, false, false, true]);
+        // In doubt: 0, 1 and 2 each their own ray.
+        let (cleared, rayed, seen, rays) = run(None);
+        assert_eq!((cleared, rayed, rays), (vec![0], vec![0, 1, 2, 5], 5));
+        assert_eq!(seen, [false, true, false, false, false, true]);
     }
 
     /// One ray at the least level decides every group its steps reach; where the
-    /// steps disagree, or that ray is in doubt, each group casts its own ray.
+    /// steps disagree, or that ray is in doubt, each group is decided on its own.
     #[test]
     fn a_count_carries_across_steps_unless_they_disagree() {
         // Parts 0–1 joined; 2, 3, 5 alone; 4 known hidden. Steps: QI(2) = QI(1) + 2,
@@ -589,21 +535,20 @@ mod tests {
         // A face in front of group 0: all four hidden.
         let (seen, ..) = run(&steps, Some(false));
         assert_eq!(seen, [false, false, false, false, false, true]);
-        // A step that contradicts the others (QI(3) = QI(0) + 1): every group its own ray.
+        // A step that contradicts the others (QI(3) = QI(0) + 1): every group on its
+        // own, 0–1 by the clear ray of 0.
         let bad = [(2, 1, 2), (3, 2, -2), (4, 3, 1), (3, 0, 1)];
         let (seen, cleared, rayed, rays) = run(&bad, Some(true));
-        assert!(cleared.is_empty());
-        assert_eq!((rayed, rays), (vec![0, 2, 3, 5], 4));
-        assert_eq!(seen, [false, false, false, true, false, true]);
+        assert_eq!((cleared, rayed, rays), (vec![0], vec![2, 3, 5], 4));
+        assert_eq!(seen, [true, true, false, true, false, true]);
         // 4 proven hidden at group 0's level: 0 (and 1) are hidden too, with no ray.
         let (seen, cleared, rayed, _) = run(&[(4, 1, 0)], Some(true));
         assert!(cleared.is_empty());
         assert_eq!(rayed, [2, 3, 5]);
         assert_eq!(seen, [false, false, false, true, false, true]);
-        // The clear ray in doubt: every group its own ray, the seed's too.
-        let (seen, _, rayed, rays) = run(&steps, None);
-        assert_eq!(rayed, [0, 2, 3, 5]);
-        assert_eq!(rays, 5);
+        // The clear ray in doubt: every group its own ray, each part of the seed's.
+        let (seen, cleared, rayed, rays) = run(&steps, None);
+        assert_eq!((cleared, rayed, rays), (vec![0], vec![0, 1, 2, 3, 5], 6));
         assert_eq!(seen, [false, false, false, true, false, true]);
     }
 }

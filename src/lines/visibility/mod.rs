@@ -47,6 +47,7 @@ pub use pass::{occlusion_buffer, Occlusion, VisibilityOptions, MIN_PIECE_PX};
 #[doc(hidden)]
 pub use crate::mesh::bvh::{intersect, RAY_BARY_EPS, RAY_OFFSET_REL};
 
+mod fan;
 mod grid;
 mod links;
 mod pass;
@@ -369,12 +370,17 @@ impl Nodes {
             let base = owner.len() as u32;
             first[i] = base;
             owner.extend(std::iter::repeat_n(i as u32, parts.len()));
-            for (k, node) in [(0, base), (1, owner.len() as u32 - 1)] {
+            let last = parts.len() - 1;
+            for (k, node, along) in [
+                (0, base, parts[0].mid),
+                (1, base + last as u32, 1.0 - parts[last].mid),
+            ] {
                 if s.joins[k] {
                     ends.push(End {
                         vertex: v[k],
                         other: v[1 - k],
                         part: node,
+                        along,
                     });
                 }
             }
