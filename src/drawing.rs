@@ -369,6 +369,12 @@ pub struct Stats {
     /// vertices from another piece's ray (without the occlusion buffer), not by a ray
     /// of their own group.
     pub counted_pieces: usize,
+    /// Counted groups of pieces whose answer was also checked by a ray of their own: a
+    /// sample of one in 32, picked by a hash of the edge and the view.
+    pub counts_checked: usize,
+    /// Webs of counted pieces where that check disagreed with the count, each then
+    /// decided by its own rays: 0 when counting is sound.
+    pub count_check_failed: usize,
     /// With [`LineOptions::check_shortcuts`](crate::LineOptions): pieces whose shortcut
     /// answer differs from their own ray where their own count is clear-cut (0 when
     /// all is well, and always 0 without checking; not written to JSON then).

@@ -624,6 +624,7 @@ fn shortcuts_agree_with_their_own_rays() {
             };
             let d = m.draw(view, &lines).unwrap();
             assert_eq!(d.stats.shortcut_disagreements, 0, "{name}, view {k}");
+            assert_eq!(d.stats.count_check_failed, 0, "{name}, view {k}");
             counted += d.stats.rays;
             let lines = linework::LineOptions {
                 occlusion: linework::Occlusion::Off,
@@ -643,6 +644,9 @@ fn shortcuts_agree_with_their_own_rays() {
         if name.starts_with("stanford") {
             assert!(d.stats.edges_classified < d.stats.edges, "{name}");
             assert!(d.stats.counted_pieces > d.stats.rays, "{name}");
+            // One counted group in 32 checked by its own ray, none wrong.
+            assert!(d.stats.counts_checked > 0, "{name}");
+            assert_eq!(d.stats.count_check_failed, 0, "{name}");
         }
         if name == "ldraw-car.obj" {
             let s = &d.stats;

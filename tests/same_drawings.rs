@@ -187,6 +187,7 @@ fn compare(name: &str, all_modes: bool, hidden_modes: &[HiddenLines]) -> (usize,
                 let got = model
                     .draw(view, &LineOptions { hidden, ..options })
                     .unwrap();
+                assert_eq!(got.stats.count_check_failed, 0, "{name}, view {k}, {mode}");
                 let pieces = differing_pieces(&got, &want, scale);
                 for &(a, b) in &pieces {
                     let mid = a.lerp(b, 0.5);
@@ -225,6 +226,7 @@ pub fn assert_every_mode_draws_the_same(model: &Model, view: &CameraOptions, wha
             };
             let got = model.draw(view, &options).unwrap();
             assert_eq!(got.stats.shortcut_disagreements, 0, "{what}, {mode}");
+            assert_eq!(got.stats.count_check_failed, 0, "{what}, {mode}");
             assert_same_polylines(&got, &want, &format!("{what}, {hidden:?}, {mode}"));
         }
     }

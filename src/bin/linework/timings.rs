@@ -68,8 +68,8 @@ fn feature_line(s: &Stats) -> Option<String> {
 /// The view's work before its rays, in words.
 fn work_line(s: &Stats) -> String {
     format!(
-        "work: {} edges classified, {} candidates split, {} pieces decided by a carried count",
-        s.edges_classified, s.candidates_split, s.counted_pieces
+        "work: {} edges classified, {} candidates split, {} pieces decided by a carried count ({} counts checked by a ray, {} disagreed)",
+        s.edges_classified, s.candidates_split, s.counted_pieces, s.counts_checked, s.count_check_failed
     )
 }
 

@@ -139,6 +139,12 @@ pub(super) struct Answers {
     /// Parts decided by a count carried across the steps of their web from another
     /// group's ray (or from a group proven hidden), not by their own group's.
     pub counted: usize,
+    /// Counted groups whose answer was also checked against their own clear ray (a
+    /// sample, see [`Groups::resolve_counted`]).
+    pub checked: usize,
+    /// Webs where such a check disagreed with the count (each then decided group by
+    /// group): 0 when counting is sound.
+    pub check_failed: usize,
 }
 
 impl Answers {
@@ -242,6 +248,8 @@ impl Groups {
             rays,
             shared: self.undecided.saturating_sub(rays),
             counted: 0,
+            checked: 0,
+            check_failed: 0,
         }
     }
 
@@ -257,9 +265,14 @@ impl Groups {
     /// component whose steps disagree (two paths giving a group different levels), or
     /// whose ray is in doubt, falls back to deciding each group as [`Groups::resolve`]
     /// decides it, as is every group in no component.
+    ///
+    /// The counted groups that `sampled` picks are checked against their own clear ray;
+    /// a component where one disagrees is decided group by group too (and counted in
+    /// [`Answers::check_failed`]).
     pub fn resolve_counted(
         &self,
         steps: &[Step],
+        sampled: impl Fn(u32) -> bool,
         clear: impl Fn(u32) -> Option<bool> + Sync,
         ray: impl Fn(u32) -> bool + Sync,
     ) -> Answers {
@@ -346,6 +359,18 @@ impl Groups {
                 Decide::OwnRays => own_rays.extend(group.iter().filter(|&&h| asks(h as usize))),
             }
         }
+        // 4. The sample of the counted answers.
+        let (checked, failed) =
+            self.check_sample(&components, &members, &counted, &seen, sampled, &clear);
+        for &c in &failed {
+            let (start, end, _) = components[c];
+            for &h in &members[start..end] {
+                if counted[h as usize] {
+                    counted[h as usize] = false;
+                    own_rays.push(h);
+                }
+            }
+        }
         let own: Vec<Option<bool>> = own_rays
             .par_iter()
             .with_min_len(64)
@@ -356,13 +381,52 @@ impl Groups {
             split[k as usize] = a.is_none();
         }
         let (visible, parts) = self.answers(&seen, &split, ray);
-        let rays = asked.len() + own_rays.len() + parts;
+        let rays = asked.len() + checked + own_rays.len() + parts;
         Answers {
             visible,
             rays,
             shared: self.undecided.saturating_sub(rays),
             counted: self.root.iter().filter(|&&r| counted[r as usize]).count(),
+            checked,
+            check_failed: failed.len(),
         }
+    }
+
+    /// The counted groups `sampled` picks, each checked against its own `clear` ray:
+    /// how many were checked, and the components (indices of `components`) where one
+    /// answered otherwise than its count (`seen`). A check in doubt says nothing.
+    fn check_sample(
+        &self,
+        components: &[(usize, usize, Decide)],
+        members: &[u32],
+        counted: &[bool],
+        seen: &[bool],
+        sampled: impl Fn(u32) -> bool,
+        clear: impl Fn(u32) -> Option<bool> + Sync,
+    ) -> (usize, Vec<usize>) {
+        let checks: Vec<(usize, u32)> = components
+            .iter()
+            .enumerate()
+            .flat_map(|(c, &(start, end, _))| {
+                members[start..end]
+                    .iter()
+                    .filter(|&&h| counted[h as usize] && sampled(h))
+                    .map(move |&h| (c, h))
+            })
+            .collect();
+        let wrong: Vec<bool> = checks
+            .par_iter()
+            .with_min_len(16)
+            .map(|&(_, h)| clear(h).is_some_and(|s| s != seen[h as usize]))
+            .collect();
+        let mut failed: Vec<usize> = checks
+            .iter()
+            .zip(&wrong)
+            .filter(|(_, &w)| w)
+            .map(|(&(c, _), _)| c)
+            .collect();
+        failed.dedup();
+        (checks.len(), failed)
     }
 
     /// The components of groups that `steps` link (see [`Groups::resolve_counted`]):
@@ -465,6 +529,28 @@ mod tests {
     use super::*;
     use std::sync::Mutex;
 
+    /// A counted answer that its own ray contradicts (a sample picks it) undoes the
+    /// counts of its whole web: every group there is decided on its own, and the web is
+    /// counted as failed.
+    #[test]
+    fn a_sampled_check_that_disagrees_undoes_its_web() {
+        // 0, 1, 2 and 3 alone; steps (wrongly) QI(1) = QI(0), QI(2) = QI(1); 3 apart.
+        // The truth: 0 and 1 seen, 2 hidden.
+        let groups = Groups::new(vec![false; 4], vec![]);
+        let steps = [(1, 0, 0), (2, 1, 0)];
+        let truth = |k: u32| k != 2;
+        let run = |sample: u32| {
+            let answers =
+                groups.resolve_counted(&steps, |k| k == sample, |k| Some(truth(k)), truth);
+            let seen: Vec<bool> = (0..4).map(|k| answers.visible(k)).collect();
+            (seen, answers.checked, answers.check_failed, answers.counted)
+        };
+        // The sample at 1 agrees: 2 keeps its (wrong) count.
+        assert_eq!(run(1), (vec![true, true, true, true], 1, 0, 2));
+        // At 2 it disagrees: 1 and 2 their own rays.
+        assert_eq!(run(2), (vec![true, true, false, true], 1, 1, 0));
+    }
+
     /// A group of several parts takes the clear ray of its smallest; where that ray is in
     /// doubt, every part of it casts its own. A group of one casts its plain ray.
     #[test]
@@ -514,6 +600,7 @@ mod tests {
             let (cleared, rayed) = (Mutex::new(Vec::new()), Mutex::new(Vec::new()));
             let answers = groups.resolve_counted(
                 steps,
+                |_| false,
                 |k| {
                     cleared.lock().unwrap().push(k);
                     clear

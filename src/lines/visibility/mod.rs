@@ -103,6 +103,12 @@ pub struct Visibility {
     /// Parts decided by a count carried from the ray of another part of their web,
     /// without a ray of their own.
     pub counted: usize,
+    /// Counted groups of parts whose answer was also checked by their own ray (one in
+    /// 32).
+    pub counts_checked: usize,
+    /// Webs where such a check disagreed with the count (each then decided by its own
+    /// rays): 0 when counting is sound.
+    pub count_check_failed: usize,
 }
 
 /// What the splits of a view's candidates proved without a ray: parts hidden by the
@@ -152,6 +158,8 @@ pub fn resolve(
         entered_hidden: counts.entered,
         candidates_split: counts.split,
         counted: answers.counted,
+        counts_checked: answers.checked,
+        count_check_failed: answers.check_failed,
         disagreements,
         buffer: pass
             .occlusion
@@ -237,8 +245,15 @@ impl Pass<'_> {
                 (k > nodes.first[i] && part.step != UNKNOWN).then(|| (k, k - 1, part.step))
             }));
         }
+        let view = view_hash(self.camera);
         groups.resolve_counted(
             &steps,
+            |k| {
+                let (i, _) = nodes.part(splits, k);
+                let edge = self.cls.candidates[splits[i].candidate as usize].edge;
+                let part = k - nodes.first[i];
+                mix(view ^ ((edge as u64) << 20) ^ part as u64).is_multiple_of(COUNT_CHECK_EVERY)
+            },
             |k| {
                 let (own, p) = self.at_mid(splits, nodes, k);
                 self.lines.clearly_seen(self.camera, &own, p)
@@ -347,6 +362,28 @@ impl Pass<'_> {
         }
         (pieces, level_walks)
     }
+}
+
+/// One counted answer in this many is also checked against its own ray (see
+/// [`links::Groups::resolve_counted`]); a hash of the edge, the part and the view picks
+/// which, so the same view draws the same, whatever the thread timing.
+const COUNT_CHECK_EVERY: u64 = 32;
+
+/// The bits of the camera's eye and axes, mixed.
+fn view_hash(camera: &Camera) -> u64 {
+    [camera.eye, camera.forward, camera.right]
+        .iter()
+        .flat_map(|v| v.to_array())
+        .fold(0, |h, x| mix(h ^ x.to_bits() as u64))
+}
+
+/// SplitMix64's finaliser: every bit of `x` moves every bit of the result.
+fn mix(mut x: u64) -> u64 {
+    x ^= x >> 30;
+    x = x.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x ^= x >> 27;
+    x = x.wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
 }
 
 /// The parts still to decide, as the nodes the joins and rays work on: the parts of
