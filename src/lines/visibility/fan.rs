@@ -186,8 +186,23 @@ impl Ring<'_> {
             let p = |i: u32| self.positions[i as usize];
             !own && clear_hit([p(u), p(a), p(b)], at, dir, (gap, dist - gap))
         };
-        let around = |u: u32| self.faces.of(u).iter().any(|&ab| hits(u, ab));
-        around(self.v) || self.faces.of(self.v).iter().flatten().any(|&u| around(u))
+        let fan = self.faces.of(self.v);
+        if fan.iter().any(|&ab| hits(self.v, ab)) {
+            return true;
+        }
+        // Each neighbour once (as the first other corner of a face, or as the second
+        // where it is no face's first: the fan's open end), its faces but those around
+        // `v`, tested above.
+        let once = |&[a, b]: &[u32; 2]| {
+            let last = !fan.iter().any(|f| f[0] == b);
+            std::iter::once(a).chain(last.then_some(b))
+        };
+        fan.iter().flat_map(once).any(|u| {
+            let faces = self.faces.of(u).iter();
+            faces
+                .filter(|ab| !ab.contains(&self.v))
+                .any(|&ab| hits(u, ab))
+        })
     }
 }
 

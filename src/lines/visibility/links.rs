@@ -78,6 +78,9 @@ pub(super) fn joins(
                     let c = match Fan::cover(&mut fan, pv, r, (pw, e.other), reach, gap) {
                         Cover::Clear(c) => Some(c),
                         Cover::Doubt => None,
+                        // (A count that is not 0 joins nothing: without steps, no
+                        // need to confirm it.)
+                        Cover::Confirm(c) if !with_steps => Some(c),
                         Cover::Confirm(c) => {
                             let at = pv.lerp(pw, e.along);
                             let ring = Ring {
