@@ -72,7 +72,15 @@ fn topology_invariants_hold_on_real_meshes() {
 
 /// Möller–Trumbore in f64, written here independently of the library's BVH path.
 /// `slack` widens (> 0) or narrows (< 0) the triangle by a barycentric margin.
-fn ray_hits(o: DVec3, d: DVec3, a: DVec3, b: DVec3, c: DVec3, tmin: f64, slack: f64) -> bool {
+pub(crate) fn ray_hits(
+    o: DVec3,
+    d: DVec3,
+    a: DVec3,
+    b: DVec3,
+    c: DVec3,
+    tmin: f64,
+    slack: f64,
+) -> bool {
     let (e1, e2) = (b - a, c - a);
     let p = d.cross(e2);
     let det = e1.dot(p);

@@ -20,6 +20,7 @@ use glam::DVec3;
 use linework::{CameraOptions, Drawing, HiddenLines, LineOptions, Model, Occlusion, WeldOptions};
 use rayon::prelude::*;
 
+use crate::real::ray_hits;
 use crate::util::*;
 
 /// A segment of a drawing: its ends in the file's coordinates (the lesser first, as
@@ -123,20 +124,14 @@ fn ambiguous(d: &Drawing, tris: &[[DVec3; 3]], p: DVec3, offset: f64) -> bool {
     blocked(0.5 * offset, slack) != blocked(2.0 * offset, -slack)
 }
 
-/// Ray–triangle test (Möller–Trumbore in double precision): a hit farther than `tmin`,
-/// the triangle grown (or, for negative `slack`, shrunk) by `slack` in barycentric terms.
-fn ray_hits(o: DVec3, d: DVec3, a: DVec3, b: DVec3, c: DVec3, tmin: f64, slack: f64) -> bool {
-    let (e1, e2) = (b - a, c - a);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-18 {
-        return false;
+/// The reference: no buffer, no shared rays, no counts (one ray per piece).
+fn reference(hidden: HiddenLines) -> LineOptions {
+    LineOptions {
+        hidden,
+        occlusion: Occlusion::Off,
+        shared_rays: false,
+        ..Default::default()
     }
-    let s = o - a;
-    let u = s.dot(p) / det;
-    let q = s.cross(e1);
-    let v = d.dot(q) / det;
-    u >= -slack && v >= -slack && u + v <= 1.0 + slack && e2.dot(q) / det > tmin
 }
 
 /// The modes compared with the reference on each model (`Occlusion::Off` without shared
@@ -175,13 +170,7 @@ fn compare(name: &str, all_modes: bool, hidden_modes: &[HiddenLines]) -> (usize,
     let views = CameraOptions::views_around(model.mesh.center, model.mesh.diagonal);
     for (k, view) in views.iter().enumerate() {
         for &hidden in hidden_modes {
-            let reference = LineOptions {
-                hidden,
-                occlusion: Occlusion::Off,
-                shared_rays: false,
-                ..Default::default()
-            };
-            let want = model.draw(view, &reference).unwrap();
+            let want = model.draw(view, &reference(hidden)).unwrap();
             compared += segments_of(&want).len();
             for (mode, options) in modes(all_modes) {
                 let got = model
@@ -211,13 +200,7 @@ fn compare(name: &str, all_modes: bool, hidden_modes: &[HiddenLines]) -> (usize,
 /// ambiguous.
 pub fn assert_every_mode_draws_the_same(model: &Model, view: &CameraOptions, what: &str) {
     for hidden in [HiddenLines::Dashed, HiddenLines::Hide] {
-        let reference = LineOptions {
-            hidden,
-            occlusion: Occlusion::Off,
-            shared_rays: false,
-            ..Default::default()
-        };
-        let want = model.draw(view, &reference).unwrap();
+        let want = model.draw(view, &reference(hidden)).unwrap();
         for (mode, options) in modes(true) {
             let options = LineOptions {
                 hidden,
