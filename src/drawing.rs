@@ -327,6 +327,31 @@ impl BufferWork {
     }
 }
 
+/// What a view's occlusion rays were cast for: they add up to [`Stats::rays`]. Rays
+/// decide groups of pieces that meet where nothing changes, and webs of groups whose
+/// counts of faces in front are linked (`docs/how-it-works.md`, "Deciding a piece").
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq, Eq)]
+pub struct RayCauses {
+    /// One per web of counted groups: the ray that decides the whole web.
+    pub webs: usize,
+    /// One per group in no web (every group, where nothing is counted).
+    pub groups: usize,
+    /// The sample of counted groups checked against their own ray.
+    pub checks: usize,
+    /// Groups of a web decided on their own after all: the web's ray was in doubt, or
+    /// a check disagreed.
+    pub fallbacks: usize,
+    /// Pieces of a group whose shared ray was in doubt, each with its own.
+    pub parts: usize,
+}
+
+impl RayCauses {
+    /// All the rays.
+    pub fn total(&self) -> usize {
+        self.webs + self.groups + self.checks + self.fallbacks + self.parts
+    }
+}
+
 /// Counts describing the mesh and the work done for a drawing.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct Stats {
@@ -357,6 +382,8 @@ pub struct Stats {
     pub candidates_split: usize,
     /// Occlusion rays cast.
     pub rays: usize,
+    /// What they were cast for (they add up to `rays`).
+    pub rays_by: RayCauses,
     /// Edges and pieces proven hidden by the occlusion buffer, without a ray.
     pub proven_hidden: usize,
     /// Pieces known hidden without a ray: they start where the edge crosses a contour

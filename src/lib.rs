@@ -70,7 +70,9 @@ pub mod util;
 pub mod view;
 
 pub use camera::{Camera, CameraOptions, Fit, PointBounds, Projection, ViewPreset};
-pub use drawing::{CameraInfo, Drawing, HiddenLines, KindSet, LineKind, Polyline, Stats, Timings};
+pub use drawing::{
+    CameraInfo, Drawing, HiddenLines, KindSet, LineKind, Polyline, RayCauses, Stats, Timings,
+};
 pub use error::{Error, Result};
 pub use lines::classify::BorderBy;
 pub use lines::contour::Contours;

@@ -131,6 +131,12 @@ fn json_matches_the_schema() {
     ] {
         assert!(stats[k].is_u64(), "stats.{k}");
     }
+    let by = ["webs", "groups", "checks", "fallbacks", "parts"].map(|k| {
+        let n = &stats["rays_by"][k];
+        assert!(n.is_u64(), "stats.rays_by.{k}");
+        n.as_u64().unwrap()
+    });
+    assert_eq!(by.iter().sum::<u64>(), stats["rays"].as_u64().unwrap());
     for k in [
         "load",
         "weld",

@@ -686,9 +686,20 @@ fn work_counts_add_up(d: &linework::Stats, plain: &linework::Stats, what: &str) 
             d.counted_pieces
         );
     }
-    for s in [d, plain] {
+    for (s, counts) in [
+        (d, d.occlusion_buffer.faces_rasterised == 0),
+        (plain, false),
+    ] {
         assert!(s.edges_classified <= s.edges, "{what}");
         assert!(s.candidates_split <= s.candidate_edges, "{what}");
+        // What the rays were cast for adds up to them; webs, their checks and their
+        // fallbacks only where counts are carried (no buffer, and not Occlusion::Off).
+        let r = &s.rays_by;
+        assert_eq!(r.total(), s.rays, "{what}: {r:?}");
+        assert_eq!(r.checks, s.counts_checked, "{what}: {r:?}");
+        if !counts {
+            assert_eq!((r.webs, r.checks, r.fallbacks), (0, 0, 0), "{what}: {r:?}");
+        }
     }
 }
 

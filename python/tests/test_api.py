@@ -61,7 +61,7 @@ def without_timings(doc: str) -> dict:
 # intersection lines that view may show, so it considers fewer candidates than a model
 # drawn from any number of views (the same lines).
 WORK = ("candidate_edges", "candidates_split", "rays", "proven_hidden", "entered_hidden",
-        "shared_rays", "counted_pieces", "counts_checked")
+        "shared_rays", "counted_pieces", "counts_checked", "rays_by")
 
 
 def drawing_of(doc: str) -> dict:

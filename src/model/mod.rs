@@ -919,7 +919,8 @@ fn component_bounds(topology: &Topology, positions: &[Vec3]) -> Vec<(Vec3, Vec3)
 
 /// The visibility stage's work counts into a view's `stats`.
 fn count_visibility_work(stats: &mut Stats, vis: &crate::lines::visibility::Visibility) {
-    stats.rays = vis.rays;
+    stats.rays = vis.rays.total();
+    stats.rays_by = vis.rays;
     stats.proven_hidden = vis.proven_hidden;
     stats.entered_hidden = vis.entered_hidden;
     stats.shared_rays = vis.shared_rays;

@@ -45,10 +45,7 @@ pub fn print_view_timings(
             s.proven_hidden,
             s.entered_hidden
         );
-        for line in [Some(work_line(s)), buffer_work(s), feature_line(s)]
-            .into_iter()
-            .flatten()
-        {
+        for line in detail_lines(s) {
             eprintln!("  {:<14}{line}", "");
         }
     }
@@ -65,11 +62,33 @@ fn feature_line(s: &Stats) -> Option<String> {
     })
 }
 
+/// A view's work, rays, occlusion buffer and smoothed surface, a line each (the last
+/// two where it has them).
+fn detail_lines(s: &Stats) -> impl Iterator<Item = String> {
+    [
+        Some(work_line(s)),
+        Some(rays_line(s)),
+        buffer_work(s),
+        feature_line(s),
+    ]
+    .into_iter()
+    .flatten()
+}
+
 /// The view's work before its rays, in words.
 fn work_line(s: &Stats) -> String {
     format!(
         "work: {} edges classified, {} candidates split, {} pieces decided by a carried count ({} counts checked by a ray, {} disagreed)",
         s.edges_classified, s.candidates_split, s.counted_pieces, s.counts_checked, s.count_check_failed
+    )
+}
+
+/// What the view's rays were cast for, in words.
+fn rays_line(s: &Stats) -> String {
+    let r = &s.rays_by;
+    format!(
+        "rays: {} for webs of counted groups, {} for groups in no web, {} checking counts, {} for groups of webs in doubt, {} for pieces of groups in doubt",
+        r.webs, r.groups, r.checks, r.fallbacks, r.parts
     )
 }
 
@@ -109,10 +128,7 @@ fn print_timings(s: &Stats, polylines: usize, started: Instant) {
         "linework: {} triangles, {} welded vertices, {} candidate edges, {} rays, {} pieces sharing a neighbour's ray, {} proven hidden without a ray, {} hidden by crossing a contour's face, {} polylines",
         s.triangles, s.welded_vertices, s.candidate_edges, s.rays, s.shared_rays, s.proven_hidden, s.entered_hidden, polylines
     );
-    for line in [Some(work_line(s)), buffer_work(s), feature_line(s)]
-        .into_iter()
-        .flatten()
-    {
+    for line in detail_lines(s) {
         eprintln!("  {line}");
     }
     if s.level_walks > 0 {

@@ -18,6 +18,7 @@ use rayon::prelude::*;
 
 use super::fan::{Cover, Fan, Ring, FAN_GAP_OFFSETS};
 use crate::camera::Camera;
+use crate::drawing::RayCauses;
 use crate::lines::ids::Lines;
 use crate::mesh::bvh::RAY_OFFSET_REL;
 
@@ -135,8 +136,9 @@ pub(super) struct Groups {
 /// Every part's answer.
 pub(super) struct Answers {
     visible: Vec<bool>,
-    /// Rays cast: one per group no shortcut decided.
-    pub rays: usize,
+    /// Rays cast, by what for: one per group or web no shortcut decided, and more
+    /// where those were in doubt or checked.
+    pub rays: RayCauses,
     /// Parts decided by another part's ray or shortcut.
     pub shared: usize,
     /// Parts decided by a count carried across the steps of their web from another
@@ -245,11 +247,15 @@ impl Groups {
         let seen: Vec<bool> = first.iter().map(|&a| a == Some(true)).collect();
         let split: Vec<bool> = first.iter().map(Option::is_none).collect();
         let (visible, own) = self.answers(&seen, &split, ray);
-        let rays = (0..n).filter(|&k| asks(k)).count() + own;
+        let rays = RayCauses {
+            groups: (0..n).filter(|&k| asks(k)).count(),
+            parts: own,
+            ..RayCauses::default()
+        };
         Answers {
             visible,
             rays,
-            shared: self.undecided.saturating_sub(rays),
+            shared: self.undecided.saturating_sub(rays.total()),
             counted: 0,
             checked: 0,
             check_failed: 0,
@@ -384,11 +390,18 @@ impl Groups {
             split[k as usize] = a.is_none();
         }
         let (visible, parts) = self.answers(&seen, &split, ray);
-        let rays = asked.len() + checked + own_rays.len() + parts;
+        let webs = asked.iter().filter(|a| a.1).count();
+        let rays = RayCauses {
+            webs,
+            groups: asked.len() - webs,
+            checks: checked,
+            fallbacks: own_rays.len(),
+            parts,
+        };
         Answers {
             visible,
             rays,
-            shared: self.undecided.saturating_sub(rays),
+            shared: self.undecided.saturating_sub(rays.total()),
             counted: self.root.iter().filter(|&&r| counted[r as usize]).count(),
             checked,
             check_failed: failed.len(),
@@ -546,6 +559,7 @@ mod tests {
             let answers =
                 groups.resolve_counted(&steps, |k| k == sample, |k| Some(truth(k)), truth);
             let seen: Vec<bool> = (0..4).map(|k| answers.visible(k)).collect();
+            assert_eq!(answers.rays.checks, answers.checked);
             (seen, answers.checked, answers.check_failed, answers.counted)
         };
         // The sample at 1 agrees: 2 keeps its (wrong) count.
@@ -579,13 +593,18 @@ mod tests {
             (cleared.into_inner().unwrap(), rayed, seen, answers.rays)
         };
         let (cleared, rayed, seen, rays) = run(Some(true));
-        assert_eq!((cleared, rayed, rays), (vec![0], vec![5], 2));
+        assert_eq!((cleared, rayed, rays.total()), (vec![0], vec![5], 2));
+        assert_eq!((rays.groups, rays.parts), (2, 0));
         assert_eq!(seen, [true, true, true, false, false, true]);
         let (_, _, seen, _) = run(Some(false));
         assert_eq!(seen, [false, false, false, false, false, true]);
         // In doubt: 0, 1 and 2 each their own ray.
         let (cleared, rayed, seen, rays) = run(None);
-        assert_eq!((cleared, rayed, rays), (vec![0], vec![0, 1, 2, 5], 5));
+        assert_eq!(
+            (cleared, rayed, rays.total()),
+            (vec![0], vec![0, 1, 2, 5], 5)
+        );
+        assert_eq!((rays.groups, rays.parts), (2, 3));
         assert_eq!(seen, [false, true, false, false, false, true]);
     }
 
@@ -621,7 +640,9 @@ mod tests {
         // Nothing in front of group 0: 3 is seen too, 2 and 4 behind faces.
         let (seen, cleared, rayed, rays) = run(&steps, Some(true));
         assert_eq!(seen, [true, true, false, true, false, true]);
-        assert_eq!((cleared, rayed, rays), (vec![0], vec![5], 2));
+        assert_eq!((cleared, rayed, rays.total()), (vec![0], vec![5], 2));
+        // (The web's ray at 0, and 5's own: a group in no web.)
+        assert_eq!((rays.webs, rays.groups), (1, 1));
         // A face in front of group 0: all four hidden.
         let (seen, ..) = run(&steps, Some(false));
         assert_eq!(seen, [false, false, false, false, false, true]);
@@ -629,7 +650,9 @@ mod tests {
         // own, 0–1 by the clear ray of 0.
         let bad = [(2, 1, 2), (3, 2, -2), (4, 3, 1), (3, 0, 1)];
         let (seen, cleared, rayed, rays) = run(&bad, Some(true));
-        assert_eq!((cleared, rayed, rays), (vec![0], vec![2, 3, 5], 4));
+        assert_eq!((cleared, rayed, rays.total()), (vec![0], vec![2, 3, 5], 4));
+        // (0, 2 and 3 fall back to their own rays; 5 is in no web.)
+        assert_eq!((rays.webs, rays.groups, rays.fallbacks), (0, 1, 3));
         assert_eq!(seen, [true, true, false, true, false, true]);
         // 4 proven hidden at group 0's level: 0 (and 1) are hidden too, with no ray.
         let (seen, cleared, rayed, _) = run(&[(4, 1, 0)], Some(true));
@@ -638,7 +661,21 @@ mod tests {
         assert_eq!(seen, [false, false, false, true, false, true]);
         // The clear ray in doubt: every group its own ray, each part of the seed's.
         let (seen, cleared, rayed, rays) = run(&steps, None);
-        assert_eq!((cleared, rayed, rays), (vec![0], vec![0, 1, 2, 3, 5], 6));
+        assert_eq!(
+            (cleared, rayed, rays.total()),
+            (vec![0], vec![0, 1, 2, 3, 5], 6)
+        );
+        // (The web's ray in doubt: 0 and 1 each their own, 2 and 3 on their own.)
+        assert_eq!(
+            rays,
+            RayCauses {
+                webs: 1,
+                groups: 1,
+                checks: 0,
+                fallbacks: 2,
+                parts: 2
+            }
+        );
         assert_eq!(seen, [false, false, false, true, false, true]);
     }
 }

@@ -32,7 +32,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::drawing::LineKind;
+use crate::drawing::{LineKind, RayCauses};
 use crate::lines::classify::Classification;
 use crate::lines::ids::{Lines, Own};
 use crate::lines::occlusion::{BufferWork, OcclusionBuffer};
@@ -79,8 +79,8 @@ pub struct Visibility {
     /// Pieces, per edge in order of `t`, consecutive pieces of one edge differing in
     /// visibility.
     pub pieces: Vec<Piece>,
-    /// Occlusion rays cast.
-    pub rays: usize,
+    /// Occlusion rays cast, by what for.
+    pub rays: RayCauses,
     /// Edges and pieces the occlusion buffer proved hidden without a ray.
     pub proven_hidden: usize,
     /// Pieces known hidden without a ray because the edge crossed a contour in front
