@@ -925,7 +925,7 @@ fn count_visibility_work(stats: &mut Stats, vis: &crate::lines::visibility::Visi
     stats.entered_hidden = vis.entered_hidden;
     stats.shared_rays = vis.shared_rays;
     stats.counted_pieces = vis.counted;
-    stats.counts_checked = vis.counts_checked;
+    stats.counts_checked = vis.rays.checks;
     stats.count_check_failed = vis.count_check_failed;
     stats.candidates_split = vis.candidates_split;
     stats.shortcut_disagreements = vis.disagreements;

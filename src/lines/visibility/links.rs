@@ -144,11 +144,9 @@ pub(super) struct Answers {
     /// Parts decided by a count carried across the steps of their web from another
     /// group's ray (or from a group proven hidden), not by their own group's.
     pub counted: usize,
-    /// Counted groups whose answer was also checked against their own clear ray (a
-    /// sample, see [`Groups::resolve_counted`]).
-    pub checked: usize,
-    /// Webs where such a check disagreed with the count (each then decided group by
-    /// group): 0 when counting is sound.
+    /// Webs where a check of a counted group (`rays.checks`, a sample, see
+    /// [`Groups::resolve_counted`]) disagreed with the count (each then decided group
+    /// by group): 0 when counting is sound.
     pub check_failed: usize,
 }
 
@@ -257,7 +255,6 @@ impl Groups {
             rays,
             shared: self.undecided.saturating_sub(rays.total()),
             counted: 0,
-            checked: 0,
             check_failed: 0,
         }
     }
@@ -403,7 +400,6 @@ impl Groups {
             rays,
             shared: self.undecided.saturating_sub(rays.total()),
             counted: self.root.iter().filter(|&&r| counted[r as usize]).count(),
-            checked,
             check_failed: failed.len(),
         }
     }
@@ -559,8 +555,12 @@ mod tests {
             let answers =
                 groups.resolve_counted(&steps, |k| k == sample, |k| Some(truth(k)), truth);
             let seen: Vec<bool> = (0..4).map(|k| answers.visible(k)).collect();
-            assert_eq!(answers.rays.checks, answers.checked);
-            (seen, answers.checked, answers.check_failed, answers.counted)
+            (
+                seen,
+                answers.rays.checks,
+                answers.check_failed,
+                answers.counted,
+            )
         };
         // The sample at 1 agrees: 2 keeps its (wrong) count.
         assert_eq!(run(1), (vec![true, true, true, true], 1, 0, 2));

@@ -103,11 +103,8 @@ pub struct Visibility {
     /// Parts decided by a count carried from the ray of another part of their web,
     /// without a ray of their own.
     pub counted: usize,
-    /// Counted groups of parts whose answer was also checked by their own ray (one in
-    /// 32).
-    pub counts_checked: usize,
-    /// Webs where such a check disagreed with the count (each then decided by its own
-    /// rays): 0 when counting is sound.
+    /// Webs where a check of a counted group (one in 32, `rays.checks`) disagreed with
+    /// the count (each then decided by its own rays): 0 when counting is sound.
     pub count_check_failed: usize,
 }
 
@@ -158,7 +155,6 @@ pub fn resolve(
         entered_hidden: counts.entered,
         candidates_split: counts.split,
         counted: answers.counted,
-        counts_checked: answers.checked,
         count_check_failed: answers.check_failed,
         disagreements,
         buffer: pass
